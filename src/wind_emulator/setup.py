@@ -14,7 +14,7 @@ setup(
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
     ],
-    install_requires=["setuptools", "numpy", "scipy", "pyyaml", "mcap", "mcap-ros2-support", "matplotlib"],
+    install_requires=["setuptools", "numpy", "scipy", "numba", "pyyaml", "mcap", "mcap-ros2-support", "matplotlib"],
     zip_safe=True,
     maintainer="wind-park emulator developers",
     maintainer_email="dev@wind-emulator.invalid",

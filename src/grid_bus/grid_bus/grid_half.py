@@ -17,14 +17,48 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from grid_bus.jit import jit
 from grid_bus.network import sync_machine as sm
-from grid_bus.network.case import NetworkCase
+from grid_bus.network.case import SYSTEM_MVA, NetworkCase
 from grid_bus.network.loads import convert_loads
 from grid_bus.network.power_flow import SolveError, newton_raphson
 from grid_bus.network.solve import NetworkSolver
 from grid_bus.network.ybus import BranchArrays, branch_flows, build_ybus, shunt_admittances
 
+_NONE = np.zeros(0, dtype=complex)
 GRID_EVENT_KINDS = ("apply_fault", "clear_fault", "trip_branch", "close_branch", "trip_device")
+
+
+@jit
+def machine_rk4(x, v_m, i_m, v_prev, i_prev, z_mm, h, pk, refs):
+    """Machine states x (12, m) advanced by h with classical RK4; in each stage the terminal
+    voltages are V_m + Z_mm (I(x) - I_m) + dV_ext tau (see GridHalf.advance), dV_ext from the
+    last step's V_m, I_m (v_prev, i_prev; empty after a topology change: dV_ext = 0)."""
+    m = x.shape[1]
+    dv_ext = np.zeros(m, dtype=np.complex128)
+    if v_prev.size:
+        for a in range(m):
+            dv = v_m[a] - v_prev[a]
+            for b in range(m):
+                dv -= z_mm[a, b] * (i_m[b] - i_prev[b])
+            dv_ext[a] = dv / h
+    ks = np.empty((4, sm.N_STATES, m))
+    xs = x.copy()
+    v = np.empty(m, dtype=np.complex128)
+    dj = np.empty(sm.N_STATES)
+    for stage in range(4):
+        tau = 0.0 if stage == 0 else (h if stage == 3 else 0.5 * h)
+        if stage:
+            xs[:] = x + tau * ks[stage - 1]
+        di = sm.norton_currents(xs, pk) - i_m
+        for a in range(m):
+            v[a] = v_m[a] + dv_ext[a] * tau
+            for b in range(m):
+                v[a] += z_mm[a, b] * di[b]
+        for j in range(m):
+            sm.machine_rates(xs, j, v[j], pk, refs, dj)
+            ks[stage, :, j] = dj
+    return x + (h / 6.0) * (ks[0] + 2.0 * ks[1] + 2.0 * ks[2] + ks[3])
 
 
 class EventError(ValueError):
@@ -55,6 +89,8 @@ class GridHalf:
         self.n_dev = len(self.device_names)
         self.device_bus = np.array([self.idx[b] for b in device_buses], dtype=int)
         self.device_y = np.asarray(device_y_sys, dtype=complex)
+        self._device_sources = np.arange(self.n_dev)
+        self._no_rate = np.zeros(self.n_dev, dtype=complex)     # dVth/dt on the first step after a switch
         self.machines = sm.MachineArrays(case.machines)
         self.machine_bus = np.array([self.idx[b] for b in self.machines.buses], dtype=int)
         self.branches = BranchArrays(case)
@@ -62,6 +98,7 @@ class GridHalf:
         self.closed = np.array([b.closed for b in case.branches], dtype=bool)
         self.device_on = np.ones(self.n_dev, dtype=bool)
         self.faults: dict[int, complex] = {}   # bus index -> fault impedance (0 = bolted)
+        self.topology_changes = 0               # events applied so far (branches, faults, devices)
         self.solver = None
         self.x_m = np.zeros((sm.N_STATES, self.machines.n))
         self.refs = None
@@ -120,6 +157,7 @@ class GridHalf:
             self.x_m, self.refs = sm.initial_state(v[self.machine_bus], s_gen[self.machine_bus], self.machines)
         except ValueError as err:
             raise SolveError(str(err)) from None
+        self._refs = self.refs.packed
         self._dirty = True
         return v
 
@@ -155,6 +193,7 @@ class GridHalf:
         else:
             raise EventError(f"unknown grid event kind {kind!r} (allowed: {', '.join(GRID_EVENT_KINDS)})")
         self._dirty = True
+        self.topology_changes += 1
         return desc
 
     def _bus(self, bus_id: str) -> int:
@@ -182,10 +221,12 @@ class GridHalf:
         """Network solution for the devices' Norton currents (complex (n_dev,), system base)."""
         if self._dirty:
             self._refactor()
-        source_i = np.concatenate([np.asarray(device_i, dtype=complex), sm.norton_current(self.x_m, self.machines)])
+        source_i = np.empty(self.n_dev + self.machines.n, dtype=complex)
+        source_i[:self.n_dev] = device_i
+        source_i[self.n_dev:] = sm.norton_currents(self.x_m, self.machines.packed)
         v = self._network(source_i)
-        vth, zth = self.solver.thevenin(v, source_i, np.arange(self.n_dev))
-        dvth = np.zeros_like(vth) if self._prev_vth is None else (vth - self._prev_vth) / self.h
+        vth, zth = self.solver.thevenin(v, source_i, self._device_sources)
+        dvth = self._no_rate if self._prev_vth is None else (vth - self._prev_vth) / self.h
         return Solution(v, v[self.device_bus], vth, zth, dvth, source_i)
 
     def advance(self, sol: Solution):
@@ -197,47 +238,40 @@ class GridHalf:
         last term carries what the other sources (devices, non-impedance loads) do over the step,
         extrapolated from the last step (zero on the first step after a topology change).
         """
-        p, refs, h = self.machines, self.refs, self.h
+        p, h = self.machines, self.h
         if p.n:
             v_m = sol.v_bus[self.machine_bus]
             i_m = sol.source_i[self.n_dev:]
-            dv_ext = np.zeros_like(v_m) if self._prev_mach is None else \
-                ((v_m - self._prev_mach[0]) - self.z_mm @ (i_m - self._prev_mach[1])) / h
-
-            def f(tau, x):
-                v = v_m + self.z_mm @ (sm.norton_current(x, p) - i_m) + dv_ext * tau
-                return sm.derivatives(x, v, p, refs)[0]
-
-            x = self.x_m
-            k1 = f(0.0, x)
-            k2 = f(0.5 * h, x + 0.5 * h * k1)
-            k3 = f(0.5 * h, x + 0.5 * h * k2)
-            k4 = f(h, x + h * k3)
-            self.x_m = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            v_prev, i_prev = (_NONE, _NONE) if self._prev_mach is None else self._prev_mach
+            self.x_m = machine_rk4(self.x_m, v_m, i_m, v_prev, i_prev, self.z_mm, h, p.packed, self._refs)
             self._prev_mach = (v_m, i_m)
         self._prev_vth = sol.vth
 
     # ---------------------------------------------------------------- outputs
-    def branch_flows(self, v_bus):
-        """(S_from, S_to) into every branch [pu, system base]."""
-        return branch_flows(v_bus, self.branches, self.closed)
+    def branch_flows(self, v_bus, closed=None):
+        """(S_from, S_to) into every branch [pu, system base], with the branches in service now or
+        `closed`; v_bus (n_bus,) or recorded rows (n_rec, n_bus) with closed (n_rec, n_branch)."""
+        return branch_flows(v_bus, self.branches, self.closed if closed is None else closed)
 
     def machine_outputs(self, sol: Solution) -> dict:
         """Machines message fields as arrays (m,): angle [rad], speed [pu], P, Q [MW, Mvar],
         E_fd, P_m [pu, machine base]."""
-        p = self.machines
-        _, s_e = sm.derivatives(self.x_m, sol.v_bus[self.machine_bus], p, self.refs)
-        return dict(angle_rad=self.x_m[sm.DELTA].copy(), speed_pu=self.x_m[sm.OMEGA].copy(),
-                    p_mw=s_e.real * 100.0, q_mvar=s_e.imag * 100.0,
-                    efd_pu=sm.field_voltage(self.x_m, p, self.refs), pm_pu=sm.mechanical_power(self.x_m, p, self.refs))
+        out = np.empty((len(sm.OUTPUT_FIELDS), self.machines.n))
+        sm.output_columns(self.x_m, sol.v_bus[self.machine_bus], self.machines.packed, self._refs, SYSTEM_MVA, out)
+        return dict(zip(sm.OUTPUT_FIELDS, out))
 
     def lost_synchronism(self):
         """Name of a machine whose rotor angle is more than 180 deg from the centre of inertia."""
         p = self.machines
         if p.n < 2:
             return None
-        w = p.h * p.mva
-        coi = np.sum(w * self.x_m[sm.DELTA]) / np.sum(w)
-        dev = np.abs(self.x_m[sm.DELTA] - coi)
-        k = int(np.argmax(dev))
-        return p.names[k] if dev[k] > np.pi else None
+        k = _beyond_half_turn(self.x_m[sm.DELTA], p.h * p.mva)
+        return p.names[k] if k >= 0 else None
+
+
+@jit
+def _beyond_half_turn(delta, weight):
+    """Index of the rotor angle farthest from the inertia-weighted centre if more than pi, else -1."""
+    coi = np.sum(weight * delta) / np.sum(weight)
+    k = np.argmax(np.abs(delta - coi))
+    return k if abs(delta[k] - coi) > np.pi else -1

@@ -6,15 +6,17 @@ offline bags decode to the same fields.
 from wind_emulator_interfaces.msg import DeviceInfo, DeviceSource, DeviceState
 
 from grid_bus.messages import stamp
+from wind_emulator.model.wind_generator import OUT
 
-#: DeviceState float fields, in message order; each is a key of wind_generator.outputs().
+#: DeviceState float fields, in message order; each is a row of wind_generator.OUTPUT_FIELDS.
 STATE_FIELDS = ("p_mw", "q_mvar", "p_pu", "q_pu", "v_pu", "generator_speed_pu", "blade_tip_speed_pu", "slip",
                 "electrical_torque_pu", "aero_torque_pu", "shaft_twist_rad", "e_d_pu", "e_q_pu", "wind_mps",
                 "p_aero_mw")
+_ROWS = tuple((f, OUT[f]) for f in STATE_FIELDS)
 
 
-def device_state(t_s, step, stage, name, bus, n_turbines, model, out: dict, j: int, msg=None, stamp_msg=None) -> DeviceState:
-    """DeviceState of device j from the outputs dict of arrays.
+def device_state(t_s, step, stage, name, bus, n_turbines, model, out, j: int, msg=None, stamp_msg=None) -> DeviceState:
+    """DeviceState of device j from the output array of the device half (rows wg.OUT[field]).
 
     msg : a DeviceState to fill instead of a new one (the live nodes reuse one per device: a
     message's constructor costs several times what filling it does); stamp_msg : a prebuilt
@@ -24,8 +26,8 @@ def device_state(t_s, step, stage, name, bus, n_turbines, model, out: dict, j: i
         msg = DeviceState(device=name, bus=bus, n_turbines=int(n_turbines), model=model)
     msg.stamp = stamp(t_s) if stamp_msg is None else stamp_msg
     msg.step, msg.stage = int(step), int(stage)
-    for f in STATE_FIELDS:
-        setattr(msg, f, float(out[f][j]))
+    for f, row in _ROWS:
+        setattr(msg, f, float(out[row, j]))
     return msg
 
 

@@ -12,6 +12,7 @@ from grid_bus import messages as gm
 from grid_bus import qos
 from wind_emulator import messages as dm
 from wind_emulator.bag.writer import BagWriter
+from wind_emulator.model import wind_generator as wg
 
 IFACE = "wind_emulator_interfaces/msg/"
 
@@ -44,6 +45,7 @@ def write_run_bag(result, bag_dir, scenario, extra: dict | None = None):
             bag.write(f"/{name}/info", dm.device_info(name, bus, model, n, mva), 0)
         events = sorted(result.events, key=lambda e: e["step"])
         ev_i = 0
+        outputs = np.stack([result.devices[f] for f in wg.OUTPUT_FIELDS], axis=1)   # (n_rec, field, device)
         for r in range(result.step.size):
             k, stage, t = int(result.step[r]), int(result.stage[r]), float(result.t_s[r])
             ns = gm.stamp_ns(t)
@@ -58,10 +60,9 @@ def write_run_bag(result, bag_dir, scenario, extra: dict | None = None):
                 bag.write("/grid/branch_flows", gm.branch_flows(t, k, stage, result.branch_ids, result.branch_from,
                                                                 result.branch_to, result.s_from[r], result.s_to[r],
                                                                 result.closed[r]), ns)
-            row = {f: result.devices[f][r] for f in dm.STATE_FIELDS}
             for j, name in enumerate(result.device_names):
                 bus, model, n, _ = result.device_meta[name]
-                bag.write(f"/{name}/state", dm.device_state(t, k, stage, name, bus, n, model, row, j), ns)
+                bag.write(f"/{name}/state", dm.device_state(t, k, stage, name, bus, n, model, outputs[r], j), ns)
         for e in events[ev_i:]:
             bag.write("/grid/events", gm.grid_event(e["t_s"], e["step"], e["kind"], e["target"], e["description"],
                                                      e["requester"]), gm.stamp_ns(e["t_s"]))

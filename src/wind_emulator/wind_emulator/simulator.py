@@ -6,12 +6,14 @@ boundaries (stage 0 before a switch, stage 2 after it) and records. A run return
 :class:`RunResult` with time-major arrays.
 """
 from dataclasses import dataclass, field
+import mmap
 import sys
 import time
 
 import numpy as np
 
 from grid_bus.grid_half import GridHalf
+from grid_bus.jit import jit
 from grid_bus.lockstep import DEVICE_EVENT_KINDS, LockstepDriver
 from wind_emulator.coupling.device_half import DeviceHalf, StepInput
 from wind_emulator.events import expand_events
@@ -42,25 +44,47 @@ class StabilityMonitor:
         self.s_po = pull_out_slip(*unique)[inverse.ravel()]
         self.names = params.names
         self.hold = int(round(PULL_OUT_HOLD_S / h))
-        self.run = np.zeros(params.n, dtype=int)       # consecutive steps beyond pull-out, voltage healthy
-        self.slips = []                                 # slip of the last `hold` steps
+        self.run = np.zeros(params.n, dtype=np.int64)      # consecutive steps beyond pull-out, voltage healthy
+        self.window = np.zeros((self.hold + 1, params.n))  # slips of the last hold + 1 checks (ring buffer)
+        self.checks = 0
 
     def check(self, grid, out, t_s):
-        """None, or the 'unstable: ...' message."""
+        """None, or the 'unstable: ...' message; out the device half's output array."""
         lost = grid.lost_synchronism()
         if lost is not None:
             return f"unstable: {lost} lost synchronism at t = {t_s:.4f} s (rotor angle more than 180 deg from the centre of inertia)"
-        slip = out["slip"]
-        beyond = (slip < self.s_po) & (out["v_pu"] >= HEALTHY_V_PU)
-        self.run = np.where(beyond, self.run + 1, 0)
-        self.slips = (self.slips + [slip.copy()])[-(self.hold + 1):]
-        if len(self.slips) > self.hold:
-            away = (self.run >= self.hold) & (slip < self.slips[0])
-            if np.any(away):
-                j = int(np.argmax(away))
-                return (f"unstable: {self.names[j]} lost synchronism at t = {t_s:.4f} s (slip {slip[j]:.4f} beyond "
-                        f"its pull-out slip {self.s_po[j]:.4f} and still growing over {PULL_OUT_HOLD_S:g} s)")
+        slip = out[wg.OUT["slip"]]
+        j = _running_away(slip, out[wg.OUT["v_pu"]], self.s_po, self.run, self.window, self.checks, HEALTHY_V_PU)
+        self.checks += 1
+        if j >= 0:
+            return (f"unstable: {self.names[j]} lost synchronism at t = {t_s:.4f} s (slip {slip[j]:.4f} beyond "
+                    f"its pull-out slip {self.s_po[j]:.4f} and still growing over {PULL_OUT_HOLD_S:g} s)")
         return None
+
+
+@jit
+def _all_finite(a):
+    for value in a.flat:
+        if not np.isfinite(value):
+            return False
+    return True
+
+
+@jit
+def _running_away(slip, v, s_po, run, window, checks, v_healthy):
+    """One check of StabilityMonitor: update the runs beyond pull-out and the slip window in
+    place; the first device beyond pull-out for the whole window (hold = len(window) - 1 checks)
+    with its slip further out than at the window's start, else -1."""
+    hold = window.shape[0] - 1
+    slot = checks % (hold + 1)
+    window[slot] = slip
+    first = -1
+    for j in range(slip.size):
+        run[j] = run[j] + 1 if (slip[j] < s_po[j] and v[j] >= v_healthy) else 0
+        oldest = window[(checks + 1) % (hold + 1), j]       # the slip hold checks ago
+        if first < 0 and checks >= hold and run[j] >= hold and slip[j] < oldest:
+            first = j
+    return first
 
 
 @dataclass
@@ -90,16 +114,40 @@ class RunResult:
 
 
 class Recorder:
-    """Collects rows in lists; `result()` stacks them time-major."""
+    """Rows of a run in buffers allocated once: per recorded exchange the bus voltages, the
+    device outputs (the device half writes them in place, `next_outputs`) and the topology in
+    force (kept once per topology change); `_result` takes the rows and computes the branch
+    flows of all of them at once."""
 
-    def __init__(self):
-        self.rows = []
+    def __init__(self, n_rows, n_bus, n_dev):
+        self.v_bus = _prefaulted((n_rows, n_bus), complex)
+        self.outputs = _prefaulted((n_rows, len(wg.OUTPUT_FIELDS), n_dev), float)
+        self.index = []                 # (step, stage, topology) per row
+        self._topology = None
+        self._seen = -1
 
-    def add(self, k, stage, h, grid: GridHalf, sol, out):
-        s_f, s_t = grid.branch_flows(sol.v_bus)
-        faulted = np.zeros(len(grid.bus_ids), dtype=bool)
-        faulted[list(grid.faults)] = True
-        self.rows.append((k, stage, k * h, sol.v_bus, s_f, s_t, grid.closed.copy(), faulted, out))
+    def next_outputs(self):
+        """Where the device half writes the outputs of the row `add` records next."""
+        return self.outputs[len(self.index)]
+
+    def add(self, k, stage, grid: GridHalf, sol):
+        if grid.topology_changes != self._seen:
+            faulted = np.zeros(len(grid.bus_ids), dtype=bool)
+            faulted[list(grid.faults)] = True
+            self._topology, self._seen = (grid.closed.copy(), faulted), grid.topology_changes
+        self.v_bus[len(self.index)] = sol.v_bus
+        self.index.append((k, stage, self._topology))
+
+
+def _prefaulted(shape, dtype):
+    """np.empty(shape, dtype) with its pages mapped up front when it is large: one anonymous mmap
+    with MAP_POPULATE, about 3x faster on these VMs than faulting each page in at its first write
+    (a 1,000-turbine run records 150 kB a step)."""
+    nbytes = int(np.prod(shape)) * np.dtype(dtype).itemsize
+    if nbytes < 1 << 22 or not hasattr(mmap, "MAP_POPULATE"):
+        return np.empty(shape, dtype)
+    buf = mmap.mmap(-1, nbytes, flags=mmap.MAP_PRIVATE | mmap.MAP_ANONYMOUS | mmap.MAP_POPULATE)
+    return np.frombuffer(buf, dtype=dtype).reshape(shape)
 
 
 def _progress(k, n, t0, stream=sys.stderr):
@@ -128,6 +176,7 @@ def initialise(scenario, params, grid: GridHalf):
 
 def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
     """Run a scenario offline with the lockstep of architecture section 3."""
+    t_start = time.perf_counter()
     h = scenario.h if h is None else h
     n_steps = int(round((duration_s or scenario.data.duration_s) / h))
     params = wg.build_params(scenario.devices)
@@ -138,23 +187,25 @@ def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
     for k, evs in expand_events(scenario).items():
         events.setdefault(int(round(k * scale)), []).extend(evs)
     name_idx = {n: i for i, n in enumerate(params.names)}
-    log, rec = [], Recorder()
+    n_rows = n_steps + 1 + sum(1 for evs in events.values() if any(e.kind not in DEVICE_EVENT_KINDS for e in evs))
+    t0 = time.perf_counter()                             # wall_s counts from here: recording, stepping, result
+    log, rec = [], Recorder(n_rows, len(grid.bus_ids), params.n)
     outputs = {}
 
     def exchange(ex):
         sol = ex.solution
-        out, src = dev.exchange(StepInput(ex.step, ex.stage, ex.integrate, h, sol.v_dev, sol.vth, sol.zth, sol.dvth))
+        out, src = dev.exchange(StepInput(ex.step, ex.stage, ex.integrate, h, sol.v_dev, sol.vth, sol.zth, sol.dvth),
+                                out=rec.next_outputs())
         outputs["last"] = out
         return src
 
     def on_solution(ex):
-        rec.add(ex.step, ex.stage, h, grid, ex.solution, outputs["last"])
+        rec.add(ex.step, ex.stage, grid, ex.solution)
 
     def on_event(k, ev, desc):
         log.append(_event(k, h, ev, desc))
 
     driver = LockstepDriver(grid, exchange, on_solution, on_event, source_i=dev.sources()[0])
-    t0 = time.perf_counter()
     every = max(n_steps // 100, 1)
     monitor = StabilityMonitor(params, h)
     status, message = "finished", ""
@@ -175,17 +226,18 @@ def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
             verdict = monitor.check(grid, outputs["last"], k * h)
             if verdict is not None:
                 status, message = "unstable", verdict
-            elif not (np.all(np.isfinite(dev.x)) and np.all(np.isfinite(grid.x_m))):
+            elif not (_all_finite(dev.x) and _all_finite(grid.x_m)):
                 status, message = "failed", f"failed: a state is not finite after t = {k * h:.4f} s"
         if status != "finished":
             log.append(dict(step=k, t_s=k * h, kind=status, target="", description=message, requester="simulator"))
             break
         if progress and (k % every == 0 or k == n_steps):
             _progress(k, n_steps, t0)
-    wall = time.perf_counter() - t0
-    return _result(scenario, params, grid, h, rec, log, dict(
-        steps=n_steps, wall_s=wall, factorisations=grid.solver.factorisations,
-        device_rhs_evaluations=dev.rhs_evaluations), status, message)
+    counters = dict(steps=n_steps, initialise_s=t0 - t_start, factorisations=grid.solver.factorisations,
+                    device_rhs_evaluations=dev.rhs_evaluations)
+    result = _result(scenario, params, grid, h, rec, log, counters, status, message)
+    counters["wall_s"] = time.perf_counter() - t0
+    return result
 
 
 def _event(k, h, ev, desc):
@@ -193,17 +245,17 @@ def _event(k, h, ev, desc):
 
 
 def _result(scenario, params, grid, h, rec: Recorder, log, counters, status="finished", message=""):
-    rows = rec.rows
-    outs = [r[8] for r in rows]
-    devices = {key: np.array([o[key] for o in outs]) for key in outs[0]}
+    n = len(rec.index)
+    v_bus, outputs = rec.v_bus[:n], rec.outputs[:n]                 # outputs (n_rec, field, device)
+    closed = np.array([r[2][0] for r in rec.index])
+    s_from, s_to = grid.branch_flows(v_bus, closed)
     return RunResult(
-        status=status, message=message or f"{len(rows)} records", scenario_name=scenario.data.name, h=h,
+        status=status, message=message or f"{n} records", scenario_name=scenario.data.name, h=h,
         device_names=list(params.names), bus_ids=list(grid.bus_ids), branch_ids=list(grid.branches.ids),
         branch_from=list(grid.branches.from_ids), branch_to=list(grid.branches.to_ids),
-        step=np.array([r[0] for r in rows]), stage=np.array([r[1] for r in rows]),
-        t_s=np.array([r[2] for r in rows]), devices=devices,
-        v_bus=np.array([r[3] for r in rows]), s_from=np.array([r[4] for r in rows]),
-        s_to=np.array([r[5] for r in rows]), closed=np.array([r[6] for r in rows]),
-        faulted=np.array([r[7] for r in rows]), events=log, counters=counters,
+        step=np.array([r[0] for r in rec.index]), stage=np.array([r[1] for r in rec.index]),
+        t_s=np.array([r[0] for r in rec.index]) * h, devices={f: outputs[:, row] for row, f in enumerate(wg.OUTPUT_FIELDS)},
+        v_bus=v_bus, s_from=s_from, s_to=s_to, closed=closed,
+        faulted=np.array([r[2][1] for r in rec.index]), events=log, counters=counters,
         device_meta={n: (b, m, int(nt), float(mva)) for n, b, m, nt, mva in
                      zip(params.names, params.buses, params.models, params.n_turbines, params.rated_mva)})

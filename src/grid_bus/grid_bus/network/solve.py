@@ -13,9 +13,66 @@ I_g = I_N - Y_N V_j the current it injects; Zth = Z_jj / (1 - Y_N Z_jj) (Sherman
 full-network impedance Z_jj), Vth = V_j - Zth I_g. pu on the system base.
 """
 import numpy as np
-import scipy.sparse.linalg as spla
 
+from grid_bus.jit import jit
+from grid_bus.network.loads import load_currents
+from grid_bus.network.sparse_lu import SparseLU, lu_solve
 from grid_bus.network.ybus import build_ybus
+
+
+@jit
+def _bus_voltages(pos, unknown, source_bus, source_on, source_i, extra_inj, rhs_known, v_template,
+                  lp, li, lx, up, ui, ux, row_of, col_of):
+    """Bus voltages: the injections into the unknown buses (sources in service and extra
+    injections, minus the known-voltage buses' contribution Y_uk V_k) solved with the LU factors,
+    the known buses at their voltages (v_template)."""
+    rhs = -rhs_known
+    for s in range(source_bus.size):
+        k = pos[source_bus[s]]
+        if source_on[s] and k >= 0:
+            rhs[k] += source_i[s]
+    for b in range(extra_inj.size):
+        if pos[b] >= 0:
+            rhs[pos[b]] += extra_inj[b]
+    vu = np.empty(unknown.size, dtype=np.complex128)
+    lu_solve(lp, li, lx, up, ui, ux, row_of, col_of, rhs, vu)
+    v = v_template.copy()
+    for k in range(unknown.size):
+        v[unknown[k]] = vu[k]
+    return v
+
+
+@jit
+def chord_newton(v0l, zll, c, s, vl, jac_inv, tol, iterations):
+    """At most `iterations` chord-Newton steps on r(V_L) = V_L - V0_L + Z_LL I_L(V_L) with a fixed
+    inverse Jacobian (real 2l x 2l); stops when max |r| < tol (returns status 0), or when the
+    residual fell by less than 4x in a step (status 1: the caller rebuilds the Jacobian).
+    Returns (status, V_L, I_L, iterations used, last max |r|)."""
+    nl = vl.size
+    prev = np.inf
+    rr = np.empty(2 * nl)
+    for it in range(iterations):
+        i_l = load_currents(vl, c, s)
+        err = 0.0
+        for a in range(nl):                     # r = V_L - V0_L + Z_LL I_L
+            r = vl[a] - v0l[a]
+            for b in range(nl):
+                r += zll[a, b] * i_l[b]
+            rr[a], rr[nl + a] = r.real, r.imag
+            err = max(err, abs(r))
+        if err < tol:
+            return 0, vl, i_l, it, err
+        if err > 0.25 * prev:
+            return 1, vl, i_l, it, err
+        prev = err
+        vl = vl.copy()
+        for a in range(nl):                     # V_L -= J^-1 r (real and imaginary parts)
+            d_re, d_im = 0.0, 0.0
+            for b in range(2 * nl):
+                d_re += jac_inv[a, b] * rr[b]
+                d_im += jac_inv[nl + a, b] * rr[b]
+            vl[a] -= complex(d_re, d_im)
+    return 2, vl, load_currents(vl, c, s), iterations, prev
 
 
 class NetworkSolver:
@@ -65,37 +122,33 @@ class NetworkSolver:
         self.known, self.unknown = known, unknown
         self.v_known = np.array([fixed_v[k] for k in known], dtype=complex)
         self.source_on = on
-        self.y_uk = ybus[unknown][:, known]
-        self.lu = spla.splu(ybus[unknown][:, unknown].tocsc())
+        self.rhs_known = ybus[unknown][:, known] @ self.v_known if known.size else np.zeros(unknown.size, complex)
+        self.v_template = np.zeros(self.n_bus, dtype=complex)
+        self.unknown = self.unknown.astype(np.int64)
+        self.v_template[known] = self.v_known
+        self.lu = SparseLU(ybus[unknown][:, unknown])
         self.factorisations += 1
         self._jac_inv = None   # the loads' Newton Jacobian depends on the topology too
         # driving-point impedance Z_jj of every source bus among the unknowns (0 at known buses)
         pos = -np.ones(self.n_bus, dtype=int)
         pos[unknown] = np.arange(unknown.size)
         self._pos = pos
+        self._no_extra = np.zeros(0, dtype=complex)
         src_pos = pos[self.source_bus]
         cols = np.unique(src_pos[src_pos >= 0])
         zjj = np.zeros(self.n_bus, dtype=complex)
-        if cols.size:
-            rhs = np.zeros((unknown.size, cols.size), dtype=complex)
-            rhs[cols, np.arange(cols.size)] = 1.0
-            zcols = self.lu.solve(rhs)
-            zjj[unknown[cols]] = zcols[cols, np.arange(cols.size)]
+        zjj[unknown[cols]] = self.lu.inverse_diagonal(cols)
         self.z_driving = zjj
         self.z_load_cols = self.impedance_columns(self.load_bus)
+        self.z_ll = np.ascontiguousarray(self.z_load_cols[self.load_bus])
 
     def solve(self, source_i, extra_inj=None):
         """Bus voltages (complex (n_bus,)) for Norton source currents source_i (complex (m,)) and
         optional further injections per bus (complex (n_bus,), e.g. non-impedance loads) [pu]."""
-        inj = np.zeros(self.n_bus, dtype=complex) if extra_inj is None else np.array(extra_inj, dtype=complex)
-        np.add.at(inj, self.source_bus[self.source_on], np.asarray(source_i)[self.source_on])
-        v = np.empty(self.n_bus, dtype=complex)
-        v[self.known] = self.v_known
-        rhs = inj[self.unknown]
-        if self.known.size:
-            rhs = rhs - self.y_uk @ self.v_known
-        v[self.unknown] = self.lu.solve(rhs)
-        return v
+        extra = self._no_extra if extra_inj is None else np.asarray(extra_inj, dtype=complex)
+        return _bus_voltages(self._pos, self.unknown, self.source_bus, self.source_on,
+                             np.asarray(source_i, dtype=complex), extra, self.rhs_known, self.v_template,
+                             *self.lu.factors)
 
     def impedance_columns(self, buses):
         """Columns of the bus impedance matrix Z = Y^-1 of the unknown-bus block at `buses`
@@ -107,7 +160,7 @@ class NetworkSolver:
         if np.any(on_u):
             rhs = np.zeros((self.unknown.size, int(on_u.sum())), dtype=complex)
             rhs[lp[on_u], np.arange(int(on_u.sum()))] = 1.0
-            cols[np.ix_(self.unknown, np.flatnonzero(on_u))] = self.lu.solve(rhs)
+            cols[np.ix_(self.unknown, np.flatnonzero(on_u))] = self.lu.solve_columns(rhs)
         return cols
 
     def solve_with_loads(self, source_i, loads, tol=1e-12, max_iter=40):
@@ -125,22 +178,20 @@ class NetworkSolver:
         nl = self.load_bus.size
         if nl == 0:
             return v0, 0
-        zll = self.z_load_cols[self.load_bus]
+        zll = self.z_ll
         v0l = v0[self.load_bus]
         vl = self._last_vl if getattr(self, "_last_vl", None) is not None else v0l
-        prev = np.inf
-        for it in range(max_iter):
-            i_l = loads.current(vl)
-            r = vl - v0l + zll @ i_l
-            err = np.max(np.abs(r))
-            if err < tol:
-                self._last_vl = vl
-                return v0 - self.z_load_cols @ i_l, it
-            if getattr(self, "_jac_inv", None) is None or err > 0.25 * prev:
+        c, s = loads.c, loads.s
+        used = 0
+        while used < max_iter:
+            if self._jac_inv is None:
                 self._jac_inv = self._load_jacobian_inverse(zll, loads, vl)
-            prev = err
-            d = self._jac_inv @ np.concatenate([r.real, r.imag])
-            vl = vl - (d[:nl] + 1j * d[nl:])
+            status, vl, i_l, it, err = chord_newton(v0l, zll, c, s, vl, self._jac_inv, tol, max_iter - used)
+            used += it
+            if status == 0:
+                self._last_vl = vl
+                return v0 - self.z_load_cols @ i_l, used
+            self._jac_inv = None            # slow convergence: rebuild the Jacobian at this point
         raise RuntimeError(f"network solve with non-impedance loads did not converge in {max_iter} iterations "
                            f"(mismatch {err:.3g} pu)")
 
@@ -158,10 +209,19 @@ class NetworkSolver:
 
         A source out of service or at a known-voltage bus sees Zth = 0 and Vth = its bus voltage.
         """
-        bus = self.source_bus[which]
-        zjj = self.z_driving[bus]
-        y = np.where(self.source_on[which], self.source_y[which], 0.0)
-        zth = zjj / (1.0 - y * zjj)
-        i_g = np.where(self.source_on[which], np.asarray(source_i)[which] - y * v[bus], 0.0)
-        vth = v[bus] - zth * i_g
-        return vth, zth
+        return _thevenin(v, source_i, which, self.source_bus, self.source_on, self.source_y, self.z_driving)
+
+
+@jit
+def _thevenin(v, source_i, which, source_bus, source_on, source_y, z_driving):
+    """Zth = Z_jj / (1 - Y_N Z_jj), Vth = V_j - Zth I_g, I_g = I_N - Y_N V_j (module docstring)."""
+    vth = np.empty(which.size, dtype=np.complex128)
+    zth = np.empty(which.size, dtype=np.complex128)
+    for n in range(which.size):
+        src = which[n]
+        bus = source_bus[src]
+        y = source_y[src] if source_on[src] else 0.0
+        zth[n] = z_driving[bus] / (1.0 - y * z_driving[bus])
+        i_g = source_i[src] - y * v[bus] if source_on[src] else 0.0
+        vth[n] = v[bus] - zth[n] * i_g
+    return vth, zth

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from grid_bus.jit import jit
 from grid_bus.schema import ConfigError, param
 
 W_BASE = 2.0 * np.pi * 60.0   #: electrical base speed [rad/s] (PST basrad)
@@ -26,6 +27,17 @@ DELTA, OMEGA, EQP, PSIKD, EDP, PSIKQ, V_TR, V_AS, EFD, TG1, TG2, TG3 = range(12)
 N_STATES = 12
 STATE_NAMES = ("delta_rad", "omega_pu", "eq_tr_pu", "psi_kd_pu", "ed_tr_pu", "psi_kq_pu",
                "v_tr_pu", "v_as_pu", "efd_pu", "tg1_pu", "tg2_pu", "tg3_pu")
+
+#: rows of MachineArrays.packed, the parameters as one float array (len(PACKED), m) for the kernels
+PACKED = ("p6", "p7", "p8", "p9", "p10", "p11", "p12", "p13", "p14", "p15", "ra", "scale", "y_re", "y_im",
+          "inv_td0p", "inv_td0pp", "inv_tq0p", "inv_tq0pp", "inv_2h", "d", "m_exc", "m_gov", "m_tr", "m_tb",
+          "inv_tr", "inv_tb", "inv_ta", "ka", "lead", "efd_max", "efd_min", "r_inv", "tmax", "wf", "g1", "g3",
+          "inv_ts", "inv_tcg", "inv_t5")
+(P6, P7, P8, P9, P10, P11, P12, P13, P14, P15, RA, SCALE, Y_RE, Y_IM, INV_TD0P, INV_TD0PP, INV_TQ0P, INV_TQ0PP,
+ INV_2H, D, M_EXC, M_GOV, M_TR, M_TB, INV_TR, INV_TB, INV_TA, KA, LEAD, EFD_MAX, EFD_MIN, R_INV, TMAX, WF, G1,
+ G3, INV_TS, INV_TCG, INV_T5) = range(len(PACKED))
+#: rows of MachineReferences.packed
+V_REF, P_REF, EFD0 = range(3)
 
 
 @dataclass(frozen=True)
@@ -149,6 +161,8 @@ class MachineArrays:
         self.inv_tb = 1.0 / np.where(self.tb > 0, self.tb, 1.0)
         self.inv_ta = 1.0 / self.ta
         self.inv_ts, self.inv_tcg, self.inv_t5 = 1.0 / self.ts, 1.0 / self.tcg, 1.0 / self.t5
+        self.y_re, self.y_im = self.y_sys.real, self.y_sys.imag
+        self.packed = np.array([getattr(self, name) for name in PACKED], dtype=float).reshape(len(PACKED), self.n)
 
 
 @dataclass
@@ -159,76 +173,128 @@ class MachineReferences:
     p_ref: np.ndarray
     efd0: np.ndarray
 
+    @property
+    def packed(self):
+        """Rows V_REF, P_REF, EFD0 as one float array (3, m), for the kernels."""
+        return np.array([self.v_ref, self.p_ref, self.efd0], dtype=float).reshape(3, -1)
 
-def subtransient_flux(x, p: MachineArrays):
-    """psi"_d = p9 E'q + p10 psi_kd, psi"_q = p14 E'd + p15 psi_kq (mac_sub flag 1) [pu]."""
-    return p.p9 * x[EQP] + p.p10 * x[PSIKD], p.p14 * x[EDP] + p.p15 * x[PSIKQ]
+
+@jit
+def flux_behind_subtransient(x, j, pk):
+    """psi" of machine j in the network frame: e^{j delta} (psi"_d + j psi"_q), with
+    psi"_d = p9 E'q + p10 psi_kd, psi"_q = p14 E'd + p15 psi_kq (mac_sub flag 1) [pu]."""
+    return np.exp(1j * x[DELTA, j]) * complex(pk[P9, j] * x[EQP, j] + pk[P10, j] * x[PSIKD, j],
+                                              pk[P14, j] * x[EDP, j] + pk[P15, j] * x[PSIKQ, j])
 
 
-def flux_behind_subtransient(x, p: MachineArrays):
-    """psi" in the network frame: psi_re + j psi_im = e^{j delta} (psi"_d + j psi"_q) (mac_sub flag 1)."""
-    psidpp, psiqpp = subtransient_flux(x, p)
-    return np.exp(1j * x[DELTA]) * (psidpp + 1j * psiqpp)
+@jit
+def norton_currents(x, pk):
+    """Norton source current psi" / ((r_a + j x"d) mac_pot1) of every machine, system base
+    [pu] (complex (m,))."""
+    out = np.empty(x.shape[1], dtype=np.complex128)
+    for j in range(x.shape[1]):
+        out[j] = flux_behind_subtransient(x, j, pk) * complex(pk[Y_RE, j], pk[Y_IM, j])
+    return out
 
 
 def norton_current(x, p: MachineArrays):
-    """Norton source current psi" / ((r_a + j x"d) mac_pot1) on the system base [pu]."""
-    return flux_behind_subtransient(x, p) * p.y_sys
+    """norton_currents for states x (12, m) of machines p."""
+    return norton_currents(np.ascontiguousarray(x, dtype=float), p.packed)
 
 
-def mechanical_power(x, p: MachineArrays, refs: MachineReferences):
-    """P_m = tg3 + (T4/T5)(tg2 + (T3/Tc) tg1) (tg.m), or the held value [pu, machine base]."""
-    pm_gov = x[TG3] + p.g3 * (x[TG2] + p.g1 * x[TG1])
-    return np.where(p.has_gov, pm_gov, refs.p_ref)
+@jit
+def mechanical_power(x, j, pk, refs):
+    """P_m of machine j: tg3 + (T4/T5)(tg2 + (T3/Tc) tg1) (tg.m), or the held value [pu, machine base]."""
+    m_gov = pk[M_GOV, j]
+    return (x[TG3, j] + pk[G3, j] * (x[TG2, j] + pk[G1, j] * x[TG1, j])) * m_gov + refs[P_REF, j] * (1.0 - m_gov)
 
 
-def field_voltage(x, p: MachineArrays, refs: MachineReferences):
-    """E_fd in force: the exciter state clamped to its limits (smpexc), or the held value."""
-    return np.where(p.has_exc, np.clip(x[EFD], p.efd_min, p.efd_max), refs.efd0)
+@jit
+def field_voltage(x, j, pk, refs):
+    """E_fd in force on machine j: the exciter state clamped to its limits (smpexc), or the held value."""
+    m_exc = pk[M_EXC, j]
+    return min(max(x[EFD, j], pk[EFD_MIN, j]), pk[EFD_MAX, j]) * m_exc + refs[EFD0, j] * (1.0 - m_exc)
+
+
+@jit
+def machine_rates(x, j, v, pk, refs, dx):
+    """dx/dt of machine j into dx (12,), its states in column j of x, at terminal voltage v
+    (complex, network frame); returns s_e = P_e + jQ_e [pu, system base].
+
+    Rotor: mac_sub flag 2 (no saturation); exciter: smpexc flag 2 (non-windup E_fd);
+    governor: tg flag 2. Time constants as precomputed inverses; an absent exciter or governor
+    is masked by its 0/1 factor (rows M_EXC, M_GOV, M_TR, M_TB of MachineArrays.packed).
+    """
+    e = np.exp(1j * x[DELTA, j])
+    cur = (flux_behind_subtransient(x, j, pk) - v) * complex(pk[Y_RE, j], pk[Y_IM, j])   # generator current, system base
+    c = cur * (1j * np.conj(e)) * pk[SCALE, j]                  # Park frame (PST rot), machine base
+    curdg, curqg = c.real, c.imag
+    m_exc, m_gov = pk[M_EXC, j], pk[M_GOV, j]
+    efd = field_voltage(x, j, pk, refs)
+    eqp, psikd, edp, psikq = x[EQP, j], x[PSIKD, j], x[EDP, j], x[PSIKQ, j]
+    dx[EQP] = (efd - eqp - pk[P6, j] * (eqp - psikd) - pk[P7, j] * curdg) * pk[INV_TD0P, j]
+    dx[PSIKD] = (eqp - psikd - pk[P8, j] * curdg) * pk[INV_TD0PP, j]
+    dx[EDP] = (-edp - pk[P11, j] * (edp - psikq) - pk[P12, j] * curqg) * pk[INV_TQ0P, j]
+    dx[PSIKQ] = (edp - psikq - pk[P13, j] * curqg) * pk[INV_TQ0PP, j]
+    s_e = v * np.conj(cur)                                      # electrical output, system base
+    te = s_e.real * pk[SCALE, j] + pk[RA, j] * (curdg * curdg + curqg * curqg)   # air-gap torque, machine base
+    tg1, tg2, tg3 = x[TG1, j], x[TG2, j], x[TG3, j]
+    g1, g3 = pk[G1, j], pk[G3, j]
+    pm = mechanical_power(x, j, pk, refs)
+    dw = x[OMEGA, j] - 1.0
+    dx[DELTA] = W_BASE * dw
+    dx[OMEGA] = (pm - te - pk[D, j] * dw) * pk[INV_2H, j]
+    # exciter (smpexc): transducer, lead-lag, E_fd with non-windup limits
+    vt = abs(v)
+    m_tr, m_tb = pk[M_TR, j], pk[M_TB, j]
+    v_tr = x[V_TR, j] * m_tr + vt * (1.0 - m_tr)
+    dx[V_TR] = (vt - x[V_TR, j]) * pk[INV_TR, j] * m_tr
+    err = refs[V_REF, j] - v_tr
+    dx[V_AS] = (err - x[V_AS, j]) * pk[INV_TB, j] * m_tb
+    v_a = err + m_tb * (1.0 - pk[LEAD, j]) * (x[V_AS, j] - err)
+    defd = (pk[KA, j] * v_a - x[EFD, j]) * pk[INV_TA, j]
+    held = (x[EFD, j] >= pk[EFD_MAX, j] and defd > 0) or (x[EFD, j] <= pk[EFD_MIN, j] and defd < 0)
+    dx[EFD] = 0.0 if held else defd * m_exc
+    # governor (tg)
+    demand = min(max(refs[P_REF, j] + (pk[WF, j] - x[OMEGA, j]) * pk[R_INV, j], 0.0), pk[TMAX, j])
+    dx[TG1] = (demand - tg1) * pk[INV_TS, j] * m_gov
+    dx[TG2] = ((1.0 - g1) * tg1 - tg2) * pk[INV_TCG, j] * m_gov
+    dx[TG3] = ((tg2 + g1 * tg1) * (1.0 - g3) - tg3) * pk[INV_T5, j] * m_gov
+    return s_e
+
+
+@jit
+def rates_and_power(x, v, pk, refs, dx, s_e):
+    """machine_rates of every machine: dx (12, m) and s_e (m,) filled."""
+    dj = np.empty(N_STATES)
+    for j in range(x.shape[1]):
+        s_e[j] = machine_rates(x, j, v[j], pk, refs, dj)
+        dx[:, j] = dj
+
+
+#: rows of `output_columns`, the Machines message fields (architecture 4)
+OUTPUT_FIELDS = ("angle_rad", "speed_pu", "p_mw", "q_mvar", "efd_pu", "pm_pu")
+
+
+@jit
+def output_columns(x, v, pk, refs, system_mva, out):
+    """OUTPUT_FIELDS rows of out (6, m): rotor angle [rad], speed [pu], electrical P, Q [MW,
+    Mvar], E_fd and P_m [pu, machine base], at terminal voltages v."""
+    dj = np.empty(N_STATES)
+    for j in range(x.shape[1]):
+        s_e = machine_rates(x, j, v[j], pk, refs, dj)
+        out[0, j], out[1, j] = x[DELTA, j], x[OMEGA, j]
+        out[2, j], out[3, j] = s_e.real * system_mva, s_e.imag * system_mva
+        out[4, j], out[5, j] = field_voltage(x, j, pk, refs), mechanical_power(x, j, pk, refs)
 
 
 def derivatives(x, v, p: MachineArrays, refs: MachineReferences):
-    """dx/dt (12, m) at terminal voltages v (complex (m,), pu, network frame).
-
-    Rotor: mac_sub flag 2 (no saturation); exciter: smpexc flag 2 (non-windup E_fd);
-    governor: tg flag 2. Returns (dx, s_e) with s_e = P_e + jQ_e [pu, system base].
-    Written for speed on small arrays (this is the grid's hot path): time constants as
-    precomputed inverses, absent exciter/governor parts masked by precomputed 0/1 factors.
-    """
-    e = np.exp(1j * x[DELTA])
-    psidpp = p.p9 * x[EQP] + p.p10 * x[PSIKD]
-    psiqpp = p.p14 * x[EDP] + p.p15 * x[PSIKQ]
-    cur = (e * (psidpp + 1j * psiqpp) - v) * p.y_sys             # generator current, system base
-    c = cur * (1j * np.conj(e)) * p.scale                        # Park frame (PST rot), machine base
-    curdg, curqg = c.real, c.imag
-    efd = np.minimum(np.maximum(x[EFD], p.efd_min), p.efd_max) * p.m_exc + refs.efd0 * (1.0 - p.m_exc)
-    dx = np.empty_like(x)
-    dx[EQP] = (efd - x[EQP] - p.p6 * (x[EQP] - x[PSIKD]) - p.p7 * curdg) * p.inv_td0p
-    dx[PSIKD] = (x[EQP] - x[PSIKD] - p.p8 * curdg) * p.inv_td0pp
-    dx[EDP] = (-x[EDP] - p.p11 * (x[EDP] - x[PSIKQ]) - p.p12 * curqg) * p.inv_tq0p
-    dx[PSIKQ] = (x[EDP] - x[PSIKQ] - p.p13 * curqg) * p.inv_tq0pp
-    s_e = v * np.conj(cur)                                       # electrical output, system base
-    te = s_e.real * p.scale + p.ra * (curdg * curdg + curqg * curqg)   # air-gap torque, machine base
-    tg_pm = x[TG3] + p.g3 * (x[TG2] + p.g1 * x[TG1])
-    pm = tg_pm * p.m_gov + refs.p_ref * (1.0 - p.m_gov)
-    dw = x[OMEGA] - 1.0
-    dx[DELTA] = W_BASE * dw
-    dx[OMEGA] = (pm - te - p.d * dw) * p.inv_2h
-    # exciter (smpexc): transducer, lead-lag, E_fd with non-windup limits
-    vt = np.abs(v)
-    v_tr = x[V_TR] * p.m_tr + vt * (1.0 - p.m_tr)
-    dx[V_TR] = (vt - x[V_TR]) * p.inv_tr * p.m_tr
-    err = refs.v_ref - v_tr
-    dx[V_AS] = (err - x[V_AS]) * p.inv_tb * p.m_tb
-    v_a = err + p.m_tb * (1.0 - p.lead) * (x[V_AS] - err)
-    defd = (p.ka * v_a - x[EFD]) * p.inv_ta
-    held = ((x[EFD] >= p.efd_max) & (defd > 0)) | ((x[EFD] <= p.efd_min) & (defd < 0))
-    dx[EFD] = defd * p.m_exc * ~held
-    # governor (tg)
-    demand = np.minimum(np.maximum(refs.p_ref + (p.wf - x[OMEGA]) * p.r_inv, 0.0), p.tmax)
-    dx[TG1] = (demand - x[TG1]) * p.inv_ts * p.m_gov
-    dx[TG2] = ((1.0 - p.g1) * x[TG1] - x[TG2]) * p.inv_tcg * p.m_gov
-    dx[TG3] = ((x[TG2] + p.g1 * x[TG1]) * (1.0 - p.g3) - x[TG3]) * p.inv_t5 * p.m_gov
+    """dx/dt (12, m) at terminal voltages v (complex (m,), pu, network frame): machine_rates of
+    every machine. Returns (dx, s_e) with s_e = P_e + jQ_e [pu, system base]."""
+    dx = np.empty((N_STATES, p.n))
+    s_e = np.empty(p.n, dtype=complex)
+    rates_and_power(np.ascontiguousarray(x, dtype=float), np.asarray(v, dtype=complex), p.packed, refs.packed,
+                    dx, s_e)
     return dx, s_e
 
 

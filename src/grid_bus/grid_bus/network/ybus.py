@@ -7,6 +7,7 @@ pu on the system base.
 import numpy as np
 import scipy.sparse as sp
 
+from grid_bus.jit import jit
 from grid_bus.network.case import NetworkCase
 
 
@@ -42,12 +43,27 @@ def build_ybus(n_bus: int, branches: BranchArrays, closed, shunt_y) -> sp.csc_ma
 
 
 def branch_flows(v, branches: BranchArrays, closed):
-    """Complex power into each branch at its from and to ends, S = V conj(I) [pu]; 0 if open."""
-    vf, vt = v[branches.f], v[branches.t]
-    i_f = branches.yff * vf + branches.yft * vt
-    i_t = branches.ytf * vf + branches.ytt * vt
-    on = np.asarray(closed, dtype=bool)
-    return np.where(on, vf * np.conj(i_f), 0.0), np.where(on, vt * np.conj(i_t), 0.0)
+    """Complex power into each branch at its from and to ends, S = V conj(I) [pu]; 0 if open.
+
+    v : complex (n_bus,) or (n_rec, n_bus) with closed (n_branch,) or (n_rec, n_branch)."""
+    v2 = np.atleast_2d(np.asarray(v, dtype=complex))
+    on = np.broadcast_to(np.asarray(closed, dtype=bool), (v2.shape[0], branches.f.size))
+    s_from = np.empty((v2.shape[0], branches.f.size), dtype=complex)
+    s_to = np.empty_like(s_from)
+    _flows(v2, branches.f, branches.t, branches.yff, branches.yft, branches.ytf, branches.ytt, on, s_from, s_to)
+    return (s_from[0], s_to[0]) if np.ndim(v) == 1 else (s_from, s_to)
+
+
+@jit
+def _flows(v, f, t, yff, yft, ytf, ytt, on, s_from, s_to):
+    for r in range(v.shape[0]):
+        for b in range(f.size):
+            if on[r, b]:
+                vf, vt = v[r, f[b]], v[r, t[b]]
+                s_from[r, b] = vf * np.conj(yff[b] * vf + yft[b] * vt)
+                s_to[r, b] = vt * np.conj(ytf[b] * vf + ytt[b] * vt)
+            else:
+                s_from[r, b] = s_to[r, b] = 0.0
 
 
 def shunt_admittances(case: NetworkCase) -> np.ndarray:

@@ -13,7 +13,33 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from grid_bus.jit import jit
 from wind_emulator.model import wind_generator as wg
+
+_thevenin_weights = jit(wg.thevenin_weights)
+
+
+@jit
+def rk4_step(x, vth, zth, dvth, h, p_aero, t_brake, pk):
+    """x (6, n) advanced by h with classical RK4, each device against its Thevenin equivalent
+    (Vth + dVth tau, Zth): in every stage the terminal voltage is solved from it
+    (V = a Vth + b E', wind_generator.thevenin_weights), then wind_generator.device_rates."""
+    n = x.shape[1]
+    a = np.empty(n, dtype=np.complex128)
+    b = np.empty(n, dtype=np.complex128)
+    for j in range(n):
+        a[j], b[j] = _thevenin_weights(zth[j], complex(pk[wg.Y_RE, j], pk[wg.Y_IM, j]))
+    ks = np.empty((4, wg.N_STATES, n))
+    xs = x.copy()
+    for stage in range(4):
+        tau = 0.0 if stage == 0 else (h if stage == 3 else 0.5 * h)
+        if stage:
+            xs[:] = x + tau * ks[stage - 1]
+        k = ks[stage]
+        for j in range(n):
+            v = a[j] * (vth[j] + dvth[j] * tau) + b[j] * complex(xs[wg.E_D, j], xs[wg.E_Q, j])
+            wg.device_rates(xs, j, v, p_aero[j], t_brake[j], pk, k)
+    return x + (h / 6.0) * (ks[0] + 2.0 * ks[1] + 2.0 * ks[2] + ks[3])
 
 
 @dataclass
@@ -58,6 +84,7 @@ class DeviceHalf:
     ramps: list = field(default_factory=list)
     brakes: list = field(default_factory=list)
     rhs_evaluations: int = 0
+    _held: wg.DeviceInputs | None = None  # the inputs while no ramp or pulse is pending (they cannot change)
 
     @classmethod
     def at_steady_state(cls, params, v, wind_mps):
@@ -68,13 +95,17 @@ class DeviceHalf:
 
     def schedule_wind(self, device: int, wind_mps: float, ramp_steps: int, at_step: int):
         self.ramps.append(WindRamp(device, at_step, max(int(ramp_steps), 0), float(wind_mps)))
+        self._held = None
 
     def schedule_brake(self, device: int, torque_pu: float, duration_steps: int, at_step: int):
         self.brakes.append(BrakePulse(device, at_step, at_step + int(duration_steps), float(torque_pu)))
+        self._held = None
 
     def inputs_at(self, k: int) -> wg.DeviceInputs:
         """Inputs held over step k: wind (ramps evaluated at t_k), P_aero by the table rule
         (model.md 5), brake torque of the pulses in force."""
+        if self._held is not None:
+            return self._held
         for r in self.ramps:
             if r.start_step == k and np.isnan(r.start_mps):
                 r.start_mps = float(self.wind_mps[r.device])
@@ -88,7 +119,10 @@ class DeviceHalf:
                 brake[b.device] += b.torque_pu
         self.brakes = [b for b in self.brakes if b.end_step > k]
         p_aero = self._p_aero_cache(self.wind_mps)
-        return wg.DeviceInputs(p_aero, brake, self.wind_mps.copy())
+        u = wg.DeviceInputs(p_aero, brake, self.wind_mps.copy())
+        if not self.ramps and not self.brakes:
+            self._held = u
+        return u
 
     def _p_aero_cache(self, wind):
         key = wind.tobytes()
@@ -100,31 +134,23 @@ class DeviceHalf:
         """Norton current and admittance of every device on the system base (complex (n,))."""
         return wg.norton_source(self.x, self.params), self.params.y_norton_sys
 
-    def exchange(self, cmd: StepInput):
-        """Outputs at t_k (dict of arrays) and, if cmd.integrate, advance to t_(k+1).
+    def exchange(self, cmd: StepInput, out=None):
+        """Outputs at t_k and, if cmd.integrate, advance to t_(k+1).
 
-        Returns (outputs, source_i): source_i is the Norton current after the exchange.
+        Returns (outputs, source_i): outputs (len(wg.OUTPUT_FIELDS), n), rows wg.OUT[field],
+        written into `out` if given; source_i the Norton current after the exchange.
         """
         if cmd.step != self.step:
             raise ValueError(f"device half is at step {self.step}, got an exchange for step {cmd.step}")
         u = self.inputs_at(cmd.step)
-        out = wg.outputs(self.x, cmd.v, u, self.params)
+        out = wg.output_array(self.x, cmd.v, u, self.params, out)
         if cmd.integrate:
             self.x = self._rk4(cmd, u)
             self.step += 1
         return out, wg.norton_source(self.x, self.params)
 
     def _rk4(self, cmd: StepInput, u):
-        p, h = self.params, cmd.h
-
-        def f(tau, x):
-            v = wg.terminal_voltage_from_thevenin(x, cmd.vth + cmd.dvth * tau, cmd.zth, p)
-            return wg.derivatives(x, v, u, p)
-
-        x = self.x
-        k1 = f(0.0, x)
-        k2 = f(0.5 * h, x + 0.5 * h * k1)
-        k3 = f(0.5 * h, x + 0.5 * h * k2)
-        k4 = f(h, x + h * k3)
         self.rhs_evaluations += 4
-        return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        return rk4_step(self.x, np.asarray(cmd.vth, dtype=complex), np.asarray(cmd.zth, dtype=complex),
+                        np.asarray(cmd.dvth, dtype=complex), float(cmd.h), u.p_aero_pu, u.t_brake_pu,
+                        self.params.packed)

@@ -113,20 +113,22 @@ def two_inertia_natural_frequency_hz(h1_s, h2_s, k_pu):
     return math.sqrt(W_BASE * k_pu * (1.0 / (2.0 * h1_s) + 1.0 / (2.0 * h2_s))) / (2.0 * math.pi)
 
 
-def drive_train_derivatives(x, tw_pu, te_pu, tbrake_pu, p: DriveTrainPu):
-    """Time derivatives of (theta1, w1, theta2, w2), eq. (1) in the pu form of model.md 2.4,
-    or eq. (9) where p.one_inertia (then w1 = w2 = w and theta1 = theta2 are kept equal).
+def shaft_torque_pu(th1, th2, w1, w2, k_pu, d_pu):
+    """Blade spring + damper torque K_pu (theta1 - theta2) + D_pu (w1 - w2), eq. (1) [pu torque]."""
+    return k_pu * (th1 - th2) + d_pu * (w1 - w2)
 
-    x : ndarray (4, n)  theta1 [rad_e], w1 [pu], theta2 [rad_e], w2 [pu]
-    tw_pu, te_pu, tbrake_pu : ndarray (n,)  wind torque on the tips, generator electrical torque
-        (generator convention), brake torque on the inner inertia [pu, device base]
-    Returns ndarray (4, n) [rad_e/s, pu/s, rad_e/s, pu/s].
-    """
-    th1, w1, th2, w2 = x
-    shaft = p.k_pu * (th1 - th2) + p.d_pu * (w1 - w2)          # spring + damper torque [pu]
-    dw1 = (tw_pu - shaft) / (2.0 * p.h1_s)
-    dw2 = (shaft - te_pu - tbrake_pu) / (2.0 * p.h2_s)
-    dw_one = (tw_pu - te_pu - tbrake_pu) / (2.0 * (p.h1_s + p.h2_s))   # eq. (9)
-    dw1 = np.where(p.one_inertia, dw_one, dw1)
-    dw2 = np.where(p.one_inertia, dw_one, dw2)
-    return np.array([W_BASE * (w1 - 1.0), dw1, W_BASE * (w2 - 1.0), dw2])
+
+def two_inertia_accelerations(tw_pu, te_pu, tbrake_pu, shaft_pu, h1_s, h2_s):
+    """(dw1/dt, dw2/dt) of eq. (1) in pu [pu/s]: 2H1 dw1/dt = T_w - T_shaft on the blade tips,
+    2H2 dw2/dt = T_shaft - T_e - T_brake on the hub + generator (T_e generator convention)."""
+    return (tw_pu - shaft_pu) / (2.0 * h1_s), (shaft_pu - te_pu - tbrake_pu) / (2.0 * h2_s)
+
+
+def one_inertia_acceleration(tw_pu, te_pu, tbrake_pu, h1_s, h2_s):
+    """dw/dt of the one-inertia model, eq. (9): 2(H1 + H2) dw/dt = T_w - T_e - T_brake [pu/s]."""
+    return (tw_pu - te_pu - tbrake_pu) / (2.0 * (h1_s + h2_s))
+
+
+def angle_rate(w_pu):
+    """d theta / dt = w_b (w - 1) [rad_e/s]: angles are measured in the synchronous frame."""
+    return W_BASE * (w_pu - 1.0)

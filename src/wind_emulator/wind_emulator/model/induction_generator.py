@@ -49,13 +49,19 @@ def open_circuit_time_constant(xm, xr, rr):
     return (xr + xm) / (W_BASE * rr)
 
 
-def stator_current(e, v, rs, x_tr):
-    """Stator current behind the transient impedance, eq. (6c): V - E' = (R_s + jX') i.
+def transient_admittance(rs, x_tr):
+    """y' = 1 / (R_s + jX'), the admittance behind which E' acts [pu, machine base]."""
+    return 1.0 / (rs + 1j * x_tr)
 
-    e, v : complex ndarray (n,)  E', terminal voltage [pu, machine base]
+
+def stator_current(e, v, y_tr):
+    """Stator current behind the transient impedance, eq. (6c): V - E' = (R_s + jX') i, i.e.
+    i = (V - E') y' with y' = transient_admittance(R_s, X').
+
+    e, v : complex  E', terminal voltage [pu, machine base]
     Returns the motor-convention current i = i_d + j i_q [pu] (into the machine).
     """
-    return (v - e) / (rs + 1j * x_tr)
+    return (v - e) * y_tr
 
 
 def flux_derivatives(e, i, s, x, x_tr, t0_tr):
@@ -68,8 +74,9 @@ def flux_derivatives(e, i, s, x, x_tr, t0_tr):
     Returned as one complex array dE'_d/dt + j dE'_q/dt.
     """
     dx = x - x_tr
-    de_d = -(e.real + dx * i.imag) / t0_tr + s * W_BASE * e.imag
-    de_q = -(e.imag - dx * i.real) / t0_tr - s * W_BASE * e.real
+    inv_t0 = 1.0 / t0_tr
+    de_d = -(e.real + dx * i.imag) * inv_t0 + s * W_BASE * e.imag
+    de_q = -(e.imag - dx * i.real) * inv_t0 - s * W_BASE * e.real
     return de_d + 1j * de_q
 
 

@@ -8,14 +8,15 @@ device base n x S_gen (n turbines of rating S_gen), network quantities on the 10
 base; the terminal bus's base kV is the generator's rated voltage.
 """
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
-from wind_emulator.model import aero
-from wind_emulator.model.drive_train import THETA1, THETA2, W1, W2, DriveTrainPu, drive_train_derivatives
-from wind_emulator.model.induction_generator import (electrical_torque, flux_derivatives,
-                                                     open_circuit_time_constant, stator_current,
-                                                     steady_state, synchronous_reactance,
+from grid_bus.jit import jit
+from wind_emulator.model import aero, drive_train as dt, induction_generator as ig
+from wind_emulator.model.drive_train import THETA1, THETA2, W1, W2, DriveTrainPu
+from wind_emulator.model.induction_generator import (electrical_torque, open_circuit_time_constant, steady_state,
+                                                     synchronous_reactance, transient_admittance,
                                                      transient_reactance)
 from wind_emulator.model.per_unit import SYSTEM_MVA
 from wind_emulator.model.turbine import GeneratorData, TurbineData, drive_train_pu_values
@@ -24,6 +25,18 @@ E_D, E_Q = 4, 5
 N_STATES = 6
 STATE_NAMES = ("theta1_rad", "w1_pu", "theta2_rad", "w2_pu", "e_d_pu", "e_q_pu")
 MODELS = ("two_inertia", "one_inertia")
+
+#: rows of WindGeneratorParams.packed (the parameters as one float array (N_PACKED, n), which is
+#: what the compiled kernels take): drive train, circuit, Norton admittance on the system base
+H1, H2, K, D, ONE_INERTIA, X_SYN, X_TR, T0_TR, YTR_RE, YTR_IM, Y_RE, Y_IM = range(12)
+N_PACKED = 12
+
+#: rows of the output array (DeviceState fields, architecture 4, then the terminal voltage and
+#: current): what `outputs` returns, one column per device
+OUTPUT_FIELDS = ("p_mw", "q_mvar", "p_pu", "q_pu", "v_pu", "generator_speed_pu", "blade_tip_speed_pu",
+                 "slip", "electrical_torque_pu", "aero_torque_pu", "shaft_twist_rad", "e_d_pu", "e_q_pu",
+                 "wind_mps", "p_aero_mw", "v_re_pu", "v_im_pu", "i_re_pu", "i_im_pu")
+OUT = {name: row for row, name in enumerate(OUTPUT_FIELDS)}
 
 
 @dataclass(frozen=True)
@@ -63,15 +76,31 @@ class WindGeneratorParams:
     def n(self):
         return len(self.names)
 
-    @property
+    @cached_property
     def device_mva(self):
         """Device base n x S_gen [MVA]."""
         return self.n_turbines * self.rated_mva
 
-    @property
+    @cached_property
+    def y_transient(self):
+        """y' = 1/(R_s + jX') on the device base [pu]."""
+        return transient_admittance(self.rs, self.x_tr)
+
+    @cached_property
     def y_norton_sys(self):
         """Norton admittance n/(R_s + jX') x S_gen/100 MVA on the system base [pu]."""
-        return (self.device_mva / SYSTEM_MVA) / (self.rs + 1j * self.x_tr)
+        return (self.device_mva / SYSTEM_MVA) * self.y_transient
+
+    @cached_property
+    def packed(self):
+        """The parameters the kernels use, rows H1 ... Y_IM of this module (float (N_PACKED, n))."""
+        pk = np.empty((N_PACKED, self.n))
+        pk[H1], pk[H2], pk[K], pk[D] = self.drive.h1_s, self.drive.h2_s, self.drive.k_pu, self.drive.d_pu
+        pk[ONE_INERTIA] = self.drive.one_inertia
+        pk[X_SYN], pk[X_TR], pk[T0_TR] = self.x, self.x_tr, self.t0_tr
+        pk[YTR_RE], pk[YTR_IM] = self.y_transient.real, self.y_transient.imag
+        pk[Y_RE], pk[Y_IM] = self.y_norton_sys.real, self.y_norton_sys.imag
+        return pk
 
 
 def build_params(specs) -> WindGeneratorParams:
@@ -124,45 +153,107 @@ class DeviceInputs:
     wind_mps: np.ndarray
 
 
+# the model functions, compiled for the kernels below (their equations stay in their modules)
+_stator_current = jit(ig.stator_current)
+_electrical_torque = jit(ig.electrical_torque)
+_flux_derivatives = jit(ig.flux_derivatives)
+_wind_torque = jit(aero.wind_torque_pu)
+_shaft_torque = jit(dt.shaft_torque_pu)
+_two_inertia = jit(dt.two_inertia_accelerations)
+_one_inertia = jit(dt.one_inertia_acceleration)
+_angle_rate = jit(dt.angle_rate)
+
+
+@jit
+def device_rates(x, j, v, p_aero, t_brake, pk, dx):
+    """dx[:, j] = dx/dt of device j, its states x[:, j], at terminal voltage v (complex) [pu]:
+    eq. (1) or (9) for the drive train, (4) for the wind torque, (6a)-(6c) for the generator."""
+    e = complex(x[E_D, j], x[E_Q, j])
+    i = _stator_current(e, v, complex(pk[YTR_RE, j], pk[YTR_IM, j]))
+    te = _electrical_torque(e, i)
+    tw = _wind_torque(p_aero, x[W1, j])
+    if pk[ONE_INERTIA, j] != 0.0:
+        dw1 = dw2 = _one_inertia(tw, te, t_brake, pk[H1, j], pk[H2, j])
+    else:
+        shaft = _shaft_torque(x[THETA1, j], x[THETA2, j], x[W1, j], x[W2, j], pk[K, j], pk[D, j])
+        dw1, dw2 = _two_inertia(tw, te, t_brake, shaft, pk[H1, j], pk[H2, j])
+    de = _flux_derivatives(e, i, 1.0 - x[W2, j], pk[X_SYN, j], pk[X_TR, j], pk[T0_TR, j])
+    dx[THETA1, j], dx[W1, j], dx[THETA2, j], dx[W2, j] = _angle_rate(x[W1, j]), dw1, _angle_rate(x[W2, j]), dw2
+    dx[E_D, j], dx[E_Q, j] = de.real, de.imag
+
+
+@jit
+def _rates_all(x, v, p_aero, t_brake, pk, dx):
+    for j in range(x.shape[1]):
+        device_rates(x, j, v[j], p_aero[j], t_brake[j], pk, dx)
+
+
 def derivatives(x, v, u: DeviceInputs, p: WindGeneratorParams):
-    """dx/dt (6, n) at terminal voltage v (complex (n,)) [pu]: eq. (1)/(9), (4), (6a)-(6c)."""
-    e = x[E_D] + 1j * x[E_Q]
-    i = stator_current(e, v, p.rs, p.x_tr)
-    te = electrical_torque(e, i)
-    tw = aero.wind_torque_pu(u.p_aero_pu, x[W1])
-    dx = np.empty_like(x)
-    dx[:4] = drive_train_derivatives(x[:4], tw, te, u.t_brake_pu, p.drive)
-    de = flux_derivatives(e, i, 1.0 - x[W2], p.x, p.x_tr, p.t0_tr)
-    dx[E_D], dx[E_Q] = de.real, de.imag
+    """dx/dt (6, n) at terminal voltages v (complex (n,)) [pu]: `device_rates` of every device."""
+    dx = np.empty((N_STATES, p.n))
+    _rates_all(np.ascontiguousarray(x, dtype=float), np.asarray(v, dtype=complex), _f64(u.p_aero_pu),
+               _f64(u.t_brake_pu), p.packed, dx)
     return dx
+
+
+def _f64(a):
+    return np.ascontiguousarray(a, dtype=float)
 
 
 def norton_source(x, p: WindGeneratorParams):
     """Norton current Y_N E' on the system base [pu] (complex (n,)); Y_N = p.y_norton_sys."""
-    return p.y_norton_sys * (x[E_D] + 1j * x[E_Q])
+    return _norton_currents(x, p.packed)
 
 
-def terminal_voltage_from_thevenin(x, vth, zth, p: WindGeneratorParams):
-    """Terminal voltage with the rest of the network as Vth + Zth I_g, I_g = Y_N (E' - V):
-    V = (Vth + Zth Y_N E') / (1 + Zth Y_N) [pu] (complex (n,))."""
-    zy = zth * p.y_norton_sys
-    return (vth + zy * (x[E_D] + 1j * x[E_Q])) / (1.0 + zy)
+@jit
+def _norton_currents(x, pk):
+    out = np.empty(x.shape[1], dtype=np.complex128)
+    for j in range(x.shape[1]):
+        out[j] = complex(pk[Y_RE, j], pk[Y_IM, j]) * complex(x[E_D, j], x[E_Q, j])
+    return out
+
+
+def thevenin_weights(zth, y_norton):
+    """(a, b) with V = a Vth + b E' the terminal voltage of a device whose rest of the network is
+    Vth + Zth I_g, I_g = Y_N (E' - V): a = 1 / (1 + Zth Y_N), b = Zth Y_N a [pu, system base]."""
+    zy = zth * y_norton
+    a = 1.0 / (1.0 + zy)
+    return a, zy * a
+
+
+@jit
+def output_columns(x, v, p_aero, wind, pk, mva, out):
+    """The OUTPUT_FIELDS rows of `out` (len(OUTPUT_FIELDS), n) at states x and terminal
+    voltages v (complex (n,)); generator convention, P and Q on the device base and in MW/Mvar."""
+    for j in range(x.shape[1]):
+        e = complex(x[E_D, j], x[E_Q, j])
+        i = _stator_current(e, v[j], complex(pk[YTR_RE, j], pk[YTR_IM, j]))
+        s_out = -v[j] * np.conj(i)          # power delivered to the grid [pu, device base]
+        out[0, j], out[1, j] = s_out.real * mva[j], s_out.imag * mva[j]
+        out[2, j], out[3, j], out[4, j] = s_out.real, s_out.imag, abs(v[j])
+        out[5, j], out[6, j], out[7, j] = x[W2, j], x[W1, j], 1.0 - x[W2, j]
+        out[8, j], out[9, j] = _electrical_torque(e, i), _wind_torque(p_aero[j], x[W1, j])
+        out[10, j], out[11, j], out[12, j] = x[THETA1, j] - x[THETA2, j], e.real, e.imag
+        out[13, j], out[14, j] = wind[j], p_aero[j] * mva[j]
+        out[15, j], out[16, j], out[17, j], out[18, j] = v[j].real, v[j].imag, i.real, i.imag
+
+
+def output_array(x, v, u: DeviceInputs, p: WindGeneratorParams, out=None):
+    """Outputs as one array (len(OUTPUT_FIELDS), n), rows in OUTPUT_FIELDS order (`OUT[name]`)."""
+    out = np.empty((len(OUTPUT_FIELDS), p.n)) if out is None else out
+    output_columns(np.ascontiguousarray(x, dtype=float), np.asarray(v, dtype=complex), _f64(u.p_aero_pu),
+                   _f64(u.wind_mps), p.packed, _f64(p.device_mva), out)
+    return out
 
 
 def outputs(x, v, u: DeviceInputs, p: WindGeneratorParams) -> dict:
-    """The DeviceState fields (architecture 4) as arrays (n,), generator convention."""
-    e = x[E_D] + 1j * x[E_Q]
-    i = stator_current(e, v, p.rs, p.x_tr)
-    s_out = -v * np.conj(i)             # power delivered to the grid [pu, device base]
-    mva = p.device_mva
-    return dict(
-        p_mw=s_out.real * mva, q_mvar=s_out.imag * mva, p_pu=s_out.real, q_pu=s_out.imag,
-        v_pu=np.abs(v), generator_speed_pu=x[W2].copy(), blade_tip_speed_pu=x[W1].copy(),
-        slip=1.0 - x[W2], electrical_torque_pu=electrical_torque(e, i),
-        aero_torque_pu=aero.wind_torque_pu(u.p_aero_pu, x[W1]), shaft_twist_rad=x[THETA1] - x[THETA2],
-        e_d_pu=x[E_D].copy(), e_q_pu=x[E_Q].copy(), wind_mps=np.asarray(u.wind_mps, dtype=float).copy(),
-        p_aero_mw=u.p_aero_pu * mva, v_re_pu=v.real.copy(), v_im_pu=v.imag.copy(),
-        i_re_pu=i.real.copy(), i_im_pu=i.imag.copy())
+    """The DeviceState fields (architecture 4) as a dict of arrays (n,), generator convention."""
+    return as_dict(output_array(x, v, u, p))
+
+
+def as_dict(out) -> dict:
+    """{field: row} of an output array (views)."""
+    return {name: out[row] for row, name in enumerate(OUTPUT_FIELDS)}
 
 
 def initial_state(v, p_aero_pu, p: WindGeneratorParams):
