@@ -82,5 +82,19 @@ for pkg in grid_bus wind_emulator; do
   install -D -m 644 "$root/src/$pkg/package.xml" "$venv/share/$pkg/package.xml"
 done
 ln -sfn "$venv/lib/wind_emulator/wind-emulator" "$venv/bin/wind-emulator"
+
+# The step kernels are compiled by numba on first use and cached in the packages' __pycache__:
+# compile them once here (about a minute on a fresh clone, a second when cached) so that the
+# first run, and every test process, starts with them ready.
+say "compiling the numba step kernels (cached after the first time)"
+"$vpy" - "$root" <<'PY'
+import sys, time
+from wind_emulator.scenario import load_scenario
+from wind_emulator.simulator import simulate
+t = time.perf_counter()
+for name in ("example1_short", "example4_detailed"):     # an infinite bus; machines and loads
+    simulate(load_scenario(f"{sys.argv[1]}/config/scenarios/{name}.yaml"), duration_s=0.05)
+print(f"setup: step kernels ready ({time.perf_counter() - t:.1f} s)")
+PY
 [ -x "$venv/bin/wind-emulator" ] || { say "$venv/bin/wind-emulator is missing"; exit 1; }
 say "ready: $venv/bin/wind-emulator"

@@ -89,7 +89,6 @@ class GridHalf:
         self.n_dev = len(self.device_names)
         self.device_bus = np.array([self.idx[b] for b in device_buses], dtype=int)
         self.device_y = np.asarray(device_y_sys, dtype=complex)
-        self._device_sources = np.arange(self.n_dev)
         self._no_rate = np.zeros(self.n_dev, dtype=complex)     # dVth/dt on the first step after a switch
         self.machines = sm.MachineArrays(case.machines)
         self.machine_bus = np.array([self.idx[b] for b in self.machines.buses], dtype=int)
@@ -225,7 +224,7 @@ class GridHalf:
         source_i[:self.n_dev] = device_i
         source_i[self.n_dev:] = sm.norton_currents(self.x_m, self.machines.packed)
         v = self._network(source_i)
-        vth, zth = self.solver.thevenin(v, source_i, self._device_sources)
+        vth, zth = self.solver.thevenin(v, source_i, self.n_dev)
         dvth = self._no_rate if self._prev_vth is None else (vth - self._prev_vth) / self.h
         return Solution(v, v[self.device_bus], vth, zth, dvth, source_i)
 
@@ -248,10 +247,11 @@ class GridHalf:
         self._prev_vth = sol.vth
 
     # ---------------------------------------------------------------- outputs
-    def branch_flows(self, v_bus, closed=None):
+    def branch_flows(self, v_bus, closed=None, out=None):
         """(S_from, S_to) into every branch [pu, system base], with the branches in service now or
-        `closed`; v_bus (n_bus,) or recorded rows (n_rec, n_bus) with closed (n_rec, n_branch)."""
-        return branch_flows(v_bus, self.branches, self.closed if closed is None else closed)
+        `closed`; v_bus (n_bus,) or recorded rows (n_rec, n_bus) with closed (n_rec, n_branch);
+        out: the two arrays to fill (optional)."""
+        return branch_flows(v_bus, self.branches, self.closed if closed is None else closed, out)
 
     def machine_outputs(self, sol: Solution) -> dict:
         """Machines message fields as arrays (m,): angle [rad], speed [pu], P, Q [MW, Mvar],

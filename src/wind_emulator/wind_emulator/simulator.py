@@ -5,6 +5,7 @@ The stepper holds the step index, both halves and counters; the loop applies eve
 boundaries (stage 0 before a switch, stage 2 after it) and records. A run returns a
 :class:`RunResult` with time-major arrays.
 """
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 import mmap
 import sys
@@ -48,13 +49,14 @@ class StabilityMonitor:
         self.window = np.zeros((self.hold + 1, params.n))  # slips of the last hold + 1 checks (ring buffer)
         self.checks = 0
 
-    def check(self, grid, out, t_s):
-        """None, or the 'unstable: ...' message; out the device half's output array."""
+    def check(self, grid, x, v, t_s):
+        """None, or the 'unstable: ...' message; x (6, n) and v (n,) the devices' states and
+        terminal voltages at t_s."""
         lost = grid.lost_synchronism()
         if lost is not None:
             return f"unstable: {lost} lost synchronism at t = {t_s:.4f} s (rotor angle more than 180 deg from the centre of inertia)"
-        slip = out[wg.OUT["slip"]]
-        j = _running_away(slip, out[wg.OUT["v_pu"]], self.s_po, self.run, self.window, self.checks, HEALTHY_V_PU)
+        slip = 1.0 - x[wg.W2]
+        j = _running_away(slip, np.abs(v), self.s_po, self.run, self.window, self.checks, HEALTHY_V_PU)
         self.checks += 1
         if j >= 0:
             return (f"unstable: {self.names[j]} lost synchronism at t = {t_s:.4f} s (slip {slip[j]:.4f} beyond "
@@ -102,7 +104,7 @@ class RunResult:
     step: np.ndarray                 # (n_rec,)
     stage: np.ndarray                # (n_rec,)
     t_s: np.ndarray                  # (n_rec,)
-    devices: dict                    # field -> (n_rec, n_dev), DeviceState fields
+    devices: Mapping                 # field -> (n_rec, n_dev), DeviceState fields
     v_bus: np.ndarray                # (n_rec, n_bus) complex [pu]
     s_from: np.ndarray               # (n_rec, n_branch) complex [pu, system base]
     s_to: np.ndarray
@@ -114,21 +116,31 @@ class RunResult:
 
 
 class Recorder:
-    """Rows of a run in buffers allocated once: per recorded exchange the bus voltages, the
-    device outputs (the device half writes them in place, `next_outputs`) and the topology in
-    force (kept once per topology change); `_result` takes the rows and computes the branch
-    flows of all of them at once."""
+    """Rows of a run in buffers allocated once. Per recorded exchange: the bus voltages, the
+    devices' states and terminal voltages at t_k (from which every output field follows,
+    `DeviceOutputs`), the held device inputs (kept once per change) and the topology in force
+    (kept once per change); `_result` takes the rows."""
 
     def __init__(self, n_rows, n_bus, n_dev):
         self.v_bus = _prefaulted((n_rows, n_bus), complex)
-        self.outputs = _prefaulted((n_rows, len(wg.OUTPUT_FIELDS), n_dev), float)
+        self.x = _prefaulted((n_rows, wg.N_STATES, n_dev), float)
+        self.v_dev = _prefaulted((n_rows, n_dev), complex)
+        self.inputs = []                # (first row, DeviceInputs) per change of the held inputs
         self.index = []                 # (step, stage, topology) per row
         self._topology = None
         self._seen = -1
 
-    def next_outputs(self):
-        """Where the device half writes the outputs of the row `add` records next."""
-        return self.outputs[len(self.index)]
+    def add_devices(self, x, v_dev, u: wg.DeviceInputs):
+        """The devices' part of the next row: states at t_k, terminal voltages, held inputs."""
+        row = len(self.index)
+        self.x[row] = x
+        self.v_dev[row] = v_dev
+        if not self.inputs or self.inputs[-1][1] is not u:
+            self.inputs.append((row, u))
+
+    def last_devices(self):
+        """(x, v_dev) of the last row recorded."""
+        return self.x[len(self.index) - 1], self.v_dev[len(self.index) - 1]
 
     def add(self, k, stage, grid: GridHalf, sol):
         if grid.topology_changes != self._seen:
@@ -137,6 +149,43 @@ class Recorder:
             self._topology, self._seen = (grid.closed.copy(), faulted), grid.topology_changes
         self.v_bus[len(self.index)] = sol.v_bus
         self.index.append((k, stage, self._topology))
+
+
+class DeviceOutputs(Mapping):
+    """The DeviceState fields of a run, {field: (n_rec, n_dev)}, computed from the recorded
+    states, terminal voltages and inputs (wind_generator.output_columns, the function the live
+    nodes publish from) on first access, all fields at once."""
+
+    def __init__(self, params, x, v_dev, inputs):
+        self._params, self._x, self._v, self._inputs = params, x, v_dev, inputs
+        self._out = None
+
+    def _all(self):
+        if self._out is None:
+            n_rec = self._x.shape[0]
+            first = np.array([row for row, _ in self._inputs], dtype=np.int64)
+            version = np.searchsorted(first, np.arange(n_rec), side="right") - 1
+            p_aero = np.array([u.p_aero_pu for _, u in self._inputs], dtype=float).reshape(len(first), -1)
+            wind = np.array([u.wind_mps for _, u in self._inputs], dtype=float).reshape(len(first), -1)
+            self._out = _prefaulted((n_rec, len(wg.OUTPUT_FIELDS), self._params.n), float)
+            _output_rows(self._x, self._v, p_aero, wind, version, self._params.packed,
+                         np.ascontiguousarray(self._params.device_mva, dtype=float), self._out)
+        return self._out
+
+    def __getitem__(self, field):
+        return self._all()[:, wg.OUT[field]]
+
+    def __iter__(self):
+        return iter(wg.OUTPUT_FIELDS)
+
+    def __len__(self):
+        return len(wg.OUTPUT_FIELDS)
+
+
+@jit
+def _output_rows(x, v, p_aero, wind, version, pk, mva, out):
+    for r in range(x.shape[0]):
+        wg.output_columns(x[r], v[r], p_aero[version[r]], wind[version[r]], pk, mva, out[r])
 
 
 def _prefaulted(shape, dtype):
@@ -190,14 +239,12 @@ def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
     n_rows = n_steps + 1 + sum(1 for evs in events.values() if any(e.kind not in DEVICE_EVENT_KINDS for e in evs))
     t0 = time.perf_counter()                             # wall_s counts from here: recording, stepping, result
     log, rec = [], Recorder(n_rows, len(grid.bus_ids), params.n)
-    outputs = {}
 
     def exchange(ex):
         sol = ex.solution
-        out, src = dev.exchange(StepInput(ex.step, ex.stage, ex.integrate, h, sol.v_dev, sol.vth, sol.zth, sol.dvth),
-                                out=rec.next_outputs())
-        outputs["last"] = out
-        return src
+        rec.add_devices(dev.x, sol.v_dev, dev.inputs_at(ex.step))
+        return dev.exchange(StepInput(ex.step, ex.stage, ex.integrate, h, sol.v_dev, sol.vth, sol.zth, sol.dvth),
+                            outputs=False)[1]
 
     def on_solution(ex):
         rec.add(ex.step, ex.stage, grid, ex.solution)
@@ -223,7 +270,7 @@ def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
         except SolveError as err:
             status, message = "failed", f"failed at t = {k * h:.4f} s: {err}"
         else:
-            verdict = monitor.check(grid, outputs["last"], k * h)
+            verdict = monitor.check(grid, *rec.last_devices(), k * h)
             if verdict is not None:
                 status, message = "unstable", verdict
             elif not (_all_finite(dev.x) and _all_finite(grid.x_m)):
@@ -246,15 +293,17 @@ def _event(k, h, ev, desc):
 
 def _result(scenario, params, grid, h, rec: Recorder, log, counters, status="finished", message=""):
     n = len(rec.index)
-    v_bus, outputs = rec.v_bus[:n], rec.outputs[:n]                 # outputs (n_rec, field, device)
+    v_bus = rec.v_bus[:n]
     closed = np.array([r[2][0] for r in rec.index])
-    s_from, s_to = grid.branch_flows(v_bus, closed)
+    s_from, s_to = grid.branch_flows(v_bus, closed, out=(_prefaulted(closed.shape, complex),
+                                                        _prefaulted(closed.shape, complex)))
     return RunResult(
         status=status, message=message or f"{n} records", scenario_name=scenario.data.name, h=h,
         device_names=list(params.names), bus_ids=list(grid.bus_ids), branch_ids=list(grid.branches.ids),
         branch_from=list(grid.branches.from_ids), branch_to=list(grid.branches.to_ids),
         step=np.array([r[0] for r in rec.index]), stage=np.array([r[1] for r in rec.index]),
-        t_s=np.array([r[0] for r in rec.index]) * h, devices={f: outputs[:, row] for row, f in enumerate(wg.OUTPUT_FIELDS)},
+        t_s=np.array([r[0] for r in rec.index]) * h,
+        devices=DeviceOutputs(params, rec.x[:n], rec.v_dev[:n], rec.inputs),
         v_bus=v_bus, s_from=s_from, s_to=s_to, closed=closed,
         faulted=np.array([r[2][1] for r in rec.index]), events=log, counters=counters,
         device_meta={n: (b, m, int(nt), float(mva)) for n, b, m, nt, mva in

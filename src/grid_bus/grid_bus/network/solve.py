@@ -139,6 +139,7 @@ class NetworkSolver:
         zjj = np.zeros(self.n_bus, dtype=complex)
         zjj[unknown[cols]] = self.lu.inverse_diagonal(cols)
         self.z_driving = zjj
+        self.z_thevenin = _thevenin_impedances(self.source_bus, self.source_on, self.source_y, zjj)
         self.z_load_cols = self.impedance_columns(self.load_bus)
         self.z_ll = np.ascontiguousarray(self.z_load_cols[self.load_bus])
 
@@ -204,24 +205,30 @@ class NetworkSolver:
                         [za.imag + zb.imag, np.eye(nl) + za.real - zb.real]])
         return np.linalg.inv(jac)
 
-    def thevenin(self, v, source_i, which):
-        """Thevenin (Vth, Zth) of the rest of the network seen by sources `which` (int array).
-
-        A source out of service or at a known-voltage bus sees Zth = 0 and Vth = its bus voltage.
-        """
-        return _thevenin(v, source_i, which, self.source_bus, self.source_on, self.source_y, self.z_driving)
+    def thevenin(self, v, source_i, n):
+        """Thevenin (Vth, Zth) of the rest of the network seen by the first n sources (the
+        devices). Zth is fixed by the topology (kept from `update`); a source out of service or at
+        a known-voltage bus sees Zth = 0 and Vth = its bus voltage."""
+        vth = np.empty(n, dtype=complex)
+        _thevenin_voltages(v, source_i, self.source_bus, self.source_on, self.source_y, self.z_thevenin, vth)
+        return vth, self.z_thevenin[:n]
 
 
 @jit
-def _thevenin(v, source_i, which, source_bus, source_on, source_y, z_driving):
-    """Zth = Z_jj / (1 - Y_N Z_jj), Vth = V_j - Zth I_g, I_g = I_N - Y_N V_j (module docstring)."""
-    vth = np.empty(which.size, dtype=np.complex128)
-    zth = np.empty(which.size, dtype=np.complex128)
-    for n in range(which.size):
-        src = which[n]
-        bus = source_bus[src]
+def _thevenin_impedances(source_bus, source_on, source_y, z_driving):
+    """Zth = Z_jj / (1 - Y_N Z_jj) of every source (module docstring): Z_jj for a source out of
+    service, 0 at a bus of known voltage (Z_jj = 0 there)."""
+    zth = np.empty(source_bus.size, dtype=np.complex128)
+    for src in range(source_bus.size):
         y = source_y[src] if source_on[src] else 0.0
-        zth[n] = z_driving[bus] / (1.0 - y * z_driving[bus])
-        i_g = source_i[src] - y * v[bus] if source_on[src] else 0.0
-        vth[n] = v[bus] - zth[n] * i_g
-    return vth, zth
+        zth[src] = z_driving[source_bus[src]] / (1.0 - y * z_driving[source_bus[src]])
+    return zth
+
+
+@jit
+def _thevenin_voltages(v, source_i, source_bus, source_on, source_y, zth, vth):
+    """Vth = V_j - Zth I_g, I_g = I_N - Y_N V_j (module docstring), for the first vth.size sources."""
+    for src in range(vth.size):
+        bus = source_bus[src]
+        i_g = source_i[src] - source_y[src] * v[bus] if source_on[src] else 0.0
+        vth[src] = v[bus] - zth[src] * i_g

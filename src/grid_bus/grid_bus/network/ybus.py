@@ -42,14 +42,16 @@ def build_ybus(n_bus: int, branches: BranchArrays, closed, shunt_y) -> sp.csc_ma
     return sp.csc_matrix((vals, (rows, cols)), shape=(n_bus, n_bus))
 
 
-def branch_flows(v, branches: BranchArrays, closed):
+def branch_flows(v, branches: BranchArrays, closed, out=None):
     """Complex power into each branch at its from and to ends, S = V conj(I) [pu]; 0 if open.
 
-    v : complex (n_bus,) or (n_rec, n_bus) with closed (n_branch,) or (n_rec, n_branch)."""
+    v : complex (n_bus,) or (n_rec, n_bus) with closed (n_branch,) or (n_rec, n_branch);
+    out : (S_from, S_to) arrays of the result's shape to fill, optional."""
     v2 = np.atleast_2d(np.asarray(v, dtype=complex))
     on = np.broadcast_to(np.asarray(closed, dtype=bool), (v2.shape[0], branches.f.size))
-    s_from = np.empty((v2.shape[0], branches.f.size), dtype=complex)
-    s_to = np.empty_like(s_from)
+    if out is None:
+        out = np.empty((v2.shape[0], branches.f.size), dtype=complex), np.empty((v2.shape[0], branches.f.size), dtype=complex)
+    s_from, s_to = (o.reshape(v2.shape[0], branches.f.size) for o in out)
     _flows(v2, branches.f, branches.t, branches.yff, branches.yft, branches.ytf, branches.ytt, on, s_from, s_to)
     return (s_from[0], s_to[0]) if np.ndim(v) == 1 else (s_from, s_to)
 

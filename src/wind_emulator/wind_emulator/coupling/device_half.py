@@ -29,17 +29,21 @@ def rk4_step(x, vth, zth, dvth, h, p_aero, t_brake, pk):
     b = np.empty(n, dtype=np.complex128)
     for j in range(n):
         a[j], b[j] = _thevenin_weights(zth[j], complex(pk[wg.Y_RE, j], pk[wg.Y_IM, j]))
-    ks = np.empty((4, wg.N_STATES, n))
-    xs = x.copy()
+    k = np.empty((wg.N_STATES, n))           # the stage's derivatives
+    xs = x.copy()                             # the stage's states
+    x_new = x.copy()                          # accumulates x + h/6 (k1 + 2 k2 + 2 k3 + k4)
     for stage in range(4):
         tau = 0.0 if stage == 0 else (h if stage == 3 else 0.5 * h)
-        if stage:
-            xs[:] = x + tau * ks[stage - 1]
-        k = ks[stage]
+        weight = h / 6.0 if stage == 0 or stage == 3 else h / 3.0
+        step_next = 0.5 * h if stage < 2 else h   # the next stage's states: x + step_next k
         for j in range(n):
             v = a[j] * (vth[j] + dvth[j] * tau) + b[j] * complex(xs[wg.E_D, j], xs[wg.E_Q, j])
             wg.device_rates(xs, j, v, p_aero[j], t_brake[j], pk, k)
-    return x + (h / 6.0) * (ks[0] + 2.0 * ks[1] + 2.0 * ks[2] + ks[3])
+        for r in range(wg.N_STATES):
+            for j in range(n):
+                x_new[r, j] += weight * k[r, j]
+                xs[r, j] = x[r, j] + step_next * k[r, j]
+    return x_new
 
 
 @dataclass
@@ -134,16 +138,17 @@ class DeviceHalf:
         """Norton current and admittance of every device on the system base (complex (n,))."""
         return wg.norton_source(self.x, self.params), self.params.y_norton_sys
 
-    def exchange(self, cmd: StepInput, out=None):
+    def exchange(self, cmd: StepInput, outputs=True):
         """Outputs at t_k and, if cmd.integrate, advance to t_(k+1).
 
-        Returns (outputs, source_i): outputs (len(wg.OUTPUT_FIELDS), n), rows wg.OUT[field],
-        written into `out` if given; source_i the Norton current after the exchange.
+        Returns (outputs, source_i): outputs (len(wg.OUTPUT_FIELDS), n), rows wg.OUT[field]
+        (None when not asked for: the offline simulator records the states instead); source_i
+        the Norton current after the exchange.
         """
         if cmd.step != self.step:
             raise ValueError(f"device half is at step {self.step}, got an exchange for step {cmd.step}")
         u = self.inputs_at(cmd.step)
-        out = wg.output_array(self.x, cmd.v, u, self.params, out)
+        out = wg.output_array(self.x, cmd.v, u, self.params) if outputs else None
         if cmd.integrate:
             self.x = self._rk4(cmd, u)
             self.step += 1
