@@ -6,7 +6,8 @@ example, is estimated with alignment padding the serializer does not write, so a
 StepCommand comes back as 100 bytes of which the last 28 are uninitialised. Readers that check
 the length (rosbags: "CDR message size mismatch") reject such a message, so
 ``BagWriter.write`` cuts it to the length computed here. (Bytes taken from a ``raw=True``
-subscription have the exact length already.)
+subscription have the exact length already.) `field_layout` and `encode_rows` use the same
+walk to write many messages of one layout at once (the offline bag writer).
 
 Plain CDR as Fast DDS writes it for ROS 2: a 4-byte encapsulation header, then the fields in
 order, each primitive aligned to its size relative to the end of the header; a string is a
@@ -15,6 +16,8 @@ elements (no alignment when it is empty); a fixed array is its elements.
 """
 import functools
 import struct
+
+import numpy as np
 
 from .errors import BagError
 from .schemas import base_type, fields
@@ -118,3 +121,78 @@ def length_function(type_name: str):
         return end
 
     return length
+
+
+_NUMPY_TYPES = {"bool": "u1", "byte": "u1", "char": "u1", "int8": "i1", "uint8": "u1", "int16": "<i2",
+                "uint16": "<u2", "int32": "<i4", "uint32": "<u4", "float32": "<f4", "int64": "<i8",
+                "uint64": "<u8", "float64": "<f8"}
+
+
+def field_layout(type_name: str, data: bytes) -> dict:
+    """Where the primitive fields of one CDR message of ``type_name`` sit in ``data``.
+
+    Returns {field path: (byte offset in data, numpy dtype, element count)} for every primitive
+    field, fixed array and primitive sequence (nested fields as ``stamp.sec``); string lengths and
+    sequence counts are those of this message, so the layout holds for every message whose
+    strings and sequence lengths are the same (`encode_rows`).
+    """
+    layout = {}
+
+    def walk(name: str, pos: int, prefix: str) -> int:
+        for field_type, field_name in fields(name):
+            base = base_type(field_type)
+            suffix = field_type[len(field_type.split("[", 1)[0]):]
+            fixed = suffix[1:-1] if suffix and suffix[1:-1].isdigit() else None
+            path = prefix + field_name
+            if base in _PRIMITIVE_SIZES and not suffix or fixed and base in _PRIMITIVE_SIZES:
+                size, count = _PRIMITIVE_SIZES[base], int(fixed or 1)
+                pos = (pos + size - 1) & -size
+                layout[path] = (HEADER_SIZE + pos, _NUMPY_TYPES[base], count)
+                pos += size * count
+            elif base == "string" and not suffix:
+                pos = (pos + 3) & -4
+                pos += 4 + _U32(data, HEADER_SIZE + pos)[0]
+            elif suffix and not fixed:
+                pos = (pos + 3) & -4
+                n = _U32(data, HEADER_SIZE + pos)[0]
+                pos += 4
+                if base in _PRIMITIVE_SIZES:
+                    size = _PRIMITIVE_SIZES[base]
+                    if n:
+                        pos = (pos + size - 1) & -size
+                    layout[path] = (HEADER_SIZE + pos, _NUMPY_TYPES[base], n)
+                    pos += size * n
+                elif base == "string":
+                    for _ in range(n):
+                        pos = (pos + 3) & -4
+                        pos += 4 + _U32(data, HEADER_SIZE + pos)[0]
+                else:
+                    raise BagError(f"{name}.{field_name}: sequences of messages have no fixed layout")
+            elif not suffix:
+                pos = walk(base, pos, path + ".")
+            else:
+                raise BagError(f"{name}.{field_name}: arrays of {base} have no fixed layout")
+        return pos
+
+    end = HEADER_SIZE + walk(type_name, 0, "")
+    if end != len(data):
+        raise BagError(f"{type_name}: layout ends at byte {end}, the message has {len(data)}")
+    return layout
+
+
+def encode_rows(type_name: str, prototype: bytes, columns: dict) -> np.ndarray:
+    """CDR bytes of n messages of ``type_name`` that differ from ``prototype`` (exact CDR bytes of
+    one of them) only in the fields of ``columns``: {field path: array (n,) or (n, count)}.
+
+    Returns uint8 (n, len(prototype)): row r is message r, byte for byte what the serializer
+    writes (every message keeps the prototype's strings and sequence lengths).
+    """
+    layout = field_layout(type_name, prototype)
+    n = len(next(iter(columns.values())))
+    rows = np.tile(np.frombuffer(prototype, dtype=np.uint8), (n, 1))
+    for path, values in columns.items():
+        offset, dtype, count = layout[path]
+        values = np.ascontiguousarray(np.asarray(values).astype(dtype, copy=False).reshape(n, count))
+        width = np.dtype(dtype).itemsize * count
+        rows[:, offset:offset + width] = values.view(np.uint8).reshape(n, width)
+    return rows

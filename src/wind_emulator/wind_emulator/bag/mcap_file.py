@@ -21,6 +21,7 @@ import zlib
 from array import array
 from pathlib import Path
 
+import numpy as np
 import zstandard
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
@@ -69,7 +70,7 @@ class McapFileWriter:
         except OSError as err:
             raise BagError(f"{self.path}: cannot create MCAP file: {err.strerror}") from None
         self._offset = 0
-        self._chunk_size = chunk_size
+        self.chunk_size = chunk_size
         self._compressor = zstandard.ZstdCompressor()
         self._chunk = bytearray()
         self._chunk_index: dict[int, array] = {}
@@ -152,7 +153,30 @@ class McapFileWriter:
         index.append(len(chunk))
         chunk += header
         chunk += data
-        if len(chunk) >= self._chunk_size:
+        if len(chunk) >= self.chunk_size:
+            self.flush_chunk()
+
+    def add_records(self, data: bytes, index: dict, start_ns: int, end_ns: int) -> None:
+        """Append pre-encoded MESSAGE records (back to back in ``data``) to the chunk in progress.
+
+        index : {channel id: (log times [ns], byte offsets of the records in data)}, uint64
+        arrays; start_ns, end_ns : the records' log-time range. Written once the chunk is full.
+        """
+        chunk = self._chunk
+        if not chunk:
+            self._chunk_start_ns, self._chunk_end_ns = start_ns, end_ns
+        else:
+            self._chunk_start_ns = min(self._chunk_start_ns, start_ns)
+            self._chunk_end_ns = max(self._chunk_end_ns, end_ns)
+        for channel_id, (times, offsets) in index.items():
+            if channel_id not in self.channel_message_counts:
+                raise BagError(f"{self.path}: channel {channel_id!r} has not been added")
+            pairs = np.empty((len(times), 2), dtype=np.uint64)
+            pairs[:, 0], pairs[:, 1] = times, np.asarray(offsets, dtype=np.uint64) + len(chunk)
+            self._chunk_index.setdefault(channel_id, array("Q")).frombytes(pairs.tobytes())
+            self.channel_message_counts[channel_id] += len(times)
+        chunk += data
+        if len(chunk) >= self.chunk_size:
             self.flush_chunk()
 
     def flush_chunk(self) -> None:

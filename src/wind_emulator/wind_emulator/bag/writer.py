@@ -17,10 +17,13 @@ second (wall clock, checked on every write) the chunk in progress is written too
 ``metadata.yaml`` is rewritten, so its counts are those of the file and at most about a second
 old. ``close()`` writes the summary, the index and the final metadata.yaml.
 """
+import struct
 import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from mcap.opcode import Opcode
+import numpy as np
 import yaml
 from rclpy.serialization import serialize_message
 
@@ -32,6 +35,10 @@ from .metadata import (
     bag_information, dump_information, write_metadata,
 )
 from .schemas import message_definition, split_type_name, topic_type_hash
+
+
+#: opcode, record length, channel id, sequence, log time, publish time of a MESSAGE record
+_RECORD_HEADER = 1 + 8 + 2 + 4 + 8 + 8
 
 
 def message_type_name(message) -> str:
@@ -166,6 +173,40 @@ class BagWriter:
             length = self._serializer_for(topic, message)
         cdr = serialize_message(message)
         self.write_raw(topic, cdr[:length(cdr)], log_time_ns, publish_time_ns)
+
+    def write_rows(self, topics: Sequence, payloads: Sequence, log_time_ns) -> None:
+        """Write n rows of messages at once: row r holds, for each topic in order, the CDR bytes
+        payloads[i][r] (uint8 (n, L_i), e.g. from cdr.encode_rows), all logged (and published)
+        at log_time_ns[r]. The records are laid out as `write_raw` writes them, one chunk at a
+        time, so the file is the same as writing the messages one by one."""
+        log_ns = np.ascontiguousarray(log_time_ns, dtype=np.uint64)
+        n = log_ns.size
+        ids = []
+        for topic in topics:
+            if topic not in self._channel_ids:
+                raise BagError(f"topic {topic}: not added to {self.bag_dir} (call add_topic first)")
+            ids.append(self._channel_ids[topic])
+        widths = [_RECORD_HEADER + p.shape[1] for p in payloads]
+        row_bytes = sum(widths)
+        rows_per_chunk = max(1, self._mcap.chunk_size // row_bytes)
+        times = log_ns.astype("<u8").view(np.uint8).reshape(n, 8)
+        for a in range(0, n, rows_per_chunk):
+            b = min(a + rows_per_chunk, n)
+            block = np.empty((b - a, row_bytes), dtype=np.uint8)
+            index, offset = {}, 0
+            for channel_id, payload, width in zip(ids, payloads, widths):
+                head = block[:, offset:offset + _RECORD_HEADER]
+                head[:, 0] = Opcode.MESSAGE
+                head[:, 1:9] = np.frombuffer(struct.pack("<Q", width - 9), dtype=np.uint8)
+                head[:, 9:11] = np.frombuffer(struct.pack("<H", channel_id), dtype=np.uint8)
+                head[:, 11:15] = 0                                  # sequence
+                head[:, 15:23] = head[:, 23:31] = times[a:b]         # log time, publish time
+                block[:, offset + _RECORD_HEADER:offset + width] = payload[a:b]
+                index[channel_id] = (log_ns[a:b], np.arange(b - a, dtype=np.uint64) * row_bytes + offset)
+                offset += width
+            self._mcap.add_records(block.tobytes(), index, int(log_ns[a:b].min()), int(log_ns[a:b].max()))
+        if time.monotonic() >= self._next_metadata_s:
+            self.flush_metadata()
 
     def _serializer_for(self, topic: str, message):
         """Check the message type against the topic's; returns the CDR length function."""
