@@ -13,7 +13,7 @@ from grid_bus import messages as gm
 from grid_bus.network.case import SYSTEM_MVA
 from grid_bus import qos
 from wind_emulator import messages as dm
-from wind_emulator.bag.cdr import encode_rows, length_function
+from wind_emulator.bag.cdr import RowEncoder, length_function
 from wind_emulator.bag.writer import BagWriter
 from wind_emulator.model import wind_generator as wg
 
@@ -74,37 +74,55 @@ def _write_event(bag, e):
                                              e["requester"]), gm.stamp_ns(e["t_s"]))
 
 
+ROWS_PER_BATCH = 256   #: rows encoded together (bounds the memory of a large park's batch)
+
+
 def _write_rows(bag, result, has_branches, a, b):
-    """Rows [a, b) of the result: bus voltages, branch flows, device states."""
-    t = result.t_s[a:b]
-    ns = np.rint(t * 1e9).astype(np.int64)
-    common = {"stamp.sec": ns // 1_000_000_000, "stamp.nanosec": ns % 1_000_000_000,
-              "step": result.step[a:b], "stage": result.stage[a:b]}
-    k0, st0, t0 = int(result.step[a]), int(result.stage[a]), float(t[0])
-    topics, payloads = ["/grid/bus_voltages"], []
-    v = result.v_bus[a:b]
-    payloads.append(_rows("BusVoltages", gm.bus_voltages(t0, k0, st0, result.bus_ids, v[0], result.faulted[a]),
-                          dict(common, v_re_pu=v.real, v_im_pu=v.imag, faulted=result.faulted[a:b])))
+    """Rows [a, b) of the result: bus voltages, branch flows, device states (the devices grouped
+    by message layout, so that a field of all of them goes in at once)."""
+    encoders = _encoders(bag, result, has_branches, a)
+    bus_enc, flow_enc, dev_enc = encoders[0], encoders[1] if has_branches else None, encoders[1 + has_branches:]
+    by_layout = {}
+    for j, enc in enumerate(dev_enc):
+        by_layout.setdefault(enc.key, []).append(j)
+    for a0 in range(a, b, ROWS_PER_BATCH):
+        b0 = min(a0 + ROWS_PER_BATCH, b)
+        ns = np.rint(result.t_s[a0:b0] * 1e9).astype(np.int64)
+        common = {"stamp.sec": ns // 1_000_000_000, "stamp.nanosec": ns % 1_000_000_000,
+                  "step": result.step[a0:b0], "stage": result.stage[a0:b0]}
+        v = result.v_bus[a0:b0]
+        groups = [(["/grid/bus_voltages"], [bus_enc], dict(common, v_re_pu=v.real, v_im_pu=v.imag,
+                                                           faulted=result.faulted[a0:b0]))]
+        if has_branches:
+            s_f, s_t = result.s_from[a0:b0], result.s_to[a0:b0]
+            groups.append((["/grid/branch_flows"], [flow_enc], dict(
+                common, p_from_mw=s_f.real * SYSTEM_MVA, q_from_mvar=s_f.imag * SYSTEM_MVA,
+                p_to_mw=s_t.real * SYSTEM_MVA, q_to_mvar=s_t.imag * SYSTEM_MVA, closed=result.closed[a0:b0])))
+        for members in by_layout.values():
+            k = len(members)
+            cols = {key: np.repeat(np.asarray(val)[:, None], k, axis=1) for key, val in common.items()}
+            cols.update({f: result.devices[f][a0:b0][:, members] for f in dm.STATE_FIELDS})
+            groups.append(([f"/{result.device_names[j]}/state" for j in members], [dev_enc[j] for j in members], cols))
+        bag.write_rows(groups, ns)
+
+
+def _encoders(bag, result, has_branches, r):
+    """cdr.RowEncoder of every row topic (bus voltages, branch flows, each device's state), from
+    the messages of row r built as the live nodes build theirs (strings, sequence lengths)."""
+    k, stage, t = int(result.step[r]), int(result.stage[r]), float(result.t_s[r])
+    out = [_encoder("BusVoltages", gm.bus_voltages(t, k, stage, result.bus_ids, result.v_bus[r], result.faulted[r]))]
     if has_branches:
-        s_f, s_t = result.s_from[a:b], result.s_to[a:b]
-        topics.append("/grid/branch_flows")
-        payloads.append(_rows("BranchFlows", gm.branch_flows(t0, k0, st0, result.branch_ids, result.branch_from,
-                                                             result.branch_to, s_f[0], s_t[0], result.closed[a]),
-                              dict(common, p_from_mw=s_f.real * SYSTEM_MVA, q_from_mvar=s_f.imag * SYSTEM_MVA,
-                                   p_to_mw=s_t.real * SYSTEM_MVA, q_to_mvar=s_t.imag * SYSTEM_MVA,
-                                   closed=result.closed[a:b])))
-    fields = {f: result.devices[f][a:b] for f in dm.STATE_FIELDS}
-    first = np.array([result.devices[f][a] for f in wg.OUTPUT_FIELDS])     # (field, device) at row a
+        out.append(_encoder("BranchFlows", gm.branch_flows(t, k, stage, result.branch_ids, result.branch_from,
+                                                           result.branch_to, result.s_from[r], result.s_to[r],
+                                                           result.closed[r])))
+    first = np.array([result.devices[f][r] for f in wg.OUTPUT_FIELDS])     # (field, device) at row r
     for j, name in enumerate(result.device_names):
         bus, model, n, _ = result.device_meta[name]
-        topics.append(f"/{name}/state")
-        payloads.append(_rows("DeviceState", dm.device_state(t0, k0, st0, name, bus, n, model, first, j),
-                              dict(common, **{f: col[:, j] for f, col in fields.items()})))
-    bag.write_rows(topics, payloads, ns)
+        out.append(_encoder("DeviceState", dm.device_state(t, k, stage, name, bus, n, model, first, j)))
+    return out
 
 
-def _rows(type_name, prototype, columns):
-    """encode_rows for a message type of this package from one message built as usual."""
+def _encoder(type_name, prototype):
     full = IFACE + type_name
     data = serialize_message(prototype)
-    return encode_rows(full, data[:length_function(full)(data)], columns)
+    return RowEncoder(full, data[:length_function(full)(data)])

@@ -180,19 +180,21 @@ def field_layout(type_name: str, data: bytes) -> dict:
     return layout
 
 
-def encode_rows(type_name: str, prototype: bytes, columns: dict) -> np.ndarray:
-    """CDR bytes of n messages of ``type_name`` that differ from ``prototype`` (exact CDR bytes of
-    one of them) only in the fields of ``columns``: {field path: array (n,) or (n, count)}.
+class RowEncoder:
+    """The CDR layout of the messages of one topic that differ from ``prototype`` (the exact CDR
+    bytes of one of them) only in primitive fields: every message keeps the prototype's strings
+    and sequence lengths. BagWriter.write_rows fills many rows of it at once."""
 
-    Returns uint8 (n, len(prototype)): row r is message r, byte for byte what the serializer
-    writes (every message keeps the prototype's strings and sequence lengths).
-    """
-    layout = field_layout(type_name, prototype)
-    n = len(next(iter(columns.values())))
-    rows = np.tile(np.frombuffer(prototype, dtype=np.uint8), (n, 1))
-    for path, values in columns.items():
-        offset, dtype, count = layout[path]
-        values = np.ascontiguousarray(np.asarray(values).astype(dtype, copy=False).reshape(n, count))
-        width = np.dtype(dtype).itemsize * count
-        rows[:, offset:offset + width] = values.view(np.uint8).reshape(n, width)
-    return rows
+    def __init__(self, type_name: str, prototype: bytes):
+        self.type_name = type_name
+        self.prototype = np.frombuffer(prototype, dtype=np.uint8)
+        self.layout = field_layout(type_name, prototype)
+
+    @property
+    def size(self) -> int:
+        return self.prototype.size
+
+    @property
+    def key(self):
+        """Equal for topics whose fields sit at the same offsets (their values can go in together)."""
+        return self.type_name, self.size, tuple(self.layout.items())

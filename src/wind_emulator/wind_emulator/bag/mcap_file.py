@@ -156,25 +156,26 @@ class McapFileWriter:
         if len(chunk) >= self.chunk_size:
             self.flush_chunk()
 
-    def add_records(self, data: bytes, index: dict, start_ns: int, end_ns: int) -> None:
-        """Append pre-encoded MESSAGE records (back to back in ``data``) to the chunk in progress.
-
-        index : {channel id: (log times [ns], byte offsets of the records in data)}, uint64
-        arrays; start_ns, end_ns : the records' log-time range. Written once the chunk is full.
-        """
+    def add_records(self, data: bytes, channel_ids, log_times, row_offsets, record_offsets) -> None:
+        """Append pre-encoded MESSAGE records (back to back in ``data``) to the chunk in progress:
+        rows of one record per channel, row r at byte row_offsets[r] with log time log_times[r],
+        channel channel_ids[c]'s record at record_offsets[c] within its row (uint64 arrays).
+        Written once the chunk is full."""
         chunk = self._chunk
+        start_ns, end_ns = int(log_times.min()), int(log_times.max())
         if not chunk:
             self._chunk_start_ns, self._chunk_end_ns = start_ns, end_ns
         else:
             self._chunk_start_ns = min(self._chunk_start_ns, start_ns)
             self._chunk_end_ns = max(self._chunk_end_ns, end_ns)
-        for channel_id, (times, offsets) in index.items():
+        pairs = np.empty((len(channel_ids), len(log_times), 2), dtype=np.uint64)
+        pairs[:, :, 0] = log_times
+        pairs[:, :, 1] = (np.asarray(record_offsets, dtype=np.uint64)[:, None] + row_offsets + len(chunk))
+        for c, channel_id in enumerate(channel_ids):
             if channel_id not in self.channel_message_counts:
                 raise BagError(f"{self.path}: channel {channel_id!r} has not been added")
-            pairs = np.empty((len(times), 2), dtype=np.uint64)
-            pairs[:, 0], pairs[:, 1] = times, np.asarray(offsets, dtype=np.uint64) + len(chunk)
-            self._chunk_index.setdefault(channel_id, array("Q")).frombytes(pairs.tobytes())
-            self.channel_message_counts[channel_id] += len(times)
+            self._chunk_index.setdefault(channel_id, array("Q")).frombytes(pairs[c].tobytes())
+            self.channel_message_counts[channel_id] += len(log_times)
         chunk += data
         if len(chunk) >= self.chunk_size:
             self.flush_chunk()

@@ -5,6 +5,8 @@ Version 9 writes QoS policies as names (``keep_last``, ``reliable``, ``transient
 854775807}`` (RMW_DURATION_INFINITE). A bag without messages has starting time
 ``nanoseconds::max()`` and duration 0, as rosbag2's SequentialWriter initialises them.
 """
+import functools
+import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -101,7 +103,12 @@ class TopicMetadata:
 
 def dump_qos_profiles(profiles: list) -> str:
     """QoS profiles as the YAML string of the channel metadata ``offered_qos_profiles``."""
-    return yaml.dump(profiles, Dumper=_Dumper, sort_keys=False, default_flow_style=False)
+    return _dump_profiles(json.dumps(profiles))
+
+
+@functools.lru_cache(maxsize=64)
+def _dump_profiles(profiles_json: str) -> str:      # a park's topics share a few profiles
+    return yaml.dump(json.loads(profiles_json), Dumper=_Dumper, sort_keys=False, default_flow_style=False)
 
 
 def bag_information(file_name: str, topics: list[TopicMetadata], counts: dict[str, int],

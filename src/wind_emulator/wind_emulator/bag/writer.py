@@ -39,6 +39,8 @@ from .schemas import message_definition, split_type_name, topic_type_hash
 
 #: opcode, record length, channel id, sequence, log time, publish time of a MESSAGE record
 _RECORD_HEADER = 1 + 8 + 2 + 4 + 8 + 8
+ROWS_PER_CHUNK = 64
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)   # libyaml: the run record of a large park is big
 
 
 def message_type_name(message) -> str:
@@ -51,7 +53,7 @@ def message_type_name(message) -> str:
 def run_record(scenario_yaml: str, parameters: dict | None, extra: dict | None) -> dict:
     """String mapping of the ``wind_emulator`` metadata record."""
     record = {"scenario_yaml": scenario_yaml,
-              "parameters_yaml": yaml.safe_dump(parameters or {}, sort_keys=False)}
+              "parameters_yaml": yaml.dump(parameters or {}, Dumper=_DUMPER, sort_keys=False)}
     try:
         scenario = yaml.safe_load(scenario_yaml) if scenario_yaml else None
     except yaml.YAMLError as err:
@@ -80,7 +82,7 @@ class BagWriter:
     extra : dict of str  more keys of the ``wind_emulator`` record
     chunk_size : int  uncompressed chunk size at which a chunk is written [bytes]
     metadata_interval_s : float  wall-clock period of flushing the chunk in progress and
-        rewriting metadata.yaml [s]
+        rewriting metadata.yaml [s] (longer when that takes more than a tenth of it)
     """
 
     def __init__(self, bag_dir, scenario_yaml: str = "", parameters: dict | None = None,
@@ -174,37 +176,56 @@ class BagWriter:
         cdr = serialize_message(message)
         self.write_raw(topic, cdr[:length(cdr)], log_time_ns, publish_time_ns)
 
-    def write_rows(self, topics: Sequence, payloads: Sequence, log_time_ns) -> None:
-        """Write n rows of messages at once: row r holds, for each topic in order, the CDR bytes
-        payloads[i][r] (uint8 (n, L_i), e.g. from cdr.encode_rows), all logged (and published)
-        at log_time_ns[r]. The records are laid out as `write_raw` writes them, one chunk at a
-        time, so the file is the same as writing the messages one by one."""
+    def write_rows(self, groups: Sequence, log_time_ns) -> None:
+        """Write n rows of messages at once, row r logged (and published) at log_time_ns[r].
+
+        groups : (topics, encoders, columns) triples; encoders one cdr.RowEncoder per topic, all
+        with the same `key`; columns {field path: array (n, len(topics)) or (n, len(topics),
+        count)}: the values of row r for each topic. Row r holds one message per topic, in the
+        order given, the prototype's bytes with those fields set; the records are laid out as
+        `write_raw` writes them, chunk by chunk, so the file reads as if the messages had been
+        written one by one in row order.
+        """
         log_ns = np.ascontiguousarray(log_time_ns, dtype=np.uint64)
         n = log_ns.size
+        topics = [t for g in groups for t in g[0]]
+        encoders = [e for g in groups for e in g[1]]
         ids = []
         for topic in topics:
             if topic not in self._channel_ids:
                 raise BagError(f"topic {topic}: not added to {self.bag_dir} (call add_topic first)")
             ids.append(self._channel_ids[topic])
-        widths = [_RECORD_HEADER + p.shape[1] for p in payloads]
-        row_bytes = sum(widths)
-        rows_per_chunk = max(1, self._mcap.chunk_size // row_bytes)
-        times = log_ns.astype("<u8").view(np.uint8).reshape(n, 8)
+        widths = np.array([_RECORD_HEADER + e.size for e in encoders], dtype=np.int64)
+        starts = np.concatenate([[0], np.cumsum(widths)[:-1]]).astype(np.int64)   # record offsets in a row
+        row_bytes = int(widths.sum())
+        template = np.empty(row_bytes, dtype=np.uint8)
+        for channel_id, start, width, encoder in zip(ids, starts, widths, encoders):
+            template[start:start + 15] = np.frombuffer(
+                struct.pack("<BQHI", Opcode.MESSAGE, int(width) - 9, channel_id, 0), dtype=np.uint8)
+            template[start + _RECORD_HEADER:start + width] = encoder.prototype
+        block = np.empty((n, row_bytes), dtype=np.uint8)
+        block[:] = template
+        times = np.tile(log_ns.astype("<u8").view(np.uint8).reshape(n, 8), (1, len(ids)))
+        for field_offset in (15, 23):                                             # log time, publish time
+            block[:, (starts[:, None] + field_offset + np.arange(8)).ravel()] = times
+        first = 0
+        for group_topics, group_encoders, columns in groups:
+            k = len(group_topics)
+            payload = starts[first:first + k] + _RECORD_HEADER
+            for path, values in columns.items():
+                offset, dtype, count = group_encoders[0].layout[path]
+                width = np.dtype(dtype).itemsize * count
+                values = np.ascontiguousarray(np.asarray(values).astype(dtype, copy=False).reshape(n, k, count))
+                cols = (payload[:, None] + offset + np.arange(width)).ravel()
+                block[:, cols] = values.view(np.uint8).reshape(n, k * width)
+            first += k
+        # at least ROWS_PER_CHUNK rows a chunk: a chunk carries one message index per channel, and a
+        # large park has thousands of channels (a 1,000-turbine row is about 220 kB)
+        rows_per_chunk = max(ROWS_PER_CHUNK, self._mcap.chunk_size // row_bytes)
         for a in range(0, n, rows_per_chunk):
             b = min(a + rows_per_chunk, n)
-            block = np.empty((b - a, row_bytes), dtype=np.uint8)
-            index, offset = {}, 0
-            for channel_id, payload, width in zip(ids, payloads, widths):
-                head = block[:, offset:offset + _RECORD_HEADER]
-                head[:, 0] = Opcode.MESSAGE
-                head[:, 1:9] = np.frombuffer(struct.pack("<Q", width - 9), dtype=np.uint8)
-                head[:, 9:11] = np.frombuffer(struct.pack("<H", channel_id), dtype=np.uint8)
-                head[:, 11:15] = 0                                  # sequence
-                head[:, 15:23] = head[:, 23:31] = times[a:b]         # log time, publish time
-                block[:, offset + _RECORD_HEADER:offset + width] = payload[a:b]
-                index[channel_id] = (log_ns[a:b], np.arange(b - a, dtype=np.uint64) * row_bytes + offset)
-                offset += width
-            self._mcap.add_records(block.tobytes(), index, int(log_ns[a:b].min()), int(log_ns[a:b].max()))
+            offsets = np.arange(b - a, dtype=np.uint64) * row_bytes
+            self._mcap.add_records(block[a:b].tobytes(), ids, log_ns[a:b], offsets, starts)
         if time.monotonic() >= self._next_metadata_s:
             self.flush_metadata()
 
@@ -239,9 +260,12 @@ class BagWriter:
 
     def flush_metadata(self) -> None:
         """Write the chunk in progress to the file and rewrite metadata.yaml to match."""
+        started = time.monotonic()
         self._mcap.flush_chunk()
         write_metadata(self.bag_dir, self._information())
-        self._next_metadata_s = time.monotonic() + self._interval_s
+        now = time.monotonic()
+        # a bag of thousands of topics takes a while to describe: keep that under a tenth of the time
+        self._next_metadata_s = now + max(self._interval_s, 10.0 * (now - started))
 
     def close(self) -> None:
         """Write the last chunk, the summary and the final metadata.yaml (idempotent)."""
