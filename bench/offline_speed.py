@@ -1,12 +1,16 @@
 """Benchmark (not a test): offline simulated seconds per wall second, printed as a table.
 
-For each case, in one run: the lockstep simulator alone (computation), the same with the bag
-written (the run recorded through the project's bag writer), and the monolithic DAE reference
-(scipy Radau, rtol 1e-8) where it finishes within --reference-limit wall seconds (run in a child
-process so that a case it cannot finish is stopped). Cases: example 4 detailed (21 turbines, the
+For each case, in one run and one process: the lockstep simulator (computation: stepping both
+halves, recording every step's states and network solution in memory, the result's arrays),
+the same run with the bag written (the outputs derived and every message encoded and written
+through the project's bag writer), and the monolithic DAE reference (scipy Radau, rtol 1e-8) on
+the same case where it finishes within --reference-limit wall seconds (a child process, so
+that a case it cannot finish is stopped). Cases: example 4 detailed (21 turbines, the
 four-machine Fig. 7 grid) and generated parks of N turbines on an infinite bus through a park
-transformer and collector sized to the park (bench/large_park.py), 10 s each.
-Usage: .venv/bin/python bench/offline_speed.py [--parks 100 1000] [--reference-limit 600]
+transformer and collector sized to the park (bench/large_park.py), 10 s each with a 5-cycle
+bolted fault. A first short run warms the compiled kernels (loading them from numba's cache
+costs about 0.4 s once per process); initialisation (power flow, steady state) is shown apart.
+Usage: .venv/bin/python bench/offline_speed.py [--parks 100 1000] [--reference-limit 120]
 """
 import argparse
 import os
@@ -46,29 +50,33 @@ def reference_wall(path, limit_s):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--parks", type=int, nargs="*", default=[100, 1000])
-    ap.add_argument("--reference-limit", type=float, default=600.0, help="wall-time bound of a DAE reference run [s]")
+    ap.add_argument("--reference-limit", type=float, default=120.0, help="wall-time bound of a DAE reference run [s]")
     args = ap.parse_args(argv)
     tmp = pathlib.Path(tempfile.mkdtemp())
     cases = [ROOT / "config/scenarios/example4_detailed.yaml"] + [write_park(n, tmp) for n in args.parks]
     print(f"offline speed, {time.strftime('%Y-%m-%d %H:%M')}, {platform.node()}, {os.cpu_count()} CPUs, Python "
           f"{platform.python_version()}, load average {os.getloadavg()[0]:.2f} (simulated s per wall s; higher is faster)")
     print(f"{'case':<20} {'devices':>7} {'lockstep':>9} {'+ bag':>8} {'DAE ref':>16} {'lockstep / DAE':>15} "
-          f"{'wall per step':>14}")
+          f"{'wall per step':>14} {'per device':>11} {'init':>7}")
     try:
         for path in cases:
             sc = load_scenario(path)
             dur = sc.data.duration_s
+            simulate(sc, duration_s=0.05)                     # warm: the kernels out of numba's cache
             r = simulate(sc)
-            lock = r.counters["wall_s"]                       # the stepping loop, initialisation excluded
-            t0 = time.perf_counter()
+            lock = r.counters["wall_s"]                       # stepping, recording, result; not initialisation
             r2 = simulate(sc)
+            t0 = time.perf_counter()
             write_run_bag(r2, tmp / f"bag_{sc.data.name}", sc)
-            with_bag = r2.counters["wall_s"] + (time.perf_counter() - t0 - r2.counters["wall_s"])
+            with_bag = r2.counters["wall_s"] + (time.perf_counter() - t0)
+            shutil.rmtree(tmp / f"bag_{sc.data.name}", ignore_errors=True)
             ref, note = reference_wall(path, args.reference_limit)
             ref_cell = f"{dur / ref:16.2f}" if ref else f"{note:>16}"
             ratio = f"{ref / lock:15.1f}" if ref else f"{'-':>15}"
+            per_step = 1e6 * lock / r.counters["steps"]
             print(f"{sc.data.name:<20} {len(sc.devices):>7} {dur / lock:9.2f} {dur / with_bag:8.2f} {ref_cell} {ratio} "
-                  f"{1e6 * lock / r.counters['steps']:11.0f} us", flush=True)
+                  f"{per_step:11.0f} us {per_step / len(sc.devices):8.2f} us {r.counters['initialise_s']:6.2f}s",
+                  flush=True)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 

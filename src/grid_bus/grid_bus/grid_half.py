@@ -92,6 +92,7 @@ class GridHalf:
         self._no_rate = np.zeros(self.n_dev, dtype=complex)     # dVth/dt on the first step after a switch
         self.machines = sm.MachineArrays(case.machines)
         self.machine_bus = np.array([self.idx[b] for b in self.machines.buses], dtype=int)
+        self._coi_weight = self.machines.h * self.machines.mva      # centre-of-inertia weights H S [MJ]
         self.branches = BranchArrays(case)
         self.branch_index = {b: k for k, b in enumerate(self.branches.ids)}
         self.closed = np.array([b.closed for b in case.branches], dtype=bool)
@@ -265,7 +266,7 @@ class GridHalf:
         p = self.machines
         if p.n < 2:
             return None
-        k = _beyond_half_turn(self.x_m[sm.DELTA], p.h * p.mva)
+        k = _beyond_half_turn(self.x_m[sm.DELTA], self._coi_weight)
         return p.names[k] if k >= 0 else None
 
 

@@ -19,6 +19,7 @@ from grid_bus.lockstep import DEVICE_EVENT_KINDS, LockstepDriver
 from wind_emulator.coupling.device_half import DeviceHalf, StepInput
 from wind_emulator.events import expand_events
 from wind_emulator.model import wind_generator as wg
+from wind_emulator.model.drive_train import W2
 from wind_emulator.model.induction_generator import pull_out_slip
 from wind_emulator.model.per_unit import SYSTEM_MVA
 from grid_bus.network.power_flow import SolveError
@@ -55,11 +56,10 @@ class StabilityMonitor:
         lost = grid.lost_synchronism()
         if lost is not None:
             return f"unstable: {lost} lost synchronism at t = {t_s:.4f} s (rotor angle more than 180 deg from the centre of inertia)"
-        slip = 1.0 - x[wg.W2]
-        j = _running_away(slip, np.abs(v), self.s_po, self.run, self.window, self.checks, HEALTHY_V_PU)
+        j = _running_away(x, v, self.s_po, self.run, self.window, self.checks, HEALTHY_V_PU)
         self.checks += 1
         if j >= 0:
-            return (f"unstable: {self.names[j]} lost synchronism at t = {t_s:.4f} s (slip {slip[j]:.4f} beyond "
+            return (f"unstable: {self.names[j]} lost synchronism at t = {t_s:.4f} s (slip {1.0 - x[wg.W2, j]:.4f} beyond "
                     f"its pull-out slip {self.s_po[j]:.4f} and still growing over {PULL_OUT_HOLD_S:g} s)")
         return None
 
@@ -73,18 +73,20 @@ def _all_finite(a):
 
 
 @jit
-def _running_away(slip, v, s_po, run, window, checks, v_healthy):
-    """One check of StabilityMonitor: update the runs beyond pull-out and the slip window in
-    place; the first device beyond pull-out for the whole window (hold = len(window) - 1 checks)
-    with its slip further out than at the window's start, else -1."""
+def _running_away(x, v, s_po, run, window, checks, v_healthy):
+    """One check of StabilityMonitor at states x (6, n) and terminal voltages v: update the runs
+    beyond pull-out and the slip window in place; the first device beyond pull-out for the whole
+    window (hold = len(window) - 1 checks) with its slip further out than at the window's
+    start, else -1."""
     hold = window.shape[0] - 1
     slot = checks % (hold + 1)
-    window[slot] = slip
     first = -1
-    for j in range(slip.size):
-        run[j] = run[j] + 1 if (slip[j] < s_po[j] and v[j] >= v_healthy) else 0
+    for j in range(x.shape[1]):
+        slip = 1.0 - x[W2, j]
+        window[slot, j] = slip
+        run[j] = run[j] + 1 if (slip < s_po[j] and abs(v[j]) >= v_healthy) else 0
         oldest = window[(checks + 1) % (hold + 1), j]       # the slip hold checks ago
-        if first < 0 and checks >= hold and run[j] >= hold and slip[j] < oldest:
+        if first < 0 and checks >= hold and run[j] >= hold and slip < oldest:
             first = j
     return first
 
@@ -124,23 +126,22 @@ class Recorder:
     def __init__(self, n_rows, n_bus, n_dev):
         self.v_bus = _prefaulted((n_rows, n_bus), complex)
         self.x = _prefaulted((n_rows, wg.N_STATES, n_dev), float)
-        self.v_dev = _prefaulted((n_rows, n_dev), complex)
         self.inputs = []                # (first row, DeviceInputs) per change of the held inputs
         self.index = []                 # (step, stage, topology) per row
         self._topology = None
         self._seen = -1
 
-    def add_devices(self, x, v_dev, u: wg.DeviceInputs):
-        """The devices' part of the next row: states at t_k, terminal voltages, held inputs."""
+    def add_devices(self, x, u: wg.DeviceInputs):
+        """The devices' part of the next row: states at t_k and the inputs held over the step
+        (their terminal voltages are the row's bus voltages at their buses)."""
         row = len(self.index)
         self.x[row] = x
-        self.v_dev[row] = v_dev
         if not self.inputs or self.inputs[-1][1] is not u:
             self.inputs.append((row, u))
 
-    def last_devices(self):
-        """(x, v_dev) of the last row recorded."""
-        return self.x[len(self.index) - 1], self.v_dev[len(self.index) - 1]
+    def last_states(self):
+        """The devices' states of the last row recorded (6, n)."""
+        return self.x[len(self.index) - 1]
 
     def add(self, k, stage, grid: GridHalf, sol):
         if grid.topology_changes != self._seen:
@@ -156,8 +157,8 @@ class DeviceOutputs(Mapping):
     states, terminal voltages and inputs (wind_generator.output_columns, the function the live
     nodes publish from) on first access, all fields at once."""
 
-    def __init__(self, params, x, v_dev, inputs):
-        self._params, self._x, self._v, self._inputs = params, x, v_dev, inputs
+    def __init__(self, params, x, v_bus, device_bus, inputs):
+        self._params, self._x, self._v_bus, self._bus, self._inputs = params, x, v_bus, device_bus, inputs
         self._out = None
 
     def _all(self):
@@ -168,7 +169,7 @@ class DeviceOutputs(Mapping):
             p_aero = np.array([u.p_aero_pu for _, u in self._inputs], dtype=float).reshape(len(first), -1)
             wind = np.array([u.wind_mps for _, u in self._inputs], dtype=float).reshape(len(first), -1)
             self._out = _prefaulted((n_rec, len(wg.OUTPUT_FIELDS), self._params.n), float)
-            _output_rows(self._x, self._v, p_aero, wind, version, self._params.packed,
+            _output_rows(self._x, np.ascontiguousarray(self._v_bus[:, self._bus]), p_aero, wind, version, self._params.packed,
                          np.ascontiguousarray(self._params.device_mva, dtype=float), self._out)
         return self._out
 
@@ -242,7 +243,7 @@ def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
 
     def exchange(ex):
         sol = ex.solution
-        rec.add_devices(dev.x, sol.v_dev, dev.inputs_at(ex.step))
+        rec.add_devices(dev.x, dev.inputs_at(ex.step))
         return dev.exchange(StepInput(ex.step, ex.stage, ex.integrate, h, sol.v_dev, sol.vth, sol.zth, sol.dvth),
                             outputs=False)[1]
 
@@ -266,11 +267,11 @@ def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
                 dev.schedule_brake(name_idx[ev.target], ev.torque_pu, int(round(ev.duration_steps * scale)), k)
                 log.append(_event(k, h, ev, f"brake pulse {ev.torque_pu!r} pu on {ev.target} for {ev.duration_steps * scenario.h!r} s"))
         try:
-            driver.step(k, [ev for ev in evs if ev.kind not in DEVICE_EVENT_KINDS], last=k == n_steps)
+            ex = driver.step(k, [ev for ev in evs if ev.kind not in DEVICE_EVENT_KINDS] if evs else (), last=k == n_steps)
         except SolveError as err:
             status, message = "failed", f"failed at t = {k * h:.4f} s: {err}"
         else:
-            verdict = monitor.check(grid, *rec.last_devices(), k * h)
+            verdict = monitor.check(grid, rec.last_states(), ex.solution.v_dev, k * h)
             if verdict is not None:
                 status, message = "unstable", verdict
             elif not (_all_finite(dev.x) and _all_finite(grid.x_m)):
@@ -303,7 +304,7 @@ def _result(scenario, params, grid, h, rec: Recorder, log, counters, status="fin
         branch_from=list(grid.branches.from_ids), branch_to=list(grid.branches.to_ids),
         step=np.array([r[0] for r in rec.index]), stage=np.array([r[1] for r in rec.index]),
         t_s=np.array([r[0] for r in rec.index]) * h,
-        devices=DeviceOutputs(params, rec.x[:n], rec.v_dev[:n], rec.inputs),
+        devices=DeviceOutputs(params, rec.x[:n], v_bus, grid.device_bus, rec.inputs),
         v_bus=v_bus, s_from=s_from, s_to=s_to, closed=closed,
         faulted=np.array([r[2][1] for r in rec.index]), events=log, counters=counters,
         device_meta={n: (b, m, int(nt), float(mva)) for n, b, m, nt, mva in

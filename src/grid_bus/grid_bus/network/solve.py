@@ -43,36 +43,41 @@ def _bus_voltages(pos, unknown, source_bus, source_on, source_i, extra_inj, rhs_
 
 
 @jit
-def chord_newton(v0l, zll, c, s, vl, jac_inv, tol, iterations):
+def chord_newton(v0, load_bus, z_cols, zll, c, s, vl, jac_inv, tol, iterations):
     """At most `iterations` chord-Newton steps on r(V_L) = V_L - V0_L + Z_LL I_L(V_L) with a fixed
-    inverse Jacobian (real 2l x 2l); stops when max |r| < tol (returns status 0), or when the
-    residual fell by less than 4x in a step (status 1: the caller rebuilds the Jacobian).
-    Returns (status, V_L, I_L, iterations used, last max |r|)."""
+    inverse Jacobian (real 2l x 2l), from V_L = vl. Status 0: converged (max |r| < tol), and the
+    bus voltages V0 - Z_:L I_L returned; 1: the residual fell by less than 4x in a step (the
+    caller rebuilds the Jacobian); 2: out of iterations.
+    Returns (status, bus voltages (status 0) or V0, V_L, iterations used, last max |r|)."""
     nl = vl.size
     prev = np.inf
     rr = np.empty(2 * nl)
+    vl = vl.copy()
     for it in range(iterations):
         i_l = load_currents(vl, c, s)
         err = 0.0
         for a in range(nl):                     # r = V_L - V0_L + Z_LL I_L
-            r = vl[a] - v0l[a]
+            r = vl[a] - v0[load_bus[a]]
             for b in range(nl):
                 r += zll[a, b] * i_l[b]
             rr[a], rr[nl + a] = r.real, r.imag
             err = max(err, abs(r))
         if err < tol:
-            return 0, vl, i_l, it, err
+            v = v0.copy()
+            for k in range(v.size):             # V = V0 - Z_:L I_L
+                for b in range(nl):
+                    v[k] -= z_cols[k, b] * i_l[b]
+            return 0, v, vl, it, err
         if err > 0.25 * prev:
-            return 1, vl, i_l, it, err
+            return 1, v0, vl, it, err
         prev = err
-        vl = vl.copy()
         for a in range(nl):                     # V_L -= J^-1 r (real and imaginary parts)
             d_re, d_im = 0.0, 0.0
             for b in range(2 * nl):
                 d_re += jac_inv[a, b] * rr[b]
                 d_im += jac_inv[nl + a, b] * rr[b]
             vl[a] -= complex(d_re, d_im)
-    return 2, vl, load_currents(vl, c, s), iterations, prev
+    return 2, v0, vl, iterations, prev
 
 
 class NetworkSolver:
@@ -91,6 +96,7 @@ class NetworkSolver:
         self.source_y = np.asarray(source_y, dtype=complex)
         self.load_bus = np.asarray(load_bus, dtype=int)   # buses of non-impedance loads
         self.factorisations = 0
+        self._last_vl = None            # the load voltages of the last solution (the next one starts there)
 
     def update_with_faults(self, closed, source_on, infinite: dict, faults: dict):
         """`update` for infinite-bus voltages {bus: V} and faults {bus: impedance}: a bolted
@@ -176,22 +182,19 @@ class NetworkSolver:
         Returns (v, iterations); raises RuntimeError if it does not converge.
         """
         v0 = self.solve(source_i)
-        nl = self.load_bus.size
-        if nl == 0:
+        if self.load_bus.size == 0:
             return v0, 0
-        zll = self.z_ll
-        v0l = v0[self.load_bus]
-        vl = self._last_vl if getattr(self, "_last_vl", None) is not None else v0l
-        c, s = loads.c, loads.s
+        vl = v0[self.load_bus] if self._last_vl is None else self._last_vl
         used = 0
         while used < max_iter:
             if self._jac_inv is None:
-                self._jac_inv = self._load_jacobian_inverse(zll, loads, vl)
-            status, vl, i_l, it, err = chord_newton(v0l, zll, c, s, vl, self._jac_inv, tol, max_iter - used)
+                self._jac_inv = self._load_jacobian_inverse(self.z_ll, loads, vl)
+            status, v, vl, it, err = chord_newton(v0, self.load_bus, self.z_load_cols, self.z_ll, loads.c, loads.s, vl,
+                                                  self._jac_inv, tol, max_iter - used)
             used += it
             if status == 0:
                 self._last_vl = vl
-                return v0 - self.z_load_cols @ i_l, used
+                return v, used
             self._jac_inv = None            # slow convergence: rebuild the Jacobian at this point
         raise RuntimeError(f"network solve with non-impedance loads did not converge in {max_iter} iterations "
                            f"(mismatch {err:.3g} pu)")

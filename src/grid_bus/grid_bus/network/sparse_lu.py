@@ -84,10 +84,27 @@ def lu_solve(lp, li, lx, up, ui, ux, row_of, col_of, b, x):
 
 @jit
 def _inverse_diagonal(lp, li, lx, up, ui, ux, row_of, col_of, positions, out):
-    z = np.zeros(row_of.size, dtype=np.complex128)
-    for n in range(positions.size):
-        j = positions[n]
+    """(A^-1)_jj = z[col_of[j]] with z = U^-1 L^-1 e_(row_of[j]): the forward sweep starts at
+    the unit entry (z is zero before it), the backward sweep stops at the entry wanted (it does
+    not depend on those below)."""
+    n = row_of.size
+    z = np.zeros(n, dtype=np.complex128)
+    for m in range(positions.size):
+        j = positions[m]
+        start, want = row_of[j], col_of[j]
+        z[start] = 1.0
+        for k in range(start, n):
+            zk = z[k]
+            if zk != 0:
+                for p in range(lp[k], lp[k + 1]):
+                    if li[p] > k:
+                        z[li[p]] -= lx[p] * zk
+        for k in range(n - 1, want - 1, -1):
+            if z[k] != 0:
+                z[k] /= ux[up[k + 1] - 1]
+                zk = z[k]
+                if k > want:
+                    for p in range(up[k], up[k + 1] - 1):
+                        z[ui[p]] -= ux[p] * zk
+        out[m] = z[want]
         z[:] = 0.0
-        z[row_of[j]] = 1.0
-        _sweeps(lp, li, lx, up, ui, ux, z)
-        out[n] = z[col_of[j]]
