@@ -351,3 +351,23 @@ def test_kundur_electromechanical_modes(kundur_modes):
     # the inter-area mode is the slowest of the three and involves both areas
     inter = min(rotor, key=lambda m: m.frequency_hz)
     assert inter.frequency_hz == pytest.approx(3.430 / (2 * np.pi), rel=0.05)
+
+
+# ------------------------------------------------------------------ compiled sparse solves
+
+def test_sparse_lu_sweeps_match_a_dense_inverse():
+    """SparseLU (SuperLU's factors, compiled sweeps) against numpy's dense inverse, on a
+    non-symmetric complex matrix whose factorisation needs row and column permutations."""
+    import scipy.sparse as sp
+    from grid_bus.network.sparse_lu import SparseLU
+    rng = np.random.default_rng(7)
+    n = 120
+    a = sp.random(n, n, density=0.04, random_state=3, format="csc").astype(complex)
+    a.data *= np.exp(1j * rng.uniform(0, 2 * np.pi, a.nnz))
+    a = (a + sp.diags(rng.uniform(0.1, 2.0, n) * np.exp(1j * rng.uniform(0, 2 * np.pi, n)))).tocsc()
+    inv = np.linalg.inv(a.toarray())
+    lu = SparseLU(a)
+    b = rng.normal(size=(n, 3)) + 1j * rng.normal(size=(n, 3))
+    np.testing.assert_allclose(lu.solve_columns(b), inv @ b, rtol=0, atol=1e-10 * np.abs(inv @ b).max())
+    picks = np.array([0, 5, 17, n - 1])
+    np.testing.assert_allclose(lu.inverse_diagonal(picks), np.diag(inv)[picks], rtol=1e-10)

@@ -80,3 +80,65 @@ def test_rosbags_reads_every_topic(bag):
     assert all(m.v_re_pu[0] == 0.0 and m.v_im_pu[0] == 0.0 for m in faulted)
     # records with the fault in force: step 240 stage 2, steps 241-263 stage 0, step 264 stage 0
     assert len(faulted) == 1 + 23 + 1
+
+
+def test_batch_written_rows_are_what_the_serializer_writes(tmp_path):
+    """BagWriter.write_rows (the offline bag writer: cdr.RowEncoder layouts, fields of many
+    topics at once) against rclpy's serialize_message of the same messages built one by one:
+    the MCAP file holds the same bytes, log times and order."""
+    import numpy as np
+    from mcap.reader import make_reader
+    from rclpy.serialization import deserialize_message, serialize_message
+    from wind_emulator_interfaces.msg import BusVoltages, DeviceState
+    from grid_bus import messages as gm
+    from grid_bus import qos
+    from wind_emulator import messages as dm
+    from wind_emulator.bag.cdr import RowEncoder, length_function
+    from wind_emulator.bag.writer import BagWriter
+    from wind_emulator.model import wind_generator as wg
+
+    iface = "wind_emulator_interfaces/msg/"
+
+    def exact(type_name, msg):
+        data = serialize_message(msg)
+        return data[:length_function(iface + type_name)(data)]
+
+    rng = np.random.default_rng(2)
+    n = 70                                            # more than a chunk's 64 rows
+    t = np.arange(n) / 240.0
+    steps, stages = np.arange(n), np.where(np.arange(n) == 30, 2, 0)
+    ns = np.rint(t * 1e9).astype(np.int64)
+    common = {"stamp.sec": ns // 10**9, "stamp.nanosec": ns % 10**9, "step": steps, "stage": stages}
+    out = rng.normal(size=(n, len(wg.OUTPUT_FIELDS), 2))
+    buses, v = ["1", "2", "17", "x"], rng.normal(size=(n, 4)) + 1j * rng.normal(size=(n, 4))
+    faulted = rng.uniform(size=(n, 4)) > 0.5
+    devices = [("wt7", "B12"), ("wt10", "B3")]          # different name lengths: different layouts
+    messages = []
+    for r in range(n):
+        messages.append(("/grid/bus_voltages", gm.bus_voltages(t[r], steps[r], stages[r], buses, v[r], faulted[r])))
+        for j, (name, bus) in enumerate(devices):
+            messages.append((f"/{name}/state", dm.device_state(t[r], steps[r], stages[r], name, bus, 3, "two_inertia",
+                                                               out[r], j)))
+    bus_enc = RowEncoder(iface + "BusVoltages", exact("BusVoltages", messages[0][1]))
+    dev_enc = [RowEncoder(iface + "DeviceState", exact("DeviceState", messages[1 + j][1])) for j in range(2)]
+    with BagWriter(tmp_path / "rows") as bag:
+        bag.add_topic("/grid/bus_voltages", iface + "BusVoltages", (qos.OUTPUT,))
+        for name, _ in devices:
+            bag.add_topic(f"/{name}/state", iface + "DeviceState", (qos.OUTPUT,))
+        groups = [(["/grid/bus_voltages"], [bus_enc], dict(common, v_re_pu=v.real, v_im_pu=v.imag, faulted=faulted))]
+        for j, (name, _) in enumerate(devices):
+            groups.append(([f"/{name}/state"], [dev_enc[j]],
+                           dict(common, **{f: out[:, wg.OUT[f], j] for f in dm.STATE_FIELDS})))
+        bag.write_rows(groups, ns)
+    with open(tmp_path / "rows" / "rows_0.mcap", "rb") as f:
+        got = [(c.topic, m.log_time, m.data) for _, c, m in make_reader(f).iter_messages(log_time_order=False)]
+    want = [(topic, int(gm.stamp_ns(msg.stamp.sec + msg.stamp.nanosec * 1e-9)), exact(
+        "BusVoltages" if topic.startswith("/grid") else "DeviceState", msg)) for topic, msg in messages]
+    assert len(got) == len(want) == 3 * n
+    types = {"/grid/bus_voltages": BusVoltages, "/wt7/state": DeviceState, "/wt10/state": DeviceState}
+    for (ta, la, da), (tb, lb, db) in zip(got, want):
+        assert (ta, la) == (tb, lb) and len(da) == len(db), (ta, la)
+        # equal fields; the bytes differ at most in alignment padding, which rmw leaves uninitialised
+        assert deserialize_message(bytes(da), types[ta]) == deserialize_message(bytes(db), types[ta]), (ta, la)
+    first = bytes(got[1][2])                          # /wt7/state: 3 padding bytes after `stage`, zeroed
+    assert first[21:24] == b"\0\0\0"

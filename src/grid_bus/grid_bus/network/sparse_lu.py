@@ -14,7 +14,8 @@ from grid_bus.jit import jit
 
 
 class SparseLU:
-    """Factors of a square sparse complex matrix A; solve(b) = A^-1 b."""
+    """Factors of a square sparse complex matrix A: A^-1 B (`solve_columns`, or `lu_solve` with
+    `factors` inside a kernel) and diagonal entries of A^-1 (`inverse_diagonal`)."""
 
     def __init__(self, a):
         lu = spla.splu(a.tocsc())
@@ -31,12 +32,6 @@ class SparseLU:
     def factors(self):
         """(lp, li, lx, up, ui, ux, row_of, col_of): what `lu_solve` takes."""
         return (*self._l, *self._u, self._row_of, self._col_of)
-
-    def solve(self, b):
-        """A^-1 b for b complex (n,)."""
-        x = np.empty(self.n, dtype=complex)
-        lu_solve(*self.factors, np.asarray(b, dtype=complex), x)
-        return x
 
     def solve_columns(self, b):
         """A^-1 B for B complex (n, k)."""

@@ -128,15 +128,21 @@ _NUMPY_TYPES = {"bool": "u1", "byte": "u1", "char": "u1", "int8": "i1", "uint8":
                 "uint64": "<u8", "float64": "<f8"}
 
 
-def field_layout(type_name: str, data: bytes) -> dict:
+def field_layout(type_name: str, data: bytes) -> tuple[dict, np.ndarray]:
     """Where the primitive fields of one CDR message of ``type_name`` sit in ``data``.
 
-    Returns {field path: (byte offset in data, numpy dtype, element count)} for every primitive
-    field, fixed array and primitive sequence (nested fields as ``stamp.sec``); string lengths and
-    sequence counts are those of this message, so the layout holds for every message whose
-    strings and sequence lengths are the same (`encode_rows`).
+    Returns ({field path: (byte offset in data, numpy dtype, element count)} for every primitive
+    field, fixed array and primitive sequence (nested fields as ``stamp.sec``), and a bool mask of
+    the alignment padding bytes). String lengths and sequence counts are those of this message,
+    so the layout holds for every message whose strings and sequence lengths are the same.
     """
     layout = {}
+    padding = np.zeros(len(data), dtype=bool)
+
+    def align(pos: int, size: int) -> int:
+        aligned = (pos + size - 1) & -size
+        padding[HEADER_SIZE + pos:HEADER_SIZE + aligned] = True
+        return aligned
 
     def walk(name: str, pos: int, prefix: str) -> int:
         for field_type, field_name in fields(name):
@@ -146,25 +152,25 @@ def field_layout(type_name: str, data: bytes) -> dict:
             path = prefix + field_name
             if base in _PRIMITIVE_SIZES and not suffix or fixed and base in _PRIMITIVE_SIZES:
                 size, count = _PRIMITIVE_SIZES[base], int(fixed or 1)
-                pos = (pos + size - 1) & -size
+                pos = align(pos, size)
                 layout[path] = (HEADER_SIZE + pos, _NUMPY_TYPES[base], count)
                 pos += size * count
             elif base == "string" and not suffix:
-                pos = (pos + 3) & -4
+                pos = align(pos, 4)
                 pos += 4 + _U32(data, HEADER_SIZE + pos)[0]
             elif suffix and not fixed:
-                pos = (pos + 3) & -4
+                pos = align(pos, 4)
                 n = _U32(data, HEADER_SIZE + pos)[0]
                 pos += 4
                 if base in _PRIMITIVE_SIZES:
                     size = _PRIMITIVE_SIZES[base]
                     if n:
-                        pos = (pos + size - 1) & -size
+                        pos = align(pos, size)
                     layout[path] = (HEADER_SIZE + pos, _NUMPY_TYPES[base], n)
                     pos += size * n
                 elif base == "string":
                     for _ in range(n):
-                        pos = (pos + 3) & -4
+                        pos = align(pos, 4)
                         pos += 4 + _U32(data, HEADER_SIZE + pos)[0]
                 else:
                     raise BagError(f"{name}.{field_name}: sequences of messages have no fixed layout")
@@ -177,7 +183,7 @@ def field_layout(type_name: str, data: bytes) -> dict:
     end = HEADER_SIZE + walk(type_name, 0, "")
     if end != len(data):
         raise BagError(f"{type_name}: layout ends at byte {end}, the message has {len(data)}")
-    return layout
+    return layout, padding
 
 
 class RowEncoder:
@@ -187,8 +193,9 @@ class RowEncoder:
 
     def __init__(self, type_name: str, prototype: bytes):
         self.type_name = type_name
-        self.prototype = np.frombuffer(prototype, dtype=np.uint8)
-        self.layout = field_layout(type_name, prototype)
+        self.layout, padding = field_layout(type_name, prototype)
+        self.prototype = np.frombuffer(prototype, dtype=np.uint8).copy()
+        self.prototype[padding] = 0     # the serializer leaves padding uninitialised: bags are reproducible
 
     @property
     def size(self) -> int:

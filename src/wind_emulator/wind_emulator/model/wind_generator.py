@@ -238,9 +238,9 @@ def output_columns(x, v, p_aero, wind, pk, mva, out):
         out[15, j], out[16, j], out[17, j], out[18, j] = v[j].real, v[j].imag, i.real, i.imag
 
 
-def output_array(x, v, u: DeviceInputs, p: WindGeneratorParams, out=None):
+def output_array(x, v, u: DeviceInputs, p: WindGeneratorParams):
     """Outputs as one array (len(OUTPUT_FIELDS), n), rows in OUTPUT_FIELDS order (`OUT[name]`)."""
-    out = np.empty((len(OUTPUT_FIELDS), p.n)) if out is None else out
+    out = np.empty((len(OUTPUT_FIELDS), p.n))
     output_columns(np.ascontiguousarray(x, dtype=float), np.asarray(v, dtype=complex), _f64(u.p_aero_pu),
                    _f64(u.wind_mps), p.packed, _f64(p.device_mva), out)
     return out
@@ -248,11 +248,7 @@ def output_array(x, v, u: DeviceInputs, p: WindGeneratorParams, out=None):
 
 def outputs(x, v, u: DeviceInputs, p: WindGeneratorParams) -> dict:
     """The DeviceState fields (architecture 4) as a dict of arrays (n,), generator convention."""
-    return as_dict(output_array(x, v, u, p))
-
-
-def as_dict(out) -> dict:
-    """{field: row} of an output array (views)."""
+    out = output_array(x, v, u, p)
     return {name: out[row] for row, name in enumerate(OUTPUT_FIELDS)}
 
 
