@@ -84,7 +84,7 @@ done
 ln -sfn "$venv/lib/wind_emulator/wind-emulator" "$venv/bin/wind-emulator"
 
 # The step kernels are compiled by numba on first use and cached in the packages' __pycache__:
-# compile them once here (about a minute on a fresh clone, a second when cached) so that the
+# compile them once here (about 20 s on a fresh clone, a second when cached) so that the
 # first run, and every test process, starts with them ready.
 say "compiling the numba step kernels (cached after the first time)"
 "$vpy" - "$root" <<'PY'
