@@ -87,14 +87,6 @@ ln -sfn "$venv/lib/wind_emulator/wind-emulator" "$venv/bin/wind-emulator"
 # compile them once here (about 20 s on a fresh clone, a second when cached) so that the
 # first run, and every test process, starts with them ready.
 say "compiling the numba step kernels (cached after the first time)"
-"$vpy" - "$root" <<'PY'
-import sys, time
-from wind_emulator.scenario import load_scenario
-from wind_emulator.simulator import simulate
-t = time.perf_counter()
-for name in ("example1_short", "example4_detailed"):     # an infinite bus; machines and loads
-    simulate(load_scenario(f"{sys.argv[1]}/config/scenarios/{name}.yaml"), duration_s=0.05)
-print(f"setup: step kernels ready ({time.perf_counter() - t:.1f} s)")
-PY
+"$vpy" -m wind_emulator.warm_kernels "$root/config"
 [ -x "$venv/bin/wind-emulator" ] || { say "$venv/bin/wind-emulator is missing"; exit 1; }
 say "ready: $venv/bin/wind-emulator"

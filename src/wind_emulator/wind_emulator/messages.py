@@ -16,7 +16,8 @@ _ROWS = tuple((f, OUT[f]) for f in STATE_FIELDS)
 
 
 def device_state(t_s, step, stage, name, bus, n_turbines, model, out, j: int, msg=None, stamp_msg=None) -> DeviceState:
-    """DeviceState of device j from the output array of the device half (rows wg.OUT[field]).
+    """DeviceState of device j from the device half's outputs (rows wg.OUT[field]; an array, or
+    its .tolist(), which a node takes once per step: list lookups are cheaper than numpy's).
 
     msg : a DeviceState to fill instead of a new one (the live nodes reuse one per device: a
     message's constructor costs several times what filling it does); stamp_msg : a prebuilt
@@ -27,7 +28,7 @@ def device_state(t_s, step, stage, name, bus, n_turbines, model, out, j: int, ms
     msg.stamp = stamp(t_s) if stamp_msg is None else stamp_msg
     msg.step, msg.stage = int(step), int(stage)
     for f, row in _ROWS:
-        setattr(msg, f, float(out[row, j]))
+        setattr(msg, f, float(out[row][j]))
     return msg
 
 

@@ -40,6 +40,7 @@ from .schemas import message_definition, split_type_name, topic_type_hash
 #: opcode, record length, channel id, sequence, log time, publish time of a MESSAGE record
 _RECORD_HEADER = 1 + 8 + 2 + 4 + 8 + 8
 ROWS_PER_CHUNK = 64
+TOPICS_PER_INTERVAL = 200
 _DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)   # libyaml: the run record of a large park is big
 
 
@@ -82,7 +83,7 @@ class BagWriter:
     extra : dict of str  more keys of the ``wind_emulator`` record
     chunk_size : int  uncompressed chunk size at which a chunk is written [bytes]
     metadata_interval_s : float  wall-clock period of flushing the chunk in progress and
-        rewriting metadata.yaml [s] (longer when that takes more than a tenth of it)
+        rewriting metadata.yaml [s] (per TOPICS_PER_INTERVAL topics, for bags with more)
     """
 
     def __init__(self, bag_dir, scenario_yaml: str = "", parameters: dict | None = None,
@@ -260,12 +261,12 @@ class BagWriter:
 
     def flush_metadata(self) -> None:
         """Write the chunk in progress to the file and rewrite metadata.yaml to match."""
-        started = time.monotonic()
         self._mcap.flush_chunk()
         write_metadata(self.bag_dir, self._information())
-        now = time.monotonic()
-        # a bag of thousands of topics takes a while to describe: keep that under a tenth of the time
-        self._next_metadata_s = now + max(self._interval_s, 10.0 * (now - started))
+        # describing a bag costs a fraction of a millisecond per topic: past TOPICS_PER_INTERVAL topics the period
+        # grows with their number, so that rewriting metadata.yaml stays a small part of the time
+        stretch = max(1.0, len(self._topics) / TOPICS_PER_INTERVAL)
+        self._next_metadata_s = time.monotonic() + self._interval_s * stretch
 
     def close(self) -> None:
         """Write the last chunk, the summary and the final metadata.yaml (idempotent)."""

@@ -196,6 +196,7 @@ class DeviceHost:
         dvth = take(msg.dvth_re_pu_per_s) + 1j * take(msg.dvth_im_pu_per_s)
         x_before = self.half.x.copy()
         out, src = self.half.exchange(StepInput(msg.step, msg.stage, msg.integrate, msg.step_s, v, vth, zth, dvth))
+        rows = out.tolist()
         if not np.all(mine):                        # devices the grid no longer drives stay frozen
             self.half.x[:, ~mine] = x_before[:, ~mine]
         t = msg.step * msg.step_s
@@ -207,7 +208,7 @@ class DeviceHost:
                 continue
             if msg.stage in STATE_STAGES:
                 node.state_pub.publish(dm.device_state(t, msg.step, msg.stage, node.device, node.spec.bus,
-                                                       node.spec.n_turbines, node.spec.model, out, j,
+                                                       node.spec.n_turbines, node.spec.model, rows, j,
                                                        msg=node.state_msg, stamp_msg=when))
             s = dm.device_source(t, msg.step, msg.stage, node.device, node.spec.bus, src[j], y[j],
                                  msg=node.source_msg, stamp_msg=when)
