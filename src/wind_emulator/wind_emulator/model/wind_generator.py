@@ -202,7 +202,7 @@ def _f64(a):
 
 def norton_source(x, p: WindGeneratorParams):
     """Norton current Y_N E' on the system base [pu] (complex (n,)); Y_N = p.y_norton_sys."""
-    return _norton_currents(x, p.packed)
+    return _norton_currents(np.ascontiguousarray(x, dtype=float), p.packed)
 
 
 @jit
