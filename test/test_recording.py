@@ -436,7 +436,9 @@ def test_killed_recorder_leaves_metadata_a_second_behind_and_reindex_makes_it_ex
 def test_ctrl_c_of_run_record_gives_a_complete_bag(env, tmp_path):
     from wind_emulator.bag.provenance import END_RECORD, metadata_records
     from wind_emulator.bag.reader import has_footer
-    scenario = derived_scenario(EXAMPLE1_SHORT, tmp_path / "example1_20s.yaml", duration_s=20.0)
+    # long enough that Ctrl-C always comes mid-run, even after a slow start on a loaded VM (twice a
+    # full suite on a fresh clone saw the first second of the run in metadata.yaml only ~20 s in)
+    scenario = derived_scenario(EXAMPLE1_SHORT, tmp_path / "example1_120s.yaml", duration_s=120.0)
     with LiveRun(scenario, tmp_path, env, "--real-time-factor", "1") as run:
         wait_for(lambda: (run.bag / "metadata.yaml").exists()
                  and metadata_counts(run.bag).get("/wt01/state", 0) > 240, STARTUP_S,
