@@ -720,3 +720,26 @@ def test_grid_alone_names_a_device_that_never_starts(tmp_path):
     assert m.group(1).strip() == "ghost", text            # wt01 did start: only ghost is named
     assert 5.0 <= wall < 30.0, wall
 
+
+
+def test_ctrl_c_stops_a_run_started_with_sigint_ignored(tmp_path):
+    """A run whose parent ignores SIGINT (the setting survives exec: nohup, some CI runners, a
+    test process after some library set it) still stops on Ctrl-C, with its children. Before
+    run_live took SIGINT back, such a run went on to its end: a full suite saw it twice."""
+    run_dir = tmp_path / "run"
+    scenario = derived_scenario(SCENARIOS / "example1_short.yaml", tmp_path / "example1_60s.yaml", duration_s=60.0)
+    out = open(tmp_path / "run.out", "w")
+    proc = subprocess.Popen([str(WIND_EMULATOR), "run", str(scenario), "--real-time-factor", "1", "--run-dir",
+                             str(run_dir)], stdout=out, stderr=subprocess.STDOUT, env=live_env(),
+                            start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    try:
+        wait_for(lambda: "stepping" in grid_log(run_dir) or proc.poll() is not None, 60.0, "the grid to step")
+        assert proc.poll() is None
+        os.kill(proc.pid, signal.SIGINT)
+        assert proc.wait(timeout=30) == 130, (tmp_path / "run.out").read_text()
+        assert processes_with_argument(params_file(run_dir)) == []
+    finally:
+        if proc.poll() is None:
+            os.kill(proc.pid, signal.SIGKILL)
+        kill_by_argument(params_file(run_dir))
+        out.close()

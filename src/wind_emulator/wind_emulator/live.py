@@ -106,6 +106,14 @@ class LiveRun:
                 c.proc.wait()
 
 
+def _take_ctrl_c():
+    """Ctrl-C (SIGINT) interrupts this run even when it was started with SIGINT ignored or
+    blocked (both are inherited through exec: a parent's setting would otherwise make Ctrl-C do
+    nothing); the children started after this inherit the same."""
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_s=None,
              process_per_device=False, device_timeout_s=1.0, out=sys.stdout):
     """Run a scenario live; returns (exit status, the grid's summary line)."""
@@ -130,6 +138,7 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
     params_file = run_dir / "params.yaml"
     params_file.write_text(yaml.dump(params, Dumper=_NoAliasDumper, sort_keys=False))
     ros = ["--ros-args", "--params-file", str(params_file)]
+    _take_ctrl_c()
     live = LiveRun(run_dir)
     say = lambda text: print(text, file=out, flush=True)
     try:
