@@ -33,6 +33,8 @@ import time
 
 import yaml
 
+from wind_emulator.live import kill_by_argument
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 VENV_BIN = ROOT / ".venv" / "bin"
 WIND_EMULATOR = VENV_BIN / "wind-emulator"
@@ -59,21 +61,6 @@ def scenario(n, path, duration_s):
                         "duration_s": float(duration_s), "devices": devices, "events": []}}
     path.write_text(yaml.safe_dump(doc, sort_keys=False))
     return path
-
-
-def kill_by_argument(argument):
-    for entry in pathlib.Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            argv = [a.decode(errors="replace") for a in (entry / "cmdline").read_bytes().split(b"\0") if a]
-        except OSError:
-            continue
-        if argument in argv:
-            try:
-                os.kill(int(entry.name), signal.SIGKILL)
-            except ProcessLookupError:
-                pass
 
 
 def bounded(cmd, timeout_s):

@@ -17,6 +17,8 @@ import subprocess
 import pytest
 import yaml
 
+from wind_emulator.live import kill_by_argument, processes_with_argument  # noqa: F401  (used by the tests)
+
 #: This session's ROS domain, 1-100, derived from the pytest process's PID.
 ROS_DOMAIN_ID = 1 + os.getpid() % 100
 
@@ -59,31 +61,6 @@ def ros_env():
 def bounded_run():
     """The `run_bounded` function, for tests that prefer a fixture to an import."""
     return run_bounded
-
-
-def processes_with_argument(argument):
-    """(pid, argv) of every process with `argument` as one of its command-line arguments
-    (e.g. a live run's params-file path: every child of that run has it)."""
-    found = []
-    for entry in pathlib.Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            argv = [a.decode(errors="replace") for a in (entry / "cmdline").read_bytes().split(b"\0") if a]
-        except OSError:
-            continue
-        if argument in argv:
-            found.append((int(entry.name), argv))
-    return found
-
-
-def kill_by_argument(argument):
-    """SIGKILL, by PID, every process started with `argument`."""
-    for pid, _ in processes_with_argument(argument):
-        try:
-            os.kill(pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
 
 
 def derived_scenario(base, path, **changes):

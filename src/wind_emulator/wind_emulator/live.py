@@ -106,6 +106,31 @@ class LiveRun:
                 c.proc.wait()
 
 
+def processes_with_argument(argument):
+    """(pid, argv) of every process with `argument` as one of its command-line arguments (a live
+    run's params-file path: every child of that run has it), read from /proc."""
+    found = []
+    for entry in pathlib.Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            argv = [a.decode(errors="replace") for a in (entry / "cmdline").read_bytes().split(b"\0") if a]
+        except OSError:
+            continue
+        if argument in argv:
+            found.append((int(entry.name), argv))
+    return found
+
+
+def kill_by_argument(argument):
+    """SIGKILL, by PID, every process started with `argument`."""
+    for pid, _ in processes_with_argument(argument):
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
 def _take_ctrl_c():
     """Ctrl-C (SIGINT) interrupts this run even when it was started with SIGINT ignored or
     blocked (both are inherited through exec: a parent's setting would otherwise make Ctrl-C do

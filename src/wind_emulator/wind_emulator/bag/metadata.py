@@ -27,7 +27,7 @@ ROSBAG2_RECORD = "rosbag2"
 #: RMW_DURATION_INFINITE, and the starting time of a bag without messages [ns]
 INFINITE_NS = 2**63 - 1
 
-_Dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)   #: libyaml when available: large parks have big records
 _Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
@@ -108,7 +108,7 @@ def dump_qos_profiles(profiles: list) -> str:
 
 @functools.lru_cache(maxsize=64)
 def _dump_profiles(profiles_json: str) -> str:      # a park's topics share a few profiles
-    return yaml.dump(json.loads(profiles_json), Dumper=_Dumper, sort_keys=False, default_flow_style=False)
+    return yaml.dump(json.loads(profiles_json), Dumper=DUMPER, sort_keys=False, default_flow_style=False)
 
 
 def bag_information(file_name: str, topics: list[TopicMetadata], counts: dict[str, int],
@@ -150,7 +150,7 @@ def bag_information(file_name: str, topics: list[TopicMetadata], counts: dict[st
 
 def dump_information(information: dict) -> str:
     """The YAML text of a ``rosbag2_bagfile_information`` mapping (no top-level key)."""
-    return yaml.dump(information, Dumper=_Dumper, sort_keys=False, default_flow_style=False)
+    return yaml.dump(information, Dumper=DUMPER, sort_keys=False, default_flow_style=False)
 
 
 def write_metadata(bag_dir: Path, information: dict) -> None:

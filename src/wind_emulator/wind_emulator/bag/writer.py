@@ -31,7 +31,7 @@ from .cdr import length_function
 from .errors import BagError
 from .mcap_file import DEFAULT_CHUNK_SIZE, McapFileWriter
 from .metadata import (
-    ROS_DISTRO, ROSBAG2_RECORD, RUN_RECORD, SERIALIZATION_FORMAT, QosProfile, TopicMetadata,
+    DUMPER, ROS_DISTRO, ROSBAG2_RECORD, RUN_RECORD, SERIALIZATION_FORMAT, QosProfile, TopicMetadata,
     bag_information, dump_information, write_metadata,
 )
 from .schemas import message_definition, split_type_name, topic_type_hash
@@ -41,7 +41,6 @@ from .schemas import message_definition, split_type_name, topic_type_hash
 _RECORD_HEADER = 1 + 8 + 2 + 4 + 8 + 8
 ROWS_PER_CHUNK = 64
 TOPICS_PER_INTERVAL = 200
-_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)   # libyaml: the run record of a large park is big
 
 
 def message_type_name(message) -> str:
@@ -54,7 +53,7 @@ def message_type_name(message) -> str:
 def run_record(scenario_yaml: str, parameters: dict | None, extra: dict | None) -> dict:
     """String mapping of the ``wind_emulator`` metadata record."""
     record = {"scenario_yaml": scenario_yaml,
-              "parameters_yaml": yaml.dump(parameters or {}, Dumper=_DUMPER, sort_keys=False)}
+              "parameters_yaml": yaml.dump(parameters or {}, Dumper=DUMPER, sort_keys=False)}
     try:
         scenario = yaml.safe_load(scenario_yaml) if scenario_yaml else None
     except yaml.YAMLError as err:
