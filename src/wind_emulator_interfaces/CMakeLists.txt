@@ -4,6 +4,7 @@ project(wind_emulator_interfaces)
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
 find_package(builtin_interfaces REQUIRED)
+find_package(std_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/StepCommand.msg"
@@ -15,13 +16,17 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/GridEvent.msg"
   "msg/GridStatus.msg"
   "msg/DeviceInfo.msg"
+  "msg/DeviceGroup.msg"
+  "msg/DeviceSources.msg"
+  "msg/DeviceStates.msg"
   "srv/ApplyFault.srv"
   "srv/ClearFault.srv"
   "srv/SwitchBranch.srv"
   "srv/SetWind.srv"
   "srv/BrakePulse.srv"
   "srv/Initialise.srv"
-  DEPENDENCIES builtin_interfaces
+  "srv/InitialiseDevices.srv"
+  DEPENDENCIES builtin_interfaces std_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

@@ -3,12 +3,14 @@
 Owns the network, the synchronous machines and sim time. It calls the grid half of the step
 (GridHalf through LockstepDriver, the same sequence the offline simulator runs), publishes
 every grid topic, serves the fault and switching services, and exchanges /grid/step with the
-device nodes, whose replies arrive on /<device>/source. It never imports wind_emulator: the
-devices are known only through their info, initialise service and Norton sources.
+device hosts (the processes that step devices), one reply per host on /<host>/sources. It
+never imports wind_emulator: the devices are known only through their hosts' DeviceGroup
+(/device_hosts), initialise service and Norton sources.
 
-Start-up (every wait bounded): wait for every device's `info`, run the power flow with each
-device's own P and Q from its `initialise` service, commit, forward the scenario's device
-events, then step. The run loop spins the executor while it waits, so service calls are
+Start-up (every wait bounded): wait until the hosts on /device_hosts cover every device of the
+run, lay /grid/step's arrays out host after host, run the power flow with each device's own P
+and Q from its host's `initialise_devices` service (one call per host and iteration), commit
+(telling each host where its devices start), forward the scenario's device events, then step. The run loop spins the executor while it waits, so service calls are
 served between exchanges and take effect at the next step boundary (or a requested later one).
 """
 from collections import defaultdict
@@ -32,13 +34,25 @@ from grid_bus.lockstep import DEVICE_EVENT_KINDS, LockstepDriver, TimedEvent
 from grid_bus.network.case import load_case
 from grid_bus.network.power_flow import SolveError
 from grid_bus.schema import ConfigError, from_dict
-from wind_emulator_interfaces.msg import (BusVoltages, BranchFlows, DeviceInfo, DeviceSource, GridEvent,
+from wind_emulator_interfaces.msg import (BusVoltages, BranchFlows, DeviceGroup, DeviceSources, GridEvent,
                                           GridStatus, Machines, StepCommand)
-from wind_emulator_interfaces.srv import ApplyFault, BrakePulse, ClearFault, Initialise, SetWind, SwitchBranch
+from wind_emulator_interfaces.srv import ApplyFault, BrakePulse, ClearFault, InitialiseDevices, SetWind, SwitchBranch
 import yaml
 
 COMMIT_DERIVATIVE_TOL = 1e-6     #: a device's committed steady state must have |dx/dt| below this
 RESEND_S = 0.5                   #: the first exchange is re-sent this often until answered (discovery)
+DEVICE_HOSTS_TOPIC = "/device_hosts"
+
+
+class Host:
+    """One device process as the grid sees it: its devices (a block of /grid/step's arrays from
+    `offset`), its initialise client and the reply awaited."""
+
+    def __init__(self, group: DeviceGroup, offset: int):
+        self.name, self.devices, self.buses = group.host, list(group.devices), list(group.buses)
+        self.offset = offset
+        self.stop = offset + len(self.devices)
+        self.lost = False
 
 
 class RunFailed(RuntimeError):
@@ -87,18 +101,15 @@ class GridBusNode(Node):
         self.event_pub = self.create_publisher(GridEvent, "/grid/events", qos.LATCHED_EVENTS)
         self.status_pub = self.create_publisher(GridStatus, "/grid/status", qos.STATUS)
         self.clock_pub = self.create_publisher(Clock, "/clock", qos.CLOCK)
-        self.infos = {}
-        self.device_index = {n: j for j, n in enumerate(self.device_names)}
+        self.groups = {}               # host name -> its DeviceGroup, as announced on /device_hosts
+        self.create_subscription(DeviceGroup, DEVICE_HOSTS_TOPIC, self._on_group, qos.LATCHED_HOSTS)
+        self.hosts = []                # Host, in the order of /grid/step's arrays (set at start-up)
         self.awaiting, self.waiting = None, set()
-        for name in self.device_names:
-            self.create_subscription(DeviceInfo, f"/{name}/info", self._on_info, qos.LATCHED_INFO)
-            self.create_subscription(DeviceSource, f"/{name}/source", self._on_source, qos.LOCKSTEP)
         self.ready_seen = set()
         for t in self.ready_topics:
             self.create_subscription(String, t, lambda m, t=t: self.ready_seen.add(t), qos.LATCHED_INFO)
-        self.init_clients = {n: self.create_client(Initialise, f"/{n}/initialise") for n in self.device_names}
-        self.wind_clients = {n: self.create_client(SetWind, f"/{n}/set_wind") for n in self.device_names}
-        self.brake_clients = {n: self.create_client(BrakePulse, f"/{n}/brake_pulse") for n in self.device_names}
+        self.init_clients = {}
+        self.wind_clients, self.brake_clients = {}, {}    # per device, made when an event needs one
         self.create_service(ApplyFault, "/grid/apply_fault", self._srv_apply_fault)
         self.create_service(ClearFault, "/grid/clear_fault", self._srv_clear_fault)
         self.create_service(SwitchBranch, "/grid/trip_branch", lambda q, r: self._srv_switch(q, r, "trip_branch"))
@@ -111,14 +122,16 @@ class GridBusNode(Node):
         self.state = "starting"
 
     # ------------------------------------------------------------------ callbacks
-    def _on_info(self, msg: DeviceInfo):
-        self.infos[msg.device] = msg
+    def _on_group(self, msg: DeviceGroup):
+        self.groups[msg.host] = msg
 
-    def _on_source(self, msg: DeviceSource):
-        """A device's reply: its Norton current for the exchange being awaited (stale ones dropped)."""
-        if (msg.step, msg.stage) == self.awaiting and msg.device in self.waiting:
-            self.source_i[self.device_index[msg.device]] = complex(msg.i_re_pu, msg.i_im_pu)
-            self.waiting.discard(msg.device)
+    def _on_sources(self, host: Host, msg: DeviceSources):
+        """A host's reply: its devices' Norton currents for the exchange being awaited (stale ones dropped)."""
+        if (msg.step, msg.stage) == self.awaiting and host.name in self.waiting:
+            i = self.source_i[host.offset:host.stop]
+            i.real = np.frombuffer(msg.i_re_pu, dtype=np.float64)
+            i.imag = np.frombuffer(msg.i_im_pu, dtype=np.float64)
+            self.waiting.discard(host.name)
 
     # ------------------------------------------------------------------ helpers
     def spin_until(self, executor, done, timeout_s, what):
@@ -153,43 +166,83 @@ class GridBusNode(Node):
             latency_max_ms=float(lat.max()), devices_lost=list(self.lost), message=message))
 
     # ------------------------------------------------------------------ start-up
+    def covered(self):
+        """Devices of the run that some announced host steps."""
+        return {d for g in self.groups.values() for d in g.devices} & set(self.device_names)
+
+    def lay_out_hosts(self):
+        """Hosts of the run, ordered by their first device in `devices`; checks every device is
+        stepped by exactly one host. Returns the device order of /grid/step's arrays."""
+        wanted = set(self.device_names)
+        position = {n: j for j, n in enumerate(self.device_names)}
+        mine = [g for g in self.groups.values() if set(g.devices) & wanted]
+        for g in mine:
+            strangers = [d for d in g.devices if d not in wanted]
+            if strangers:
+                raise RunFailed(f"device host {g.host} steps device(s) {', '.join(strangers)}, which are not "
+                                f"devices of this run")
+        seen = {}
+        for g in mine:
+            for d in g.devices:
+                if d in seen:
+                    raise RunFailed(f"device {d} is stepped by two hosts, {seen[d]} and {g.host}")
+                seen[d] = g.host
+        offset = 0
+        for g in sorted(mine, key=lambda g: min(position[d] for d in g.devices)):
+            host = Host(g, offset)
+            offset = host.stop
+            self.hosts.append(host)
+            self.create_subscription(DeviceSources, f"/{g.host}/sources",
+                                     lambda m, host=host: self._on_sources(host, m), qos.LOCKSTEP)
+            self.init_clients[host.name] = self.create_client(InitialiseDevices, f"/{g.host}/initialise_devices")
+        return [d for h in self.hosts for d in h.devices], [b for h in self.hosts for b in h.buses]
+
+    def initialise_hosts(self, executor, v_dev, what, commit=False):
+        """One initialise_devices call per host at device voltages v_dev (grid order)."""
+        requests = {h.name: InitialiseDevices.Request(v_re_pu=gm.f64(v_dev[h.offset:h.stop].real),
+                                                      v_im_pu=gm.f64(v_dev[h.offset:h.stop].imag),
+                                                      commit=commit, step_offset=h.offset) for h in self.hosts}
+        res = self.call_all(executor, self.init_clients, requests, what)
+        column = lambda f: np.concatenate([np.asarray(getattr(res[h.name], f), dtype=float) for h in self.hosts])
+        for h in self.hosts:
+            if len(res[h.name].p_pu) != len(h.devices):
+                raise RunFailed(f"{what}: host {h.name} answered for {len(res[h.name].p_pu)} devices, it has "
+                                f"{len(h.devices)}")
+        return res, column
+
     def start(self, executor):
         names = self.device_names
         self.status("waiting for devices")
-        self.spin_until(executor, lambda: all(n in self.infos for n in names), self.startup_s,
-                        lambda: "the info of device(s) " + ", ".join(n for n in names if n not in self.infos))
-        for n in names:
-            if not self.init_clients[n].wait_for_service(timeout_sec=self.startup_s):
-                raise RunFailed(f"device {n}: service /{n}/initialise did not appear within {self.startup_s:g} s")
-        bus_of = [self.infos[n].bus for n in names]
-        first = self.call_all(executor, self.init_clients,
-                              {n: Initialise.Request(v_re_pu=1.0, v_im_pu=0.0, commit=False) for n in names},
-                              "initialise (admittance)")
-        y = np.array([complex(first[n].y_re_pu, first[n].y_im_pu) for n in names])
-        self.grid = GridHalf(self.case, names, bus_of, y, self.h)
+        self.spin_until(executor, lambda: len(self.covered()) == len(names), self.startup_s,
+                        lambda: "a device host (on /device_hosts) for device(s) " +
+                                ", ".join(n for n in names if n not in self.covered()))
+        order, bus_of = self.lay_out_hosts()
+        for h in self.hosts:
+            if not self.init_clients[h.name].wait_for_service(timeout_sec=self.startup_s):
+                raise RunFailed(f"device host {h.name}: service /{h.name}/initialise_devices did not appear within "
+                                f"{self.startup_s:g} s (its devices: {', '.join(h.devices)})")
+        _, column = self.initialise_hosts(executor, np.ones(len(order), dtype=complex), "initialise (admittance)")
+        y = column("y_re_pu") + 1j * column("y_im_pu")
+        self.grid = GridHalf(self.case, order, bus_of, y, self.h)
 
         def device_power(v_dev):
-            res = self.call_all(executor, self.init_clients,
-                                {n: Initialise.Request(v_re_pu=float(v.real), v_im_pu=float(v.imag), commit=False)
-                                 for n, v in zip(names, v_dev)}, "initialise (power flow)")
-            return np.array([complex(res[n].p_pu, res[n].q_pu) for n in names])
+            _, col = self.initialise_hosts(executor, v_dev, "initialise (power flow)")
+            return col("p_pu") + 1j * col("q_pu")
 
         try:
             v_bus = self.grid.initialise(device_power)
         except SolveError as err:
             raise RunFailed(f"power flow: {err}") from None
-        v_dev = v_bus[self.grid.device_bus]
-        res = self.call_all(executor, self.init_clients,
-                            {n: Initialise.Request(v_re_pu=float(v.real), v_im_pu=float(v.imag), commit=True)
-                             for n, v in zip(names, v_dev)}, "initialise (commit)")
+        res, column = self.initialise_hosts(executor, v_bus[self.grid.device_bus], "initialise (commit)", commit=True)
         worst = max((r.max_derivative for r in res.values()), default=0.0)
         if worst > COMMIT_DERIVATIVE_TOL:
             raise RunFailed(f"devices committed with derivatives up to {worst:.3g} (allowed {COMMIT_DERIVATIVE_TOL:g})")
-        self.source_i = np.array([complex(res[n].i_re_pu, res[n].i_im_pu) for n in names])
+        self.source_i = column("i_re_pu") + 1j * column("i_im_pu")
         for t in self.ready_topics:
             self.spin_until(executor, lambda t=t: t in self.ready_seen, self.startup_s, lambda t=t: f"a message on {t}")
-        self.get_logger().info(f"initialised {len(names)} devices (largest |dx/dt| {worst:.2g}); stepping "
-                               f"{self.n_steps} steps of {self.h:.6g} s at real-time factor {self.rtf:g}")
+        self.get_logger().info(f"initialised {len(names)} devices on {len(self.hosts)} host(s) (largest |dx/dt| "
+                               f"{worst:.2g}); stepping {self.n_steps} steps of {self.h:.6g} s at real-time factor "
+                               f"{self.rtf:g}")
 
     # ------------------------------------------------------------------ services
     def _target_step(self, at_time_s):
@@ -282,6 +335,12 @@ class GridBusNode(Node):
     def forward_device_events(self, executor):
         for k in sorted(self.events):
             for ev in [e for e in self.events[k] if e.kind in DEVICE_EVENT_KINDS]:
+                clients, kind = (self.wind_clients, SetWind) if ev.kind == "set_wind" else (self.brake_clients, BrakePulse)
+                if ev.target not in clients:
+                    clients[ev.target] = self.create_client(kind, f"/{ev.target}/{ev.kind}")
+                    if not clients[ev.target].wait_for_service(timeout_sec=self.startup_s):
+                        raise RunFailed(f"device {ev.target}: service /{ev.target}/{ev.kind} did not appear within "
+                                        f"{self.startup_s:g} s")
                 if ev.kind == "set_wind":
                     req = SetWind.Request(wind_mps=ev.wind_mps, ramp_s=ev.ramp_steps * self.h, at_time_s=k * self.h,
                                           requester=ev.requester)
@@ -293,26 +352,24 @@ class GridBusNode(Node):
             self.events[k] = [e for e in self.events[k] if e.kind not in DEVICE_EVENT_KINDS]
 
     def exchange(self, ex, executor):
-        """Publish one StepCommand and wait for every in-service device's reply."""
-        g, sol = self.grid, ex.solution
-        on = [j for j, n in enumerate(self.device_names) if g.device_on[j]]
-        pick = lambda a: gm.f64(a[on])
+        """Publish one StepCommand and wait for every host's reply (hosts declared lost excepted)."""
+        sol = ex.solution
         msg = StepCommand(stamp=gm.stamp(ex.step * self.h), step=ex.step, stage=ex.stage, integrate=ex.integrate,
-                          step_s=self.h, devices=[self.device_names[j] for j in on],
-                          v_re_pu=pick(sol.v_dev.real), v_im_pu=pick(sol.v_dev.imag),
-                          vth_re_pu=pick(sol.vth.real), vth_im_pu=pick(sol.vth.imag),
-                          zth_re_pu=pick(sol.zth.real), zth_im_pu=pick(sol.zth.imag),
-                          dvth_re_pu_per_s=pick(sol.dvth.real), dvth_im_pu_per_s=pick(sol.dvth.imag))
+                          step_s=self.h, v_re_pu=gm.f64(sol.v_dev.real), v_im_pu=gm.f64(sol.v_dev.imag),
+                          vth_re_pu=gm.f64(sol.vth.real), vth_im_pu=gm.f64(sol.vth.imag),
+                          zth_re_pu=gm.f64(sol.zth.real), zth_im_pu=gm.f64(sol.zth.imag),
+                          dvth_re_pu_per_s=gm.f64(sol.dvth.real), dvth_im_pu_per_s=gm.f64(sol.dvth.imag))
         self.awaiting = (ex.step, ex.stage)
-        self.waiting = {self.device_names[j] for j in on}     # _on_source crosses off each reply
+        self.waiting = {h.name for h in self.hosts if not h.lost}     # _on_sources crosses off each reply
         t_send = time.monotonic()
         self.step_pub.publish(msg)
         last_send = t_send
         while self.waiting:
             now = time.monotonic()
             if now - t_send > self.timeout_s:
-                for n in sorted(self.waiting):
-                    self.declare_lost(n, ex.step)
+                for h in self.hosts:
+                    if h.name in self.waiting:
+                        self.declare_lost(h, ex.step)
                 self.waiting.clear()
                 break
             if ex.step == 0 and now - last_send > RESEND_S:
@@ -324,12 +381,15 @@ class GridBusNode(Node):
         self.last_reply = time.monotonic()
         return self.source_i
 
-    def declare_lost(self, name, step):
-        self.grid.apply("trip_device", name)
-        self.lost.append(name)
-        text = f"device {name} did not answer step {step} within {self.timeout_s:g} s: declared lost and tripped"
-        self.get_logger().warning(text)
-        self.publish_event(step, "device_lost", name, text, "grid_bus")
+    def declare_lost(self, host, step):
+        host.lost = True
+        for name in host.devices:
+            self.grid.apply("trip_device", name)
+            self.lost.append(name)
+            text = (f"device {name} did not answer step {step} within {self.timeout_s:g} s (its host {host.name} "
+                    f"did not reply): declared lost and tripped")
+            self.get_logger().warning(text)
+            self.publish_event(step, "device_lost", name, text, "grid_bus")
 
     def publish_solution(self, ex):
         g, sol, k, st = self.grid, ex.solution, ex.step, ex.stage

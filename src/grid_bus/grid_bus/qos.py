@@ -1,10 +1,12 @@
 """QoS of every emulator topic, chosen once (architecture section 4) and used by nodes and bags.
 
-* Lockstep topics (`/grid/step` and each device's `source`): RELIABLE, KEEP_LAST, depth 8, so
-  no exchange is dropped (one source topic per device: a reader never holds more than a step or
-  two of one writer's replies); VOLATILE, since a late joiner must not act on an old step.
-* Outputs (`state`, `/grid/bus_voltages`, `/grid/branch_flows`, `/grid/machines`): RELIABLE so
+* Lockstep topics (`/grid/step` and each device host's `/<host>/sources`): RELIABLE, KEEP_LAST,
+  depth 8, so no exchange is dropped (one sources topic per process: a reader never holds more
+  than a step or two of one writer's replies); VOLATILE, since a late joiner must not act on an old step.
+* Outputs (`/<host>/states`, `/<device>/state`, `/grid/bus_voltages`, `/grid/branch_flows`, `/grid/machines`): RELIABLE so
   recorders get every step, depth 100 to ride over a subscriber's short stall; VOLATILE.
+* `/device_hosts` (each device process's DeviceGroup, one message per process): RELIABLE +
+  TRANSIENT_LOCAL, reader depth 1000, so the grid and a recorder get every host's, whenever they join.
 * `info` and `/grid/events`: RELIABLE + TRANSIENT_LOCAL, so a node that joins late (a
   recorder, a dashboard) still gets what the device is and every event so far (depth 1000).
 * `/grid/status`: RELIABLE, TRANSIENT_LOCAL, depth 1 (the latest status).
@@ -22,6 +24,7 @@ def _profile(depth, durability=DurabilityPolicy.VOLATILE):
 LOCKSTEP = _profile(8)
 OUTPUT = _profile(100)
 LATCHED_EVENTS = _profile(1000, DurabilityPolicy.TRANSIENT_LOCAL)
+LATCHED_HOSTS = _profile(1000, DurabilityPolicy.TRANSIENT_LOCAL)
 LATCHED_INFO = _profile(1, DurabilityPolicy.TRANSIENT_LOCAL)
 STATUS = _profile(1, DurabilityPolicy.TRANSIENT_LOCAL)
 CLOCK = _profile(10)

@@ -8,6 +8,7 @@ then SIGKILL.
 """
 from dataclasses import dataclass, field
 import dataclasses
+import math
 import os
 import pathlib
 import signal
@@ -22,6 +23,39 @@ from wind_emulator.events import expand_events
 from wind_emulator.run_bag import resolved_parameters
 
 STOP_WAIT_S = 10.0
+#: devices one park process steps before `run` spreads a park over more processes by default: at
+#: 250 two-inertia devices a process spends about 0.2 ms of a step on physics and messages
+#: (bench/live_lockstep.py), so below that a second process costs more in exchange than it saves
+DEVICES_PER_PROCESS = 250
+
+
+def default_device_processes(n_devices: int, cpus: int | None = None) -> int:
+    """K park processes for n devices: one per DEVICES_PER_PROCESS devices, at most one per core
+    left after the grid's (and at least one)."""
+    cpus = cpus or len(os.sched_getaffinity(0))
+    return max(1, min(math.ceil(n_devices / DEVICES_PER_PROCESS), cpus - 1, n_devices))
+
+
+def device_hosts(names, k: int) -> dict:
+    """The park processes of a run: host node name -> its devices, K contiguous blocks of the
+    scenario's device order (`park` when K = 1, else park_1 .. park_K)."""
+    if k <= 1:
+        return {"park": list(names)} if names else {}
+    bounds = [round(i * len(names) / k) for i in range(k + 1)]
+    return {f"park_{i + 1}": list(names[bounds[i]:bounds[i + 1]]) for i in range(k)}
+
+
+def recorded_topics(scenario, hosts) -> list:
+    """What `run --record` records: the grid's outputs, events, status and clock, every host's
+    DeviceGroup and `/<host>/states` (every device at every step). Not the lockstep traffic
+    (/grid/step, /<host>/sources: the states and bus voltages hold what it carries) nor the
+    per-device /<device>/state and info (the same data, decimated, and in the DeviceGroups)."""
+    topics = ["/grid/bus_voltages", "/grid/events", "/grid/status", "/clock", "/device_hosts"]
+    if scenario.case.branches:
+        topics.append("/grid/branch_flows")
+    if scenario.case.machines:
+        topics.append("/grid/machines")
+    return topics + [f"/{h}/states" for h in hosts]
 
 
 def executable(package: str, name: str) -> str:
@@ -39,18 +73,21 @@ def grid_events_yaml(scenario) -> str:
     return yaml.safe_dump(items, sort_keys=False)
 
 
-def params_for(scenario, real_time_factor, duration_s, device_timeout_s, wait_for_ready=()):
-    """The params-file mapping (node name -> ros__parameters) of a scenario's run."""
+def params_for(scenario, real_time_factor, duration_s, device_timeout_s, wait_for_ready=(), hosts=None):
+    """The params-file mapping (node name -> ros__parameters) of a scenario's run; hosts: park
+    process node name -> devices (default: one `park`)."""
     sc = scenario
     names = [d.name for d in sc.data.devices]
+    hosts = device_hosts(names, 1) if hosts is None else hosts
     params = {
         "grid_bus": {"ros__parameters": {
             "network_file": str((sc.path.parent / sc.data.network).resolve()),
             "devices": names or [""], "step_s": sc.h, "duration_s": float(duration_s),
             "real_time_factor": float(real_time_factor), "device_timeout_s": float(device_timeout_s),
             "events_yaml": grid_events_yaml(sc), "wait_for_ready": list(wait_for_ready) or [""]}},
-        "park": {"ros__parameters": {"devices": names or [""]}},
     }
+    for host, members in hosts.items():
+        params[host] = {"ros__parameters": {"devices": members}}
     for d in sc.data.devices:
         params[d.name] = {"ros__parameters": {
             "bus": d.bus, "model": d.model, "n_turbines": d.n_turbines,
@@ -140,23 +177,25 @@ def _take_ctrl_c():
 
 
 def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_s=None,
-             process_per_device=False, device_timeout_s=1.0, out=sys.stdout):
-    """Run a scenario live; returns (exit status, the grid's summary line)."""
+             process_per_device=False, device_timeout_s=1.0, out=sys.stdout, device_processes=None):
+    """Run a scenario live; returns (exit status, the grid's summary line). device_processes:
+    K park processes (default: default_device_processes); process_per_device: one turbine
+    process per device instead."""
     run_dir = pathlib.Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     duration = scenario.data.duration_s if duration_s is None else duration_s
     names = [d.name for d in scenario.data.devices]
+    if process_per_device:
+        hosts = {n: [n] for n in names}
+    else:
+        hosts = device_hosts(names, device_processes or default_device_processes(len(names)))
     ready = ["/recorder/ready"] if record_dir else []
-    params = params_for(scenario, real_time_factor, duration, device_timeout_s, ready)
+    params = params_for(scenario, real_time_factor, duration, device_timeout_s, ready,
+                        {} if process_per_device else hosts)
     if record_dir:
-        expect = ["/grid/bus_voltages", "/grid/events", "/grid/status", "/clock"] + \
-                 [f"/{n}/{t}" for n in names for t in ("state", "info")]
-        if scenario.case.branches:
-            expect.append("/grid/branch_flows")
-        if scenario.case.machines:
-            expect.append("/grid/machines")
+        topics = recorded_topics(scenario, hosts)
         params["recorder"] = {"ros__parameters": {
-            "bag_dir": str(pathlib.Path(record_dir).resolve()), "expect_topics": expect,
+            "bag_dir": str(pathlib.Path(record_dir).resolve()), "topics": topics, "expect_topics": topics,
             "scenario_file": str(scenario.path.resolve()),
             "parameters_yaml": yaml.safe_dump(dict(resolved_parameters(scenario, scenario.h), duration_s=float(duration)),
                                               sort_keys=False)}}
@@ -172,21 +211,22 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         if process_per_device:
             for n in names:
                 live.start(n, [executable("wind_emulator", "turbine"), *ros, "-r", f"__node:={n}"])
-        elif names:
-            live.start("park", [executable("wind_emulator", "park"), *ros])
+        else:
+            for host in hosts:
+                rename = [] if host == "park" else ["-r", f"park:__node:={host}"]   # only the park node, not its devices
+                live.start(host, [executable("wind_emulator", "park"), *ros, *rename])
         grid = live.start("grid_bus", [executable("grid_bus", "grid_bus"), *ros])
-        say(f"live run of {scenario.data.name}: {len(names)} devices in "
-            f"{len(names) if process_per_device else min(len(names), 1)} device process(es), grid, "
+        say(f"live run of {scenario.data.name}: {len(names)} devices in {len(hosts)} device process(es), grid, "
             f"{'recorder -> ' + str(record_dir) if record_dir else 'no recording'}; logs in {run_dir}")
         warned = set()
         while grid.poll() is None:
             for c in live.children:
                 if c.name == "grid_bus" or c.proc.poll() in (None, 0) or c.name in warned:
                     continue
-                if c.name == "park":              # every device gone: the run cannot go on
-                    say(f"error: park exited with status {c.proc.returncode}; see {c.log}")
+                if c.name in hosts and not process_per_device:   # a park process failed
+                    say(f"error: {c.name} exited with status {c.proc.returncode}; see {c.log}")
                     live.stop()
-                    return 1, "park failed"
+                    return 1, f"{c.name} failed"
                 warned.add(c.name)                # a lost device (the grid trips it) or the recorder
                 say(f"warning: {c.name} exited with status {c.proc.returncode} (see {c.log}); the run goes on")
             time.sleep(0.1)

@@ -1,45 +1,100 @@
-"""Device-side messages (architecture section 4) from the device half's output arrays.
+"""Device-side messages (architecture section 4, wind_emulator_interfaces) from the device
+half's output arrays.
 
-The turbine/park nodes publish these and the offline bag writer records the same, so live and
-offline bags decode to the same fields.
+The device hosts publish these and the offline bag writer records the same, so live and
+offline bags decode to the same fields. Array messages go out as CDR bytes filled with numpy
+(:class:`Preserialized`): rclpy converts a typed message field by field in Python, which costs
+several times the bytes' publish (bench/message_cost.py).
 """
-from wind_emulator_interfaces.msg import DeviceInfo, DeviceSource, DeviceState
+import numpy as np
+from rclpy.serialization import serialize_message
+from std_msgs.msg import Header
+from wind_emulator_interfaces.msg import DeviceGroup, DeviceInfo, DeviceSources, DeviceState, DeviceStates
 
 from grid_bus.messages import stamp
+from wind_emulator.bag.cdr import RowEncoder, length_function
 from wind_emulator.model.wind_generator import OUT
 
-#: DeviceState float fields, in message order; each is a row of wind_generator.OUTPUT_FIELDS.
+#: DeviceState / DeviceStates float fields, in message order; each is a row of wind_generator.OUTPUT_FIELDS.
 STATE_FIELDS = ("p_mw", "q_mvar", "p_pu", "q_pu", "v_pu", "generator_speed_pu", "blade_tip_speed_pu", "slip",
                 "electrical_torque_pu", "aero_torque_pu", "shaft_twist_rad", "e_d_pu", "e_q_pu", "wind_mps",
                 "p_aero_mw")
+STATE_ROWS = np.array([OUT[f] for f in STATE_FIELDS])
 _ROWS = tuple((f, OUT[f]) for f in STATE_FIELDS)
 
 
-def device_state(t_s, step, stage, name, bus, n_turbines, model, out, j: int, msg=None, stamp_msg=None) -> DeviceState:
-    """DeviceState of device j from the device half's outputs (rows wg.OUT[field]; an array, or
-    its .tolist(), which a node takes once per step: list lookups are cheaper than numpy's).
+def type_name(message) -> str:
+    """``pkg/msg/Type`` of a rosidl message instance."""
+    module = type(message).__module__.split(".")[0]
+    return f"{module}/msg/{type(message).__name__}"
 
-    msg : a DeviceState to fill instead of a new one (the live nodes reuse one per device: a
-    message's constructor costs several times what filling it does); stamp_msg : a prebuilt
-    builtin_interfaces/Time for t_s, shared by the messages of one step.
+
+class Preserialized:
+    """Messages of one layout (the strings and array lengths of `prototype`), filled with numpy
+    and returned as CDR bytes for `Publisher.publish(bytes)`.
+
+    field(path) is a writable float/int view of one primitive field or array (nested fields as
+    ``header.stamp.sec``); bytes() the message as it stands. Padding is zeroed.
     """
-    if msg is None:
-        msg = DeviceState(device=name, bus=bus, n_turbines=int(n_turbines), model=model)
-    msg.stamp = stamp(t_s) if stamp_msg is None else stamp_msg
+
+    def __init__(self, prototype):
+        name = type_name(prototype)
+        data = serialize_message(prototype)
+        self.encoder = RowEncoder(name, data[:length_function(name)(data)])
+        self.buffer = self.encoder.prototype.copy()
+        self._views = {}
+
+    def field(self, path: str) -> np.ndarray:
+        view = self._views.get(path)
+        if view is None:
+            offset, dtype, count = self.encoder.layout[path]
+            width = np.dtype(dtype).itemsize * count
+            view = self._views[path] = self.buffer[offset:offset + width].view(dtype)
+        return view
+
+    def float_run(self, names) -> np.ndarray:
+        """One float64 view over scalar float64 fields that follow each other in the message."""
+        offsets = [self.encoder.layout[f][0] for f in names]
+        if any(b - a != 8 for a, b in zip(offsets, offsets[1:])):
+            raise ValueError(f"{self.encoder.type_name}: fields {names[0]} .. {names[-1]} are not adjacent")
+        return self.buffer[offsets[0]:offsets[-1] + 8].view("<f8")
+
+    def set_stamp(self, t_ns: int, prefix: str = "stamp"):
+        self.field(f"{prefix}.sec")[0] = t_ns // 1_000_000_000
+        self.field(f"{prefix}.nanosec")[0] = t_ns % 1_000_000_000
+
+    def bytes(self) -> bytes:
+        return self.buffer.tobytes()
+
+
+def device_group(host: str, params) -> DeviceGroup:
+    """The DeviceGroup of a host from its devices' WindGeneratorParams."""
+    return DeviceGroup(host=host, devices=list(params.names), buses=list(params.buses), models=list(params.models),
+                       n_turbines=[int(n) for n in params.n_turbines],
+                       rated_mva=[float(m) for m in params.rated_mva])
+
+
+def device_states(host: str, names, t_s=0.0, step=0, stage=0, out=None) -> DeviceStates:
+    """DeviceStates of a host's devices (out: the device half's outputs, rows wg.OUT[field];
+    None: zeros, a prototype for Preserialized)."""
+    n = len(names)
+    values = {f: (np.zeros(n) if out is None else np.asarray(out[row], dtype=float)) for f, row in _ROWS}
+    return DeviceStates(header=Header(stamp=stamp(t_s), frame_id=host), step=int(step), stage=int(stage),
+                        devices=list(names), **values)
+
+
+def device_sources(n: int) -> DeviceSources:
+    """A DeviceSources of n devices (zeros): the prototype of a host's replies."""
+    return DeviceSources(i_re_pu=np.zeros(n), i_im_pu=np.zeros(n))
+
+
+def device_state(t_s, step, stage, name, bus, n_turbines, model, out, j: int) -> DeviceState:
+    """DeviceState of device j from the device half's outputs (rows wg.OUT[field])."""
+    msg = DeviceState(device=name, bus=bus, n_turbines=int(n_turbines), model=model)
+    msg.stamp = stamp(t_s)
     msg.step, msg.stage = int(step), int(stage)
     for f, row in _ROWS:
         setattr(msg, f, float(out[row][j]))
-    return msg
-
-
-def device_source(t_s, step, stage, name, bus, i_sys: complex, y_sys: complex, msg=None, stamp_msg=None) -> DeviceSource:
-    """DeviceSource (the Norton source, system base); msg and stamp_msg as for device_state."""
-    if msg is None:
-        msg = DeviceSource(device=name, bus=bus)
-    msg.stamp = stamp(t_s) if stamp_msg is None else stamp_msg
-    msg.step, msg.stage = int(step), int(stage)
-    msg.i_re_pu, msg.i_im_pu = float(i_sys.real), float(i_sys.imag)
-    msg.y_re_pu, msg.y_im_pu = float(y_sys.real), float(y_sys.imag)
     return msg
 
 

@@ -1,4 +1,6 @@
-# One exchange of the lockstep (grid -> devices), topic /grid/step.
+# One exchange of the lockstep (grid -> devices), topic /grid/step. Its arrays hold one entry
+# per device, host after host: each device host's devices, in its DeviceGroup order, from the
+# step_offset the grid gave it when it committed (InitialiseDevices); no per-step names.
 # Network quantities in pu on the 100 MVA system base and each bus's base kV; angles referred to
 # the swing or infinite bus angle at t = 0.
 
@@ -10,7 +12,6 @@ uint8 STAGE_PREDICTOR = 1
 uint8 STAGE_POST_EVENT = 2
 bool integrate                  # true: devices integrate from this solution to t_(k+1); false: outputs only
 float64 step_s                  # integration step h [s]
-string[] devices                # device names, in the order of the arrays below
 float64[] v_re_pu               # terminal voltage at each device's bus, real part [pu]
 float64[] v_im_pu               # terminal voltage, imaginary part [pu]
 float64[] vth_re_pu             # Thevenin voltage of the rest of the network at the device's bus [pu]

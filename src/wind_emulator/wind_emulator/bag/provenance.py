@@ -113,6 +113,22 @@ def stamp_step_stage(cdr: bytes) -> tuple[int, int, int]:
     return sec * 1_000_000_000 + nsec, step, cdr[20]
 
 
+def header_step_stage(cdr: bytes) -> tuple[int, int, int]:
+    """(stamp [ns], step, stage) of a CDR message that starts ``std_msgs/Header header; uint64
+    step; uint8 stage`` (DeviceStates), without decoding the rest.
+
+    Layout: 4-byte encapsulation header, int32 sec at 4, uint32 nanosec at 8, frame_id (uint32
+    length L counting its NUL, then L bytes) at 12, uint64 step 8-aligned after it (relative to
+    the data start at 4), uint8 stage after the step.
+    """
+    order = "little" if cdr[1] & 1 else "big"
+    sec = int.from_bytes(cdr[4:8], order, signed=True)
+    nsec = int.from_bytes(cdr[8:12], order)
+    end = 12 + 4 + int.from_bytes(cdr[12:16], order)
+    at = 4 + ((end - 4 + 7) & -8)
+    return sec * 1_000_000_000 + nsec, int.from_bytes(cdr[at:at + 8], order), cdr[at + 8]
+
+
 def stamp_ns(cdr: bytes) -> int:
     """The leading ``builtin_interfaces/Time`` of a CDR message (stamp, or Clock.clock) [ns]."""
     order = "little" if cdr[1] & 1 else "big"

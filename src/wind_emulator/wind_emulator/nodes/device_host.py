@@ -1,13 +1,17 @@
-"""Wind-generator device nodes: thin ROS 2 wrappers around the device half of the step.
+"""Wind-generator device nodes and the device host: thin ROS 2 wrappers around the device half.
 
-Each device is its own node (name = device name, topics and services under /<device>/):
-publishes `info` (transient local, once), `source` (the lockstep reply, one topic per device)
-and `state` (stage 0, and 2 at an event step); serves `initialise`, `set_wind`, `brake_pulse`.
-A DeviceHost advances all the devices of one process as arrays (one DeviceHalf) when a
-/grid/step exchange arrives, exactly as the offline simulator does. Parameters (declared with
-descriptors, read-only: they fix what the device is) come from `--params-file`.
+Each device is its own node (name = device name): it publishes `/<device>/info` (transient
+local, once) and `/<device>/state` (at `state_rate_hz`, for dashboards and controllers), and
+serves `/<device>/initialise`, `set_wind` and `brake_pulse`.
+
+A DeviceHost is the device half of one process (the `park` process, or one `turbine`): a
+DeviceHalf over all its devices, driven by /grid/step. Its traffic is per process, not per
+device (docs/live.md): it announces its devices' order once on /device_hosts (DeviceGroup),
+answers the grid's start-up through `/<host>/initialise_devices` (arrays), and replies to every
+exchange with one `/<host>/sources` message; the outputs of all its devices at every recorded
+exchange go out as one `/<host>/states` message (what a recording keeps). Array messages are
+published as CDR bytes filled with numpy (wind_emulator.messages.Preserialized).
 """
-from dataclasses import dataclass
 import math
 
 import numpy as np
@@ -15,17 +19,19 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.node import Node
 
 from grid_bus import qos
-from grid_bus.messages import stamp
 from wind_emulator import messages as dm
 from wind_emulator.coupling.device_half import DeviceHalf, StepInput
 from wind_emulator.model import wind_generator as wg
 from wind_emulator.model.per_unit import SYSTEM_MVA
 from wind_emulator.model.turbine import load_generator, load_turbine
-from wind_emulator_interfaces.msg import DeviceSource, DeviceState, GridEvent, StepCommand
-from wind_emulator_interfaces.srv import BrakePulse, Initialise, SetWind
+from wind_emulator_interfaces.msg import DeviceGroup, DeviceSources, DeviceState, DeviceStates, GridEvent, StepCommand
+from wind_emulator_interfaces.srv import BrakePulse, Initialise, InitialiseDevices, SetWind
 
 STATE_STAGES = (0, 2)
-COMMIT_DERIVATIVE_TOL = 1e-6   #: a committed steady state must have |dx/dt| below this
+#: default rate of /<device>/state [Hz]: enough to watch one turbine's 2 Hz swing and 4-5 Hz blade
+#: mode on a dashboard; every step of every device is on /<host>/states (what a recording keeps)
+STATE_RATE_HZ = 30.0
+DEVICE_HOSTS_TOPIC = "/device_hosts"
 
 
 def _descriptor(description, read_only=True, fp_range=None, int_range=None):
@@ -35,6 +41,15 @@ def _descriptor(description, read_only=True, fp_range=None, int_range=None):
     if int_range:
         d.integer_range = [IntegerRange(from_value=int_range[0], to_value=int_range[1], step=1)]
     return d
+
+
+def _fail(resp, message):
+    resp.success, resp.message = False, message
+    return resp
+
+
+def _stamp_ns(step, h):
+    return int(round(step * h * 1e9))
 
 
 class DeviceNode(Node):
@@ -49,6 +64,9 @@ class DeviceNode(Node):
         self.declare_parameter("turbine_file", "", _descriptor("turbine data file (config/turbines/*.yaml)"))
         self.declare_parameter("generator_file", "", _descriptor("generator data file (config/generators/*.yaml)"))
         self.declare_parameter("wind_mps", 12.0, _descriptor("free wind speed at t = 0 [m/s]", fp_range=(3.0, 30.0)))
+        self.declare_parameter("state_rate_hz", STATE_RATE_HZ, _descriptor(
+            f"rate of /{name}/state [Hz] (stage-0 solutions, at most one per step; 0 = off); every step "
+            f"is on the host's /<host>/states", fp_range=(0.0, 100000.0)))
         g = lambda n: self.get_parameter(n).value
         for required in ("bus", "turbine_file", "generator_file"):
             if not g(required):
@@ -58,14 +76,11 @@ class DeviceNode(Node):
         self.spec = wg.DeviceSpec(name, g("bus"), g("model"), int(g("n_turbines")),
                                   load_turbine(g("turbine_file")), load_generator(g("generator_file")))
         self.wind_mps = float(g("wind_mps"))
+        self.state_rate_hz = float(g("state_rate_hz"))
         self.device = name
-        self.source_pub = self.create_publisher(DeviceSource, f"/{name}/source", qos.LOCKSTEP)
         self.state_pub = self.create_publisher(DeviceState, f"/{name}/state", qos.OUTPUT)
         self.info_pub = self.create_publisher(dm.DeviceInfo, f"/{name}/info", qos.LATCHED_INFO)
         self.event_pub = self.create_publisher(GridEvent, "/grid/events", qos.LATCHED_EVENTS)
-        # one message of each kind, refilled at every exchange
-        self.state_msg = DeviceState(device=name, bus=self.spec.bus, n_turbines=self.spec.n_turbines, model=self.spec.model)
-        self.source_msg = DeviceSource(device=name, bus=self.spec.bus)
         self.host = None
 
     def attach(self, host: "DeviceHost", index: int):
@@ -74,13 +89,12 @@ class DeviceNode(Node):
         self.create_service(Initialise, f"/{self.device}/initialise", self._initialise)
         self.create_service(SetWind, f"/{self.device}/set_wind", self._set_wind)
         self.create_service(BrakePulse, f"/{self.device}/brake_pulse", self._brake_pulse)
-        p = host.params
         self.info_pub.publish(dm.device_info(self.device, self.spec.bus, self.spec.model, self.spec.n_turbines,
-                                             float(p.rated_mva[index])))
+                                             float(host.params.rated_mva[index])))
 
     # services: validate, then act through the host; a bad request changes nothing
     def _initialise(self, req, resp):
-        return self.host.initialise(self.index, req, resp)
+        return self.host.initialise_one(self.index, req, resp)
 
     def _set_wind(self, req, resp):
         if not (math.isfinite(req.wind_mps) and 3.0 <= req.wind_mps <= 30.0):
@@ -103,50 +117,101 @@ class DeviceNode(Node):
                                                                           round(req.duration_s / self.host.h), k))
 
 
-def _fail(resp, message):
-    resp.success, resp.message = False, message
-    return resp
-
-
 class DeviceHost:
     """The device half of one process: DeviceHalf over its devices, driven by /grid/step."""
 
-    def __init__(self, step_node: Node, devices: list):
-        self.nodes = devices
+    def __init__(self, host_node: Node, devices: list):
+        self.name = host_node.get_name()
+        self.node = host_node
+        self.devices = devices
         self.params = wg.build_params([d.spec for d in devices])
+        n = self.params.n
         winds = np.array([d.wind_mps for d in devices])
-        v1 = np.ones(len(devices), dtype=complex)
-        self.half = DeviceHalf.at_steady_state(self.params, v1, winds)   # re-initialised by `initialise`
+        self.half = DeviceHalf.at_steady_state(self.params, np.ones(n, dtype=complex), winds)  # until committed
         self.h = None
-        self._map = {}
-        self._last = {}          # (step, stage) -> replies already sent (a re-sent step is answered again)
-        step_node.create_subscription(StepCommand, "/grid/step", self._on_step, qos.LOCKSTEP)
+        self.offset = None            # where this host's devices start in /grid/step's arrays (set at commit)
+        self._last = None             # (step, stage, reply bytes) of the last exchange answered
+        self._out_of_step = False
+        self.sources_pub = host_node.create_publisher(DeviceSources, f"/{self.name}/sources", qos.LOCKSTEP)
+        self.states_pub = host_node.create_publisher(DeviceStates, f"/{self.name}/states", qos.OUTPUT)
+        self.reply = dm.Preserialized(dm.device_sources(n))
+        self.states = dm.Preserialized(dm.device_states(self.name, self.params.names))
+        self.states_block = [self.states.field(f) for f in dm.STATE_FIELDS]
+        # one DeviceState layout per device, filled only when its rate says so and someone listens
+        self.state_msgs = [dm.Preserialized(dm.device_state(0.0, 0, 0, d.device, d.spec.bus, d.spec.n_turbines,
+                                                            d.spec.model, np.zeros((len(wg.OUTPUT_FIELDS), 1)), 0))
+                           for d in devices]
+        self.state_spans = [m.float_run(dm.STATE_FIELDS) for m in self.state_msgs]
+        self.state_every = None       # steps between two /<device>/state of each device (set with h)
+        host_node.create_service(InitialiseDevices, f"/{self.name}/initialise_devices", self.initialise_all)
+        host_node.create_subscription(StepCommand, "/grid/step", self._on_step, qos.LOCKSTEP)
         for j, d in enumerate(devices):
             d.attach(self, j)
+        self.group_pub = host_node.create_publisher(DeviceGroup, DEVICE_HOSTS_TOPIC, qos.LATCHED_HOSTS)
+        self.group_pub.publish(dm.device_group(self.name, self.params))
 
-    # ------------------------------------------------------------ initialise service
-    def initialise(self, j, req, resp):
-        v = complex(req.v_re_pu, req.v_im_pu)
-        if not (math.isfinite(v.real) and math.isfinite(v.imag)) or not 0.2 <= abs(v) <= 2.0:
-            return _fail(resp, f"initialise {self.params.names[j]}: |v| = {abs(v):.4g} pu is outside [0.2, 2] pu")
+    # ------------------------------------------------------------ initialise services
+    def _steady_state(self, v):
+        """(x0, s_out [device base], max |dx/dt| per device) at terminal voltages v (complex (n,))."""
         p_aero = wg.aerodynamic_power_pu(self.half.wind_mps, self.params)
-        vv = np.full(self.params.n, v)
+        x0, s_out = wg.initial_state(v, p_aero, self.params)
+        dx = wg.derivatives(x0, v, self.half.inputs_at(self.half.step), self.params)
+        dx = np.vstack([dx[[wg.W1, wg.W2, wg.E_D, wg.E_Q]], dx[0] - dx[2]])   # angles matter only as the twist
+        return x0, s_out, np.max(np.abs(dx), axis=0)
+
+    def _check_voltages(self, v, what):
+        bad = np.flatnonzero(~np.isfinite(v) | (np.abs(v) < 0.2) | (np.abs(v) > 2.0))
+        if bad.size:
+            j = bad[0]
+            return (f"{what} {self.params.names[j]}: |v| = {abs(v[j]):.4g} pu is outside [0.2, 2] pu"
+                    + (f" ({bad.size} devices)" if bad.size > 1 else ""))
+        return ""
+
+    def initialise_all(self, req, resp):
+        """/<host>/initialise_devices: every device's steady state at the offered voltages."""
+        n = self.params.n
+        if len(req.v_re_pu) != n or len(req.v_im_pu) != n:
+            return _fail(resp, f"initialise_devices {self.name}: v_re_pu, v_im_pu have {len(req.v_re_pu)}, "
+                               f"{len(req.v_im_pu)} entries; this host has {n} devices")
+        v = np.asarray(req.v_re_pu, dtype=float) + 1j * np.asarray(req.v_im_pu, dtype=float)
+        err = self._check_voltages(v, "initialise")
+        if err:
+            return _fail(resp, err)
         try:
-            x0, s_out = wg.initial_state(vv, p_aero, self.params)
+            x0, s_out, dx = self._steady_state(v)
+        except ValueError as err:
+            return _fail(resp, f"initialise_devices {self.name}: {err}")
+        y = self.params.y_norton_sys
+        i = y * (x0[wg.E_D] + 1j * x0[wg.E_Q])
+        s_sys = s_out * self.params.device_mva / SYSTEM_MVA
+        if req.commit:
+            self.half.x = x0
+            self.offset = int(req.step_offset)
+        resp.success, resp.message = True, "committed" if req.commit else "steady state"
+        resp.p_pu, resp.q_pu = s_sys.real, s_sys.imag
+        resp.i_re_pu, resp.i_im_pu, resp.y_re_pu, resp.y_im_pu = i.real, i.imag, y.real, y.imag
+        resp.max_derivative = float(dx.max()) if n else 0.0
+        return resp
+
+    def initialise_one(self, j, req, resp):
+        """/<device>/initialise: device j's steady state at one offered voltage (the others keep theirs)."""
+        v = complex(req.v_re_pu, req.v_im_pu)
+        err = self._check_voltages(np.full(self.params.n, v), "initialise")
+        if err:
+            return _fail(resp, f"initialise {self.params.names[j]}: |v| = {abs(v):.4g} pu is outside [0.2, 2] pu")
+        try:
+            x0, s_out, dx = self._steady_state(np.full(self.params.n, v))
         except ValueError as err:
             return _fail(resp, f"initialise {self.params.names[j]}: {err}")
-        scale = self.params.device_mva[j] / SYSTEM_MVA
         y = self.params.y_norton_sys[j]
         i = y * complex(x0[wg.E_D, j], x0[wg.E_Q, j])
-        dx = wg.derivatives(x0, vv, self.half.inputs_at(self.half.step), self.params)[:, j]
-        dx = np.append(dx[[wg.W1, wg.W2, wg.E_D, wg.E_Q]], dx[0] - dx[2])   # angles matter only as the twist
         if req.commit:
             self.half.x[:, j] = x0[:, j]
-        resp.success = True
-        resp.message = "committed" if req.commit else "steady state"
+        scale = self.params.device_mva[j] / SYSTEM_MVA
+        resp.success, resp.message = True, "committed" if req.commit else "steady state"
         resp.p_pu, resp.q_pu = float(s_out[j].real * scale), float(s_out[j].imag * scale)
         resp.i_re_pu, resp.i_im_pu, resp.y_re_pu, resp.y_im_pu = float(i.real), float(i.imag), float(y.real), float(y.imag)
-        resp.max_derivative = float(np.max(np.abs(dx)))
+        resp.max_derivative = float(dx[j])
         return resp
 
     # ------------------------------------------------------------ device events
@@ -167,51 +232,67 @@ class DeviceHost:
                                    f"(next step boundary {k_next * self.h:.6g} s)")
         do(k)
         t = k * self.h
-        node.event_pub.publish(GridEvent(stamp=stamp(t), step=k, kind=kind, target=node.device,
+        node.event_pub.publish(GridEvent(stamp=dm.stamp(t), step=k, kind=kind, target=node.device,
                                          description=description, requester=requester or "unknown"))
         resp.success, resp.message, resp.applied_at_s = True, f"{description} at t = {t:.6g} s", t
         return resp
 
     # ------------------------------------------------------------ the exchange
     def _on_step(self, msg: StepCommand):
-        key = (msg.step, msg.stage)
-        if key in self._last:                      # a re-sent exchange: answer it again
-            for node in self._last[key]:
-                node.source_pub.publish(node.source_msg)
+        if self._last is not None and self._last[:2] == (msg.step, msg.stage):
+            self.sources_pub.publish(self._last[2])           # a re-sent exchange: answer it again
             return
-        names = tuple(msg.devices)
-        if names not in self._map:
-            pos = {n: i for i, n in enumerate(names)}
-            self._map[names] = np.array([pos.get(n, -1) for n in self.params.names])
-        where = self._map[names]
-        mine = where >= 0
-        if not np.any(mine):
+        if self.offset is None:
+            return                                            # not committed: not part of this run
+        if msg.step != self.half.step:
+            if not self._out_of_step:
+                self._out_of_step = True
+                self.node.get_logger().error(
+                    f"host {self.name} is at step {self.half.step}, the grid sent step {msg.step}: the grid has "
+                    f"declared this process's devices lost; they no longer take part in the run")
             return
-        self.h = msg.step_s
-        n = self.params.n
-        take = lambda a: np.where(mine, np.asarray(a)[np.maximum(where, 0)], 0.0) if len(a) else np.zeros(n)
-        v = take(msg.v_re_pu) + 1j * take(msg.v_im_pu)
-        vth = take(msg.vth_re_pu) + 1j * take(msg.vth_im_pu)
-        zth = take(msg.zth_re_pu) + 1j * take(msg.zth_im_pu)
-        dvth = take(msg.dvth_re_pu_per_s) + 1j * take(msg.dvth_im_pu_per_s)
-        x_before = self.half.x.copy()
-        out, src = self.half.exchange(StepInput(msg.step, msg.stage, msg.integrate, msg.step_s, v, vth, zth, dvth))
-        rows = out.tolist()
-        if not np.all(mine):                        # devices the grid no longer drives stay frozen
-            self.half.x[:, ~mine] = x_before[:, ~mine]
-        t = msg.step * msg.step_s
-        sent = []
-        y = self.params.y_norton_sys
-        when = msg.stamp                                # the step's sim time, shared by every reply
-        for j, node in enumerate(self.nodes):
-            if not mine[j]:
-                continue
-            if msg.stage in STATE_STAGES:
-                node.state_pub.publish(dm.device_state(t, msg.step, msg.stage, node.device, node.spec.bus,
-                                                       node.spec.n_turbines, node.spec.model, rows, j,
-                                                       msg=node.state_msg, stamp_msg=when))
-            s = dm.device_source(t, msg.step, msg.stage, node.device, node.spec.bus, src[j], y[j],
-                                 msg=node.source_msg, stamp_msg=when)
-            node.source_pub.publish(s)
-            sent.append(node)
-        self._last = {key: sent}
+        if self.h is None:
+            self.h = msg.step_s
+            rate = max(d.state_rate_hz for d in self.devices)
+            self.state_every = [max(1, round(1.0 / (d.state_rate_hz * self.h))) if d.state_rate_hz > 0 else 0
+                                for d in self.devices] if rate > 0 else None
+            self.listen_refresh = max(1, round(1.0 / self.h))
+            self.listened = []
+        a, b = self.offset, self.offset + self.params.n
+        take = lambda re, im: (np.frombuffer(re, dtype=np.float64)[a:b] + 1j * np.frombuffer(im, dtype=np.float64)[a:b]
+                               if len(re) else np.zeros(b - a, dtype=complex))
+        cmd = StepInput(msg.step, msg.stage, msg.integrate, msg.step_s, take(msg.v_re_pu, msg.v_im_pu),
+                        take(msg.vth_re_pu, msg.vth_im_pu), take(msg.zth_re_pu, msg.zth_im_pu),
+                        take(msg.dvth_re_pu_per_s, msg.dvth_im_pu_per_s))
+        out, src = self.half.exchange(cmd)
+        t_ns = _stamp_ns(msg.step, msg.step_s)
+        r = self.reply
+        r.set_stamp(t_ns)
+        r.field("step")[0], r.field("stage")[0] = msg.step, msg.stage
+        r.field("i_re_pu")[:], r.field("i_im_pu")[:] = src.real, src.imag
+        reply = r.bytes()
+        self.sources_pub.publish(reply)
+        self._last = (msg.step, msg.stage, reply)
+        if msg.stage in STATE_STAGES:
+            self._publish_states(msg.step, msg.stage, t_ns, out)
+
+    def _publish_states(self, step, stage, t_ns, out):
+        s = self.states
+        s.set_stamp(t_ns, "header.stamp")
+        s.field("step")[0], s.field("stage")[0] = step, stage
+        rows = out[dm.STATE_ROWS]
+        for view, row in zip(self.states_block, rows):
+            view[:] = row
+        self.states_pub.publish(s.bytes())
+        if self.state_every is None or stage != 0:
+            return
+        if step % self.listen_refresh == 0:       # who listens to /<device>/state, looked up once a sim second
+            self.listened = [j for j, d in enumerate(self.devices)
+                             if self.state_every[j] and d.state_pub.get_subscription_count()]
+        for j in self.listened:
+            if step % self.state_every[j] == 0:
+                m = self.state_msgs[j]
+                m.set_stamp(t_ns)
+                m.field("step")[0], m.field("stage")[0] = step, stage
+                self.state_spans[j][:] = rows[:, j]
+                self.devices[j].state_pub.publish(m.bytes())

@@ -1,8 +1,11 @@
-"""`ros2 run wind_emulator park --ros-args --params-file FILE`: many wind-generator nodes in one
-process and one EventsExecutor, advanced together as arrays (architecture 3-4).
+"""`ros2 run wind_emulator park --ros-args --params-file FILE [-r __node:=NAME]`: many
+wind-generator nodes in one process and one EventsExecutor, advanced together as arrays by one
+device host (architecture 3-4; nodes/device_host.py).
 
-The `park` node's parameter `devices` lists the device names; each device is its own node of
-that name, with its parameters under /<name> in the same params file.
+The park node (`park`, or NAME: `wind-emulator run --device-processes K` starts park_1 ..
+park_K) lists the device names in its parameter `devices`; each device is its own node of that
+name, with its parameters under /<name> in the same params file. The park node is the host:
+its /<park>/sources, /<park>/states and /<park>/initialise_devices carry all its devices.
 """
 import sys
 
@@ -16,6 +19,7 @@ from wind_emulator.nodes.device_host import DeviceHost, DeviceNode
 class ParkNode(Node):
     """The park process's own node: which devices it hosts; it receives /grid/step for all."""
 
+
     def __init__(self):
         super().__init__("park")
         self.declare_parameter("devices", [""], ParameterDescriptor(
@@ -23,7 +27,7 @@ class ParkNode(Node):
             read_only=True))
         self.devices = [d for d in self.get_parameter("devices").value if d]
         if not self.devices:
-            raise ValueError("park: parameter 'devices' is empty (list the device names in the params file)")
+            raise ValueError(f"{self.get_name()}: parameter 'devices' is empty (list the device names in the params file)")
 
 
 def main(args=None):
@@ -31,7 +35,8 @@ def main(args=None):
         park = ParkNode()
         devices = [DeviceNode(name) for name in park.devices]
         DeviceHost(park, devices)
-        park.get_logger().info(f"park of {len(devices)} devices ready: {', '.join(park.devices)}")
+        park.get_logger().info(f"{park.get_name()}: {len(devices)} devices ready: {', '.join(park.devices[:10])}"
+                               + (f" ... ({len(devices)})" if len(devices) > 10 else ""))
         return [park, *devices]
     return run_nodes(build, args)
 

@@ -43,7 +43,7 @@ from grid_bus import qos
 from wind_emulator.bag import provenance
 from wind_emulator.bag.errors import BagError
 from wind_emulator.bag.writer import BagWriter
-from wind_emulator_interfaces.msg import GridEvent, GridStatus
+from wind_emulator_interfaces.msg import DeviceStates, GridEvent, GridStatus
 
 NODE_NAME = "recorder"
 READY_TOPIC = "/recorder/ready"
@@ -55,6 +55,7 @@ DRAIN_IDLE_S = 0.3    #: on stop, write what arrives until nothing has for this 
 DRAIN_MAX_S = 5.0     #: ... but no longer than this [s]
 LATCHED_DEPTH = 1000  #: reader depth of transient-local topics (every event of a run)
 DEVICE_STATE = "wind_emulator_interfaces/msg/DeviceState"
+DEVICE_STATES = "wind_emulator_interfaces/msg/DeviceStates"
 BUS_VOLTAGES = "wind_emulator_interfaces/msg/BusVoltages"
 
 
@@ -142,7 +143,8 @@ class RecorderNode(Node):
         self.count_at_tick = self.count_flushed = 0
         # what the end record needs
         self.events = []              # RecordedEvent, in the order received
-        self.last_state = {}          # device -> step of its last stage-0 state
+        self.last_state = {}          # device -> step of its last stage-0 DeviceState
+        self.host_last_state = {}     # /<host>/states -> (its devices, step of its last stage-0 message)
         self.last_step = -1           # largest step of any DeviceState or BusVoltages
         self.final = None             # (state, step, message) of a final /grid/status
         self.ended_at = None          # monotonic time of the final status
@@ -209,6 +211,20 @@ class RecorderNode(Node):
                 if stage == 0:
                     self.last_state[device] = step
             return state
+        if type_name == DEVICE_STATES:
+            names = []
+
+            def states(raw: bytes):
+                write(topic, raw, time.time_ns())
+                self.count += 1
+                if not names:                          # a host's device order is fixed: read it once
+                    names.extend(deserialize_message(raw, DeviceStates).devices)
+                _, step, stage = provenance.header_step_stage(raw)
+                if step > self.last_step:
+                    self.last_step = step
+                if stage == 0:
+                    self.host_last_state[topic] = (names, step)
+            return states
         if type_name == BUS_VOLTAGES:
             def bus(raw: bytes):
                 plain(raw)
@@ -264,7 +280,10 @@ class RecorderNode(Node):
         state, step, message = self.final or ("interrupted", self.last_step, "the recorder was stopped")
         step = max(step, 1)
         try:
-            events = provenance.injected_events(self.scenario_keys, self.events, self.h, self.last_state)
+            last_state = dict(self.last_state)
+            for names, k in self.host_last_state.values():
+                last_state.update(dict.fromkeys(names, k))
+            events = provenance.injected_events(self.scenario_keys, self.events, self.h, last_state)
             record = provenance.end_record(self.scenario_yaml, events, state, step, self.h, message)
         except BagError as err:
             self.get_logger().error(f"end record not written: {err}")
