@@ -1,21 +1,34 @@
 """The bare lockstep exchange of the live emulator, with no physics: the baseline of
-bench/live_lockstep.py.
+bench/live_lockstep.py, on the emulator's protocol (one StepCommand out, one DeviceSources
+reply per device process back; docs/live.md).
 
-Two modes, run as two OS processes on one ROS domain:
+Two modes, run as separate OS processes on one ROS domain:
 
-    bare_exchange.py park --n N               N device nodes in one process (one EventsExecutor,
-                                              like `wind_emulator park`), each answering every
-                                              /grid/step with a DeviceSource on /<dev>/source
-    bare_exchange.py grid --n N --steps S [--real-time-factor X] [--step-s H]
-                                              publishes StepCommand (N-long arrays, as the grid
-                                              node) and waits for the N replies; paced like
-                                              the grid node (0 = as fast as possible)
+    bare_exchange.py park --n N [--hosts K] [--host I]
+        device host I of K (1-based; default 1 of 1): the host node `park` (K = 1) or `park_I`,
+        stepping block I of the N devices as `wind-emulator run --device-processes K` splits
+        them (wind_emulator.live.device_hosts). It answers every /grid/step with ONE
+        DeviceSources on /<host>/sources, published as CDR bytes filled with numpy
+        (wind_emulator.messages.Preserialized, as nodes/device_host.py), its i_re/i_im arrays a
+        copy of its slice of the step's v_re/v_im; a re-sent step is answered again.
+        Start K of these (I = 1 .. K), one per process: `run` starts one OS process per host,
+        each with its own interpreter lock and executor, so K hosts in one process would
+        measure a different thing (their callbacks serialised on one thread).
+    bare_exchange.py grid --n N [--hosts K] --steps S [--real-time-factor X] [--step-s H]
+        publishes S + 1 StepCommands with N-long float64 arrays (array('d') via
+        grid_bus.messages.f64, no names, as grid_bus/node.py's exchange()) and waits for the K
+        hosts' replies on /<host>/sources (typed subscriptions, the currents taken with
+        np.frombuffer, as the grid node); paced like the grid node (X = 0: as fast as possible).
 
-The grid prints one line in the grid node's summary format:
+Discovery: the grid waits (bounded by --startup-s) until /grid/step has K subscribers and every
+/<host>/sources a publisher, then re-sends step 0 every 0.5 s until all K hosts answer it. Same
+QoS as the emulator (grid_bus.qos.LOCKSTEP). No device nodes, state, bus-voltage or clock
+topics. The grid prints one line in the grid node's summary format:
+
     bare: finished S steps; real-time factor X, overruns O, step latency median A ms, p99 B ms, max C ms
+
 Step latency is the wall time from publishing a step to its last reply (architecture 3); a step
-overruns when its latency exceeds h / X. Same QoS as the emulator (grid_bus.qos.LOCKSTEP), one
-source topic per device, the first step re-sent until answered (discovery).
+overruns when its latency exceeds h / X.
 """
 import argparse
 import math
@@ -29,33 +42,59 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 
 from grid_bus import qos
-from grid_bus.messages import stamp
-from wind_emulator_interfaces.msg import DeviceSource, StepCommand
+from grid_bus.messages import f64, stamp
+from wind_emulator.live import device_hosts
+from wind_emulator.messages import Preserialized, device_sources
+from wind_emulator_interfaces.msg import DeviceSources, StepCommand
 
 RESEND_S = 0.5
 
 
 def device_names(n):
-    return [f"wt{j + 1:03d}" for j in range(n)]
+    return [f"wt{j + 1:04d}" for j in range(n)]
 
 
-def run_park(n):
+def host_blocks(n, k):
+    """host name -> (offset, count) in /grid/step's arrays, as `run --device-processes k` lays them out."""
+    out, offset = {}, 0
+    for host, members in device_hosts(device_names(n), k).items():
+        out[host] = (offset, len(members))
+        offset += len(members)
+    return out
+
+
+def run_park(n, k, index):
+    blocks = host_blocks(n, k)
+    if not 1 <= index <= len(blocks):
+        print(f"bare park: --host {index} is outside [1, {len(blocks)}]", file=sys.stderr)
+        return 2
+    name = list(blocks)[index - 1]
+    a, m = blocks[name]
+    b = a + m
     rclpy.init()
-    names = device_names(n)
-    host = Node("bare_park")
-    nodes = [Node(name) for name in names]
-    pubs = [nd.create_publisher(DeviceSource, f"/{name}/source", qos.LOCKSTEP) for nd, name in zip(nodes, names)]
+    node = Node(name)
+    pub = node.create_publisher(DeviceSources, f"/{name}/sources", qos.LOCKSTEP)
+    reply = Preserialized(device_sources(m))
+    i_re, i_im = reply.field("i_re_pu"), reply.field("i_im_pu")
+    f_step, f_stage = reply.field("step"), reply.field("stage")
+    last = [None]
 
     def on_step(msg):
-        for name, pub in zip(names, pubs):
-            pub.publish(DeviceSource(stamp=msg.stamp, step=msg.step, stage=msg.stage, device=name, bus="1",
-                                     i_re_pu=0.0, i_im_pu=0.0, y_re_pu=0.0, y_im_pu=0.0))
+        if last[0] is not None and last[0][:2] == (msg.step, msg.stage):
+            pub.publish(last[0][2])                      # a re-sent exchange: answer it again
+            return
+        reply.set_stamp(int(round(msg.step * msg.step_s * 1e9)))
+        f_step[0], f_stage[0] = msg.step, msg.stage
+        i_re[:] = np.frombuffer(msg.v_re_pu, dtype=np.float64)[a:b]
+        i_im[:] = np.frombuffer(msg.v_im_pu, dtype=np.float64)[a:b]
+        data = reply.bytes()
+        pub.publish(data)
+        last[0] = (msg.step, msg.stage, data)
 
-    host.create_subscription(StepCommand, "/grid/step", on_step, qos.LOCKSTEP)
+    node.create_subscription(StepCommand, "/grid/step", on_step, qos.LOCKSTEP)
     executor = EventsExecutor()
-    for nd in (host, *nodes):
-        executor.add_node(nd)
-    print(f"bare park of {n} devices ready", flush=True)
+    executor.add_node(node)
+    print(f"bare host {name}: {m} of {n} devices ready", flush=True)
     try:
         while rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
@@ -66,44 +105,56 @@ def run_park(n):
     return 0
 
 
-def run_grid(n, steps, rtf, h, startup_s):
+def run_grid(n, k_hosts, steps, rtf, h, startup_s, timeout_s):
+    blocks = host_blocks(n, k_hosts)
+    hosts = list(blocks)
     rclpy.init()
-    names = device_names(n)
     node = Node("bare_grid")
     pub = node.create_publisher(StepCommand, "/grid/step", qos.LOCKSTEP)
-    replies = {}
+    source_i = np.zeros(n, dtype=complex)
+    awaiting, waiting = [None], set()
 
-    def on_source(msg):
-        replies[msg.device] = (msg.step, msg.stage)
+    def on_sources(host, msg):
+        if (msg.step, msg.stage) == awaiting[0] and host in waiting:
+            a, m = blocks[host]
+            i = source_i[a:a + m]
+            i.real = np.frombuffer(msg.i_re_pu, dtype=np.float64)
+            i.imag = np.frombuffer(msg.i_im_pu, dtype=np.float64)
+            waiting.discard(host)
 
-    for name in names:
-        node.create_subscription(DeviceSource, f"/{name}/source", on_source, qos.LOCKSTEP)
+    for host in hosts:
+        node.create_subscription(DeviceSources, f"/{host}/sources", lambda m, host=host: on_sources(host, m),
+                                 qos.LOCKSTEP)
     executor = EventsExecutor()
     executor.add_node(node)
     deadline = time.monotonic() + startup_s
-    while pub.get_subscription_count() < 1 or any(node.count_publishers(f"/{m}/source") < 1 for m in names):
+    while pub.get_subscription_count() < len(hosts) or any(node.count_publishers(f"/{x}/sources") < 1 for x in hosts):
         if time.monotonic() > deadline:
-            print(f"bare: failed: the park did not appear within {startup_s:g} s", flush=True)
+            print(f"bare: failed: {pub.get_subscription_count()} of {len(hosts)} hosts matched /grid/step within "
+                  f"{startup_s:g} s", flush=True)
             return 1
         executor.spin_once(timeout_sec=0.05)
-    zeros = [0.0] * n
+    v = np.ones(n, dtype=complex) * np.exp(0.1j)
+    zeros = np.zeros(n)
     latencies, overruns = [], 0
     budget = h / rtf if rtf > 0 else math.inf
     t_start = time.monotonic()
     for k in range(steps + 1):
-        msg = StepCommand(stamp=stamp(k * h), step=k, stage=0, integrate=k < steps, step_s=h, devices=names,
-                          v_re_pu=[1.0] * n, v_im_pu=zeros, vth_re_pu=[1.0] * n, vth_im_pu=zeros,
-                          zth_re_pu=zeros, zth_im_pu=zeros, dvth_re_pu_per_s=zeros, dvth_im_pu_per_s=zeros)
+        msg = StepCommand(stamp=stamp(k * h), step=k, stage=0, integrate=k < steps, step_s=h,
+                          v_re_pu=f64(v.real), v_im_pu=f64(v.imag), vth_re_pu=f64(v.real), vth_im_pu=f64(v.imag),
+                          zth_re_pu=f64(zeros), zth_im_pu=f64(zeros), dvth_re_pu_per_s=f64(zeros),
+                          dvth_im_pu_per_s=f64(zeros))
+        awaiting[0] = (k, 0)
+        waiting.update(hosts)
         t0 = last = time.monotonic()
         pub.publish(msg)
-        while any(replies.get(m) != (k, 0) for m in names):
+        while waiting:
             now = time.monotonic()
-            if now - t0 > 5.0 + (startup_s if k == 0 else 0.0):
-                print(f"bare: failed: step {k} not answered by "
-                      f"{sum(replies.get(m) != (k, 0) for m in names)} devices", flush=True)
+            if now - t0 > timeout_s + (startup_s if k == 0 else 0.0):
+                print(f"bare: failed: step {k} not answered by {', '.join(sorted(waiting))}", flush=True)
                 return 1
             if k == 0 and now - last > RESEND_S:
-                pub.publish(msg)
+                pub.publish(msg)                       # discovery can be slow: re-send the first step
                 last = now
             executor.spin_once(timeout_sec=0.02)
         lat = time.monotonic() - t0
@@ -114,9 +165,11 @@ def run_grid(n, steps, rtf, h, startup_s):
             step_deadline = t_start + (k + 1) * budget
             while (left := step_deadline - time.monotonic()) > 0:
                 executor.spin_once(timeout_sec=left)
+        else:
+            executor.spin_once(timeout_sec=0.0)
     wall = time.monotonic() - t_start
     lat = np.array(latencies) * 1e3
-    print(f"bare: finished {steps} steps; real-time factor {steps * h / wall:.3g}, overruns {overruns}, "
+    print(f"bare: finished {steps} steps; real-time factor {steps * h / wall:.4g}, overruns {overruns}, "
           f"step latency median {np.median(lat):.3f} ms, p99 {np.percentile(lat, 99):.3f} ms, "
           f"max {lat.max():.3f} ms", flush=True)
     node.destroy_node()
@@ -127,15 +180,20 @@ def run_grid(n, steps, rtf, h, startup_s):
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("mode", choices=("grid", "park"))
-    p.add_argument("--n", type=int, required=True, help="number of devices")
+    p.add_argument("--n", type=int, required=True, help="number of devices (all hosts together)")
+    p.add_argument("--hosts", type=int, default=1, help="K device hosts (processes), default 1")
+    p.add_argument("--host", type=int, default=1, help="which host this park process is, 1 .. K (park mode)")
     p.add_argument("--steps", type=int, default=2400, help="steps (grid mode)")
     p.add_argument("--real-time-factor", type=float, default=0.0, help="0 = as fast as possible (grid mode)")
     p.add_argument("--step-s", type=float, default=1.0 / 240.0, help="step h [s]")
     p.add_argument("--startup-s", type=float, default=30.0, help="bound of the discovery wait [s]")
+    p.add_argument("--timeout-s", type=float, default=5.0, help="bound of a step's wait for its replies [s]")
     a = p.parse_args(argv)
+    if not 1 <= a.hosts <= a.n:
+        p.error(f"--hosts {a.hosts} is outside [1, --n {a.n}]")
     if a.mode == "park":
-        return run_park(a.n)
-    return run_grid(a.n, a.steps, a.real_time_factor, a.step_s, a.startup_s)
+        return run_park(a.n, a.hosts, a.host)
+    return run_grid(a.n, a.hosts, a.steps, a.real_time_factor, a.step_s, a.startup_s, a.timeout_s)
 
 
 if __name__ == "__main__":

@@ -1,8 +1,10 @@
 """`wind-emulator analyze` on a bag the test writes itself (with the project's BagWriter).
 
-The bag holds two devices under /park/, bus voltages, branch flows and two events (a fault at
+The bag holds two devices of the host park, bus voltages, branch flows and two events (a fault at
 bus 17 applied at step 24 and cleared at step 48, each step with a stage-0 and a stage-2
-record). After clearing, wt01's generator speed is 1.01 pu plus two damped sinusoids whose
+record). Every test runs on both device layouts: /park/states (DeviceStates, the devices' data
+in the DeviceGroup on /device_hosts), as bags are written now, and /park/wt01/state,
+/park/wt02/state (DeviceState, with DeviceInfo), as they were before. After clearing, wt01's generator speed is 1.01 pu plus two damped sinusoids whose
 frequencies and damping ratios are the ones synthesised here (MODES), so the fit's expected
 values come from the test's own closed form, not from a previous run.
 """
@@ -14,8 +16,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
+from std_msgs.msg import Header
 from wind_emulator_interfaces.msg import (
-    BranchFlows, BusVoltages, DeviceInfo, DeviceState, GridEvent,
+    BranchFlows, BusVoltages, DeviceGroup, DeviceInfo, DeviceState, DeviceStates, GridEvent,
 )
 
 from conftest import run_bounded
@@ -40,6 +43,8 @@ BUS_IDS = ("1", "16", "17")
 FIELDS = ("p_mw", "q_mvar", "p_pu", "q_pu", "v_pu", "generator_speed_pu", "blade_tip_speed_pu",
           "slip", "electrical_torque_pu", "aero_torque_pu", "shaft_twist_rad", "e_d_pu",
           "e_q_pu", "wind_mps", "p_aero_mw")
+#: layout -> the topic of wt01's records
+DEVICE_TOPIC = {"states": "/park/states", "state": "/park/wt01/state"}
 
 
 def damped_sinusoid(t, frequency_hz, zeta, amplitude, phase_rad):
@@ -78,19 +83,42 @@ def device_values(name: str, k: int, stage: int) -> dict:
     return values
 
 
-def write_test_bag(bag_dir):
+def write_device_records(bag, layout: str, k: int, stage: int, ns: int):
+    """The devices' records of one exchange: one DeviceStates of the host park, or one
+    DeviceState per device."""
+    if layout == "states":
+        values = [device_values(name, k, stage) for name in P0_MW]
+        bag.write("/park/states", DeviceStates(header=Header(stamp=stamp(k), frame_id="park"), step=k,
+                                               stage=stage, devices=list(P0_MW),
+                                               **{f: [v[f] for v in values] for f in FIELDS}), ns)
+        return
+    for name in P0_MW:
+        msg = DeviceState(stamp=stamp(k), step=k, stage=stage, device=name, bus="17",
+                          n_turbines=1, model="two_inertia", **device_values(name, k, stage))
+        bag.write(f"/park/{name}/state", msg, ns)
+
+
+def write_test_bag(bag_dir, layout: str):
+    """The test bag with the devices' records in ``layout``: "states" (DeviceStates) or "state"
+    (DeviceState per device)."""
     events = {FAULT_STEP: ("apply_fault", "17", "r = 0 pu, x = 0.01 pu", "scenario"),
               CLEAR_STEP: ("clear_fault", "17", "fault at bus 17 cleared", "test operator")}
     with BagWriter(bag_dir, "name: analyze_test\n") as bag:
-        for name in P0_MW:
-            bag.add_topic(f"/park/{name}/state", IFACE + "DeviceState")
-            bag.add_topic(f"/park/{name}/info", IFACE + "DeviceInfo")
+        if layout == "states":
+            bag.add_topic("/device_hosts", IFACE + "DeviceGroup")
+            bag.add_topic("/park/states", IFACE + "DeviceStates")
+            bag.write("/device_hosts", DeviceGroup(host="park", devices=list(P0_MW), buses=["17"] * 2,
+                                                   models=["two_inertia"] * 2, n_turbines=[1, 1],
+                                                   rated_mva=[1.68, 1.68]), 0)
+        else:
+            for name in P0_MW:
+                bag.add_topic(f"/park/{name}/state", IFACE + "DeviceState")
+                bag.add_topic(f"/park/{name}/info", IFACE + "DeviceInfo")
+                bag.write(f"/park/{name}/info", DeviceInfo(device=name, bus="17", model="two_inertia",
+                                                           n_turbines=1, rated_mva=1.68), 0)
         bag.add_topic("/grid/bus_voltages", IFACE + "BusVoltages")
         bag.add_topic("/grid/branch_flows", IFACE + "BranchFlows")
         bag.add_topic("/grid/events", IFACE + "GridEvent")
-        for name in P0_MW:
-            bag.write(f"/park/{name}/info", DeviceInfo(device=name, bus="17", model="two_inertia",
-                                                       n_turbines=1, rated_mva=1.68), 0)
         for k in range(N_STEPS):
             ns = round(k * H_S * 1e9)
             for stage in ((0, 2) if k in events else (0,)):
@@ -110,17 +138,18 @@ def write_test_bag(bag_dir):
                     stamp=stamp(k), step=k, stage=stage, branch_ids=["L17_16"], from_bus=["17"],
                     to_bus=["16"], p_from_mw=[p], q_from_mvar=[-1.0], p_to_mw=[-0.99 * p],
                     q_to_mvar=[1.0], closed=[True]), ns)
-                for name in P0_MW:
-                    msg = DeviceState(stamp=stamp(k), step=k, stage=stage, device=name, bus="17",
-                                      n_turbines=1, model="two_inertia",
-                                      **device_values(name, k, stage))
-                    bag.write(f"/park/{name}/state", msg, ns)
+                write_device_records(bag, layout, k, stage, ns)
     return bag_dir
 
 
+@pytest.fixture(scope="module", params=sorted(DEVICE_TOPIC))
+def layout(request):
+    return request.param
+
+
 @pytest.fixture(scope="module")
-def bag_dir(tmp_path_factory):
-    return write_test_bag(tmp_path_factory.mktemp("analyze") / "run")
+def bag_dir(tmp_path_factory, layout):
+    return write_test_bag(tmp_path_factory.mktemp(f"analyze_{layout}") / "run", layout)
 
 
 def analyze(capsys, *argv):
@@ -173,10 +202,10 @@ def test_modes_recover_synthesised_modes(bag_dir, capsys):
         assert mode.damping_ratio == pytest.approx(zeta_true, abs=1e-6)
 
 
-def test_summary_lists_devices_events_and_values(bag_dir, capsys):
+def test_summary_lists_devices_events_and_values(bag_dir, layout, capsys):
     rc, out, err = analyze(capsys, bag_dir)
     assert rc == 0, err
-    for text in ("wt01", "wt02", "two_inertia", "/park/wt01/state", "apply_fault",
+    for text in ("wt01", "wt02", "two_inertia", DEVICE_TOPIC[layout], "apply_fault",
                  "clear_fault", "r = 0 pu, x = 0.01 pu", "test operator", "Scenario: analyze_test"):
         assert text in out
     assert re.search(rf"^\s*0\.1\s+{FAULT_STEP}\s+apply_fault\s+17\s", out, re.M)

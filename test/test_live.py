@@ -152,18 +152,40 @@ def bag_messages(bag_dir, topic_filter):
     return [(m.topic, m.message) for m in BagReader(bag_dir).messages() if topic_filter(m.topic)]
 
 
-def float_fields(message):
-    return {f: getattr(message, f) for f in message.__slots__ if isinstance(getattr(message, f), float)}
+STATE_FLOATS = ("p_mw", "q_mvar", "p_pu", "q_pu", "v_pu", "generator_speed_pu", "blade_tip_speed_pu", "slip",
+                "electrical_torque_pu", "aero_torque_pu", "shaft_twist_rad", "e_d_pu", "e_q_pu", "wind_mps",
+                "p_aero_mw")                 # DeviceState's float fields (wind_emulator_interfaces/msg)
+
+
+def float_fields(record):
+    return {f: getattr(record, f) for f in STATE_FLOATS}
 
 
 def device_states(bag_dir):
-    """{device: {(step, stage): DeviceState}}; a duplicate (step, stage) is an error."""
+    """{device: {(step, stage): record}}: every device's outputs, from /<host>/states (DeviceStates,
+    one column per device, bus/model/n_turbines from its host's DeviceGroup on /device_hosts) or
+    from per-device DeviceState topics (bags made before the array layout); a duplicate (step,
+    stage) is an error."""
+    from types import SimpleNamespace
+    messages = bag_messages(bag_dir, lambda t: t == "/device_hosts" or t.endswith("/state") or t.endswith("/states"))
+    meta = {d: (g.buses[j], g.models[j], g.n_turbines[j])
+            for t, g in messages if t == "/device_hosts" for j, d in enumerate(g.devices)}
     out = {}
-    for topic, m in bag_messages(bag_dir, lambda t: t.endswith("/state")):
-        table = out.setdefault(m.device, {})
-        key = (int(m.step), int(m.stage))
-        assert key not in table, f"{bag_dir}: {topic} holds {key} twice"
-        table[key] = m
+    for topic, m in messages:
+        if topic.endswith("/states"):
+            rows = [SimpleNamespace(device=d, bus=meta[d][0], model=meta[d][1], n_turbines=meta[d][2],
+                                    stamp=m.header.stamp, step=m.step, stage=m.stage,
+                                    **{f: float(getattr(m, f)[j]) for f in STATE_FLOATS})
+                    for j, d in enumerate(m.devices)]
+        elif topic.endswith("/state"):
+            rows = [m]
+        else:
+            continue
+        for r in rows:
+            table = out.setdefault(r.device, {})
+            key = (int(r.step), int(r.stage))
+            assert key not in table, f"{bag_dir}: {topic} holds {key} of {r.device} twice"
+            table[key] = r
     return out
 
 
@@ -237,11 +259,12 @@ if _out and any(a.endswith("/lib/grid_bus/grid_bus") for a in sys.orig_argv):
     atexit.register(_dump)
 '''
 
-LIVE_CASES = {
-    "example1-park": (EXAMPLE1, None, False),
-    "example1-process-per-device": (EXAMPLE1, None, True),
-    "park7-park": (PARK7, 2.0, False),
-    "park7-process-per-device": (PARK7, 2.0, True),
+LIVE_CASES = {                  # base scenario, duration (None: the scenario's), how the devices are spread
+    "example1-park": (EXAMPLE1, None, []),
+    "example1-process-per-device": (EXAMPLE1, None, ["--process-per-device"]),
+    "park7-park": (PARK7, 2.0, []),
+    "park7-3-park-processes": (PARK7, 2.0, ["--device-processes", "3"]),
+    "park7-process-per-device": (PARK7, 2.0, ["--process-per-device"]),
 }
 
 
@@ -271,13 +294,12 @@ def module_hook_dir(tmp_path_factory):
 @pytest.fixture(scope="module", params=list(LIVE_CASES))
 def live_run(request, tmp_path_factory, module_hook_dir):
     """One live run at real-time factor 0, recorded; the grid process records its modules."""
-    base, duration_s, per_device = LIVE_CASES[request.param]
+    base, duration_s, spread = LIVE_CASES[request.param]
     d = tmp_path_factory.mktemp(request.param)
     cmd = [WIND_EMULATOR, "run", base, "--real-time-factor", "0", "--record", d / "bag", "--run-dir", d / "run"]
     if duration_s is not None:
         cmd += ["--duration", str(duration_s)]
-    if per_device:
-        cmd.append("--process-per-device")
+    cmd += spread
     hook_out = module_hook_dir / "out" / request.param
     hook_out.mkdir()
     env = live_env(PYTHONPATH=os.pathsep.join(p for p in (str(module_hook_dir), os.environ.get("PYTHONPATH")) if p),
@@ -715,7 +737,7 @@ def test_grid_alone_names_a_device_that_never_starts(tmp_path):
         kill_by_argument(str(pfile))
     text = res.stdout + res.stderr
     assert res.returncode != 0, text
-    m = re.search(r"waiting for the info of device\(s\) ([^;\n]*)", text)
+    m = re.search(r"waiting for a device host \(on /device_hosts\) for device\(s\) ([^;\n]*)", text)
     assert m, text
     assert m.group(1).strip() == "ghost", text            # wt01 did start: only ghost is named
     assert 5.0 <= wall < 30.0, wall

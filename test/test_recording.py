@@ -9,8 +9,8 @@ are found by the run's params file on their command line).
 What is shown:
 1. a live bag opens in rosbags (its own MCAP parser, types from the bag's schema text, RIHS01
    hashes recomputed) and in mcap_ros2, with the counts of metadata.yaml;
-2. no gap and no duplicate in (step, stage) on any lockstep topic with 21 devices (example 4,
-   2 s), as fast as possible and at real-time factor 1;
+2. no gap and no duplicate in (step, stage) on any output topic with 21 devices (example 4,
+   2 s), as fast as possible and at real-time factor 1: every device's outputs at every step;
 3. kill -9 of the recorder mid-run: metadata.yaml is at most about a second behind, `reindex`
    makes it exact, both readers then open the file up to the last flushed chunk; the bag still
    says how it was made (its events rebuild the scenario);
@@ -52,8 +52,7 @@ RUN_TIMEOUT_S = 240.0                # bound of one whole `wind-emulator run`
 CALL_TIMEOUT_S = 10.0                # bound of one service call
 METADATA_INTERVAL_S = 1.0            # BagWriter rewrites metadata.yaml about this often
 STALL_S = 0.5                        # allowance for a VM stall (toolchain notes: 100-250 ms)
-LOCKSTEP_TYPES = ("StepCommand", "DeviceSource", "DeviceState", "BusVoltages", "BranchFlows",
-                  "Machines")
+OUTPUT_TYPES = ("DeviceStates", "BusVoltages", "BranchFlows", "Machines")   # one message per (step, stage)
 
 _domains = itertools.count()
 
@@ -231,18 +230,29 @@ def plain(value):
 
 
 def records_by_key(bag_dir):
-    """{topic: {(step, stage): decoded message}} of the lockstep output topics that offline
-    bags also have (not the exchanges), by the project's reader; a duplicate key is an error."""
+    """{source: {(step, stage): plain record}} of the output topics that offline bags also have,
+    by the project's reader: /grid/bus_voltages and /grid/branch_flows by topic, device outputs
+    by device (``device <name>``: its column of its host's DeviceStates, so that runs with the
+    devices in different processes compare); a duplicate key is an error."""
     from wind_emulator.bag.reader import BagReader
     out = {}
+
+    def put(source, key, record):
+        table = out.setdefault(source, {})
+        assert key not in table, f"{bag_dir}: {source} holds {key} twice"
+        table[key] = record
+
     for m in BagReader(bag_dir).messages():
         name = type_short(m.message)
-        if name not in ("DeviceState", "BusVoltages", "BranchFlows"):   # offline bags have no Machines
-            continue
-        table = out.setdefault(m.topic, {})
-        key = step_stage(m.message)
-        assert key not in table, f"{bag_dir}: {m.topic} holds {key} twice"
-        table[key] = m.message
+        if name == "DeviceStates":
+            msg = plain(m.message)
+            arrays = {f: v for f, v in msg.items() if isinstance(v, list) and f != "devices"}
+            for j, device in enumerate(msg["devices"]):
+                put(f"device {device}", step_stage(m.message), dict(
+                    stamp=msg["header"]["stamp"], step=msg["step"], stage=msg["stage"],
+                    **{f: v[j] for f, v in arrays.items()}))
+        elif name in ("BusVoltages", "BranchFlows"):                  # offline bags have no Machines
+            put(m.topic, step_stage(m.message), plain(m.message))
     return out
 
 
@@ -275,7 +285,7 @@ def bag_events(bag_dir):
 
 
 def compare_live_offline(live, offline, tol=LIVE_OFFLINE_TOL, relabel=None):
-    """Every DeviceState/BusVoltages/BranchFlows record of the live bag has one in
+    """Every device output/BusVoltages/BranchFlows record of the live bag has one in
     the offline bag with the same (step, stage) (or relabel[key]) and every field equal, floats
     within tol (field_tol). Returns (records compared, largest float difference of the pu
     fields, of the MW/Mvar fields)."""
@@ -287,7 +297,7 @@ def compare_live_offline(live, offline, tol=LIVE_OFFLINE_TOL, relabel=None):
         for key, m_live in table.items():
             other = orec[topic].get(relabel.get(key, key))
             assert other is not None, f"{topic} {key}: not in the offline bag"
-            a, b = plain(m_live), plain(other)
+            a, b = dict(m_live), dict(other)
             if relabel.get(key, key) != key:
                 b["stage"] = a["stage"]
             bad = differences(a, b, tol)
@@ -326,15 +336,17 @@ def test_live_bag_opens_in_rosbags_and_mcap_ros2_with_the_counts_of_metadata(env
     assert summary_counts(bag) == stream_counts(bag) == counts
     assert sum(counts.values()) == metadata_of(bag)["message_count"]
     n = round(2.0 / H)
-    assert {"/wt01/state", "/wt01/source", "/wt01/info", "/grid/step", "/grid/bus_voltages",
-            "/grid/events", "/grid/status", "/clock"} <= set(counts)
+    assert set(counts) == {"/park/states", "/device_hosts", "/grid/bus_voltages", "/grid/events",
+                           "/grid/status", "/clock"}                # what `run --record` records
     # the two readers decode the same values (rosbags' own CDR decoder against mcap_ros2's)
-    for topic in ("/wt01/state", "/grid/bus_voltages"):
-        a = [(m.step, m.stage, m.stamp.sec, m.stamp.nanosec) for m in by_rosbags[topic]]
-        b = [(m.step, m.stage, m.stamp.sec, m.stamp.nanosec) for m in by_mcap[topic]]
+    stamp = lambda m: getattr(m, "header", m).stamp                   # noqa: E731
+    for topic in ("/park/states", "/grid/bus_voltages"):
+        a = [(m.step, m.stage, stamp(m).sec, stamp(m).nanosec) for m in by_rosbags[topic]]
+        b = [(m.step, m.stage, stamp(m).sec, stamp(m).nanosec) for m in by_mcap[topic]]
         assert a == b and len(a) == n + 1 + 2, topic          # + the two event steps' stage 2
-    p_rosbags = [m.p_mw for m in by_rosbags["/wt01/state"]]
-    assert p_rosbags == [m.p_mw for m in by_mcap["/wt01/state"]]
+    p_rosbags = [list(m.p_mw) for m in by_rosbags["/park/states"]]
+    assert p_rosbags == [list(m.p_mw) for m in by_mcap["/park/states"]]
+    assert [list(m.devices) for m in by_rosbags["/device_hosts"]] == [["wt01"]]
     print(f"live bag: {sum(counts.values())} messages on {len(counts)} topics, read alike by "
           f"rosbags and mcap_ros2")
 
@@ -363,20 +375,19 @@ def test_no_step_gaps_on_any_lockstep_topic_with_21_devices(env, tmp_path, rtf):
             assert steps == list(range(n + 1)), f"{topic}: {len(steps)} messages"
             checked[kind] += 1
             continue
-        if kind not in LOCKSTEP_TYPES:
+        if kind not in OUTPUT_TYPES:
             continue
         keys = [step_stage(m) for m in msgs]
         got = collections.Counter(keys)
         assert set(got) == want, (f"{topic}: missing {sorted(want - set(got))[:8]}, "
                                   f"extra {sorted(set(got) - want)[:8]}")
-        # the grid re-sends the first exchange until it is answered (discovery; architecture 3)
         repeated = {k for k, c in got.items() if c > 1}
-        allowed = {(0, 0)} if kind in ("StepCommand", "DeviceSource") else set()
-        assert repeated <= allowed, f"{topic}: repeated {sorted(repeated)[:8]}"
+        assert not repeated, f"{topic}: repeated {sorted(repeated)[:8]}"
+        if kind == "DeviceStates":                  # every device in every message
+            assert {len(m.devices) for m in msgs} == {21} and {len(m.p_mw) for m in msgs} == {21}, topic
         checked[kind] += 1
-    assert checked == {"StepCommand": 1, "DeviceSource": 21, "DeviceState": 21, "BusVoltages": 1,
-                       "BranchFlows": 1, "Machines": 1, "Clock": 1}, checked
-    print(f"rtf {rtf}: {sum(checked.values())} lockstep topics, {len(want)} (step, stage) each, "
+    assert checked == {"DeviceStates": 1, "BusVoltages": 1, "BranchFlows": 1, "Machines": 1, "Clock": 1}, checked
+    print(f"rtf {rtf}: {sum(checked.values())} output topics, {len(want)} (step, stage) each, "
           f"no gaps; {sum(counts.values())} messages")
 
 
@@ -387,7 +398,7 @@ def test_killed_recorder_leaves_metadata_a_second_behind_and_reindex_makes_it_ex
     scenario = derived_scenario(EXAMPLE1_SHORT, tmp_path / "example1_6s.yaml", duration_s=6.0)
     with LiveRun(scenario, tmp_path, env, "--real-time-factor", "1") as run:
         wait_for(lambda: (run.bag / "metadata.yaml").exists()
-                 and metadata_counts(run.bag).get("/wt01/state", 0) > 240, STARTUP_S,
+                 and metadata_counts(run.bag).get("/park/states", 0) > 240, STARTUP_S,
                  "a second of the run in metadata.yaml", poll_s=0.1)
         time.sleep(1.3)                               # mid-run, between two metadata rewrites
         pid = run.child("/recorder")
@@ -420,10 +431,10 @@ def test_killed_recorder_leaves_metadata_a_second_behind_and_reindex_makes_it_ex
     assert "__error__" not in by_mcap
     for topic, count in after.items():
         assert len(by_rosbags[topic]) == len(by_mcap[topic]) == count, topic
-    states = [step_stage(m) for m in by_rosbags["/wt01/state"]]
+    states = [step_stage(m) for m in by_rosbags["/park/states"]]
     n_state = len(states)
     assert [k for k, s in states if s == 0] == list(range(len([1 for _, s in states if s == 0])))
-    assert n_state >= 240 and [step_stage(m) for m in by_mcap["/wt01/state"]] == states
+    assert n_state >= 240 and [step_stage(m) for m in by_mcap["/park/states"]] == states
     print(f"killed recorder: metadata.yaml {behind_s:.3f} s behind the kill; reindex: "
           f"{sum(after.values())} messages in the complete chunks ({n_state} states)")
     # the bag alone still says how the run was made (no end record: rebuilt from its events)
@@ -441,7 +452,7 @@ def test_ctrl_c_of_run_record_gives_a_complete_bag(env, tmp_path):
     scenario = derived_scenario(EXAMPLE1_SHORT, tmp_path / "example1_120s.yaml", duration_s=120.0)
     with LiveRun(scenario, tmp_path, env, "--real-time-factor", "1") as run:
         wait_for(lambda: (run.bag / "metadata.yaml").exists()
-                 and metadata_counts(run.bag).get("/wt01/state", 0) > 240, STARTUP_S,
+                 and metadata_counts(run.bag).get("/park/states", 0) > 240, STARTUP_S,
                  "a second of the run in metadata.yaml", poll_s=0.1)
         os.kill(run.proc.pid, signal.SIGINT)          # Ctrl-C: the terminal signals the run
         code = run.wait(60)
@@ -456,7 +467,7 @@ def test_ctrl_c_of_run_record_gives_a_complete_bag(env, tmp_path):
     assert {t: len(m) for t, m in by_rosbags.items()} == {t: c for t, c in counts.items() if c}
     end = metadata_records(run.bag)[END_RECORD]
     assert end["state"] == "interrupted"
-    last = max(m.step for t in ("/wt01/state", "/grid/bus_voltages") for m in by_rosbags[t])
+    last = max(m.step for t in ("/park/states", "/grid/bus_voltages") for m in by_rosbags[t])
     assert int(end["last_step"]) == last
     assert yaml.safe_load(end["scenario_yaml"])["scenario"]["duration_s"] == pytest.approx(last * H)
     assert "(stopped by SIGINT)" in (run.run_dir / "recorder.log").read_text()
@@ -662,7 +673,7 @@ def test_a_run_that_lost_a_device_is_reproduced_with_a_trip_device_event(env, tm
         # mid-run, after the scenario's fault is cleared (step 260): metadata.yaml is at most
         # about a second behind, so the run is then between 1.25 s and about 2.3 s of its 3 s
         wait_for(lambda: run.proc.poll() is not None or ((run.bag / "metadata.yaml").exists() and
-                 metadata_counts(run.bag).get(f"/{LOST}/state", 0) >= round(1.25 / H)), STARTUP_S,
+                 metadata_counts(run.bag).get(f"/{LOST}/states", 0) >= round(1.25 / H)), STARTUP_S,
                  "1.25 s of the run in metadata.yaml", poll_s=0.05)
         assert run.proc.poll() is None, run.output
         os.kill(run.child("/turbine", f"__node:={LOST}"), signal.SIGKILL)

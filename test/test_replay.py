@@ -180,12 +180,12 @@ def test_replay_delivers_every_message_in_order_to_another_process(env, tmp_path
 
 def test_replay_of_selected_topics_as_fast_as_possible(env, tmp_path):
     types = bag_types(REFERENCE)
-    spec = {t: list(types[t]) for t in ("/wt01/state", "/grid/events")}
+    spec = {t: list(types[t]) for t in ("/park/states", "/grid/events")}
     spec["/grid/bus_voltages"] = [types["/grid/bus_voltages"][0], 0]   # listened to, not replayed
     got, output = replay_into_subscriber(tmp_path, env, spec, "--rate", "0", "--topics",
-                                         "/wt01/state", "/grid/events")
-    recorded = [m for t, _, m in bag_messages(REFERENCE) if t == "/wt01/state"]
-    assert got["/wt01/state"] == recorded
+                                         "/park/states", "/grid/events")
+    recorded = [m for t, _, m in bag_messages(REFERENCE) if t == "/park/states"]
+    assert got["/park/states"] == recorded
     assert len(got["/grid/events"]) == types["/grid/events"][1] == 2
     assert got["/grid/bus_voltages"] == []
     assert "on 2 topics" in output, output

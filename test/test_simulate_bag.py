@@ -38,22 +38,26 @@ def test_metadata_counts_match_mcap(bag):
         assert counts[t["topic_metadata"]["name"]] == t["message_count"]
     assert meta["message_count"] == sum(counts.values())
     # 5 s at h = 1/240: 1201 stage-0 records + 2 stage-2 records (fault on, fault off)
-    assert counts["/wt01/state"] == 1203
+    assert counts["/park/states"] == 1203
+    assert counts["/device_hosts"] == 1
     assert counts["/grid/events"] == 2
 
 
-def test_mcap_ros2_decodes_device_state(bag):
+def test_mcap_ros2_decodes_device_states(bag):
     from mcap_ros2.reader import read_ros2_messages
     from wind_emulator.scenario import load_scenario
     from wind_emulator.simulator import simulate
     ref = simulate(load_scenario(SCENARIO))
-    msgs = [m.ros_msg for m in read_ros2_messages(str(next(bag.glob("*.mcap"))), topics=["/wt01/state"])]
-    p = np.array([m.p_mw for m in msgs])
+    mcap = str(next(bag.glob("*.mcap")))
+    msgs = [m.ros_msg for m in read_ros2_messages(mcap, topics=["/park/states"])]
+    p = np.array([m.p_mw[0] for m in msgs])
     steps = np.array([m.step for m in msgs])
     assert np.array_equal(steps, ref.step)
     assert np.allclose(p, ref.devices["p_mw"][:, 0], rtol=0, atol=1e-12)
-    assert msgs[0].p_mw == pytest.approx(1.4778, abs=5e-4)        # model.md section 5 table
-    assert msgs[0].model == "two_inertia" and msgs[0].device == "wt01"
+    assert msgs[0].p_mw[0] == pytest.approx(1.4778, abs=5e-4)     # model.md section 5 table
+    assert all(m.devices == ["wt01"] and m.header.frame_id == "park" for m in msgs)
+    (group,) = [m.ros_msg for m in read_ros2_messages(mcap, topics=["/device_hosts"])]
+    assert (group.host, group.devices, group.models, list(group.n_turbines)) == ("park", ["wt01"], ["two_inertia"], [1])
 
 
 def test_rosbags_reads_every_topic(bag):
@@ -71,7 +75,7 @@ def test_rosbags_reads_every_topic(bag):
             msg = store.deserialize_cdr(raw, conn.msgtype)
             seen.setdefault(conn.topic, []).append(msg)
     # the infinite-bus case has no branches, hence no /grid/branch_flows topic
-    assert set(seen) == {"/grid/bus_voltages", "/grid/events", "/wt01/state", "/wt01/info"}
+    assert set(seen) == {"/grid/bus_voltages", "/grid/events", "/park/states", "/device_hosts"}
     kinds = [e.kind for e in seen["/grid/events"]]
     assert kinds == ["apply_fault", "clear_fault"]
     faulted = [m for m in seen["/grid/bus_voltages"] if m.faulted[0]]
@@ -84,12 +88,13 @@ def test_rosbags_reads_every_topic(bag):
 
 def test_batch_written_rows_are_what_the_serializer_writes(tmp_path):
     """BagWriter.write_rows (the offline bag writer: cdr.RowEncoder layouts, fields of many
-    topics at once) against rclpy's serialize_message of the same messages built one by one:
-    the MCAP file holds the same bytes, log times and order."""
+    topics at once, array fields of a Header-stamped DeviceStates) against rclpy's
+    serialize_message of the same messages built one by one: the MCAP file holds the same bytes,
+    log times and order."""
     import numpy as np
     from mcap.reader import make_reader
     from rclpy.serialization import deserialize_message, serialize_message
-    from wind_emulator_interfaces.msg import BusVoltages, DeviceState
+    from wind_emulator_interfaces.msg import BusVoltages, DeviceState, DeviceStates
     from grid_bus import messages as gm
     from grid_bus import qos
     from wind_emulator import messages as dm
@@ -119,23 +124,32 @@ def test_batch_written_rows_are_what_the_serializer_writes(tmp_path):
         for j, (name, bus) in enumerate(devices):
             messages.append((f"/{name}/state", dm.device_state(t[r], steps[r], stages[r], name, bus, 3, "two_inertia",
                                                                out[r], j)))
+        messages.append(("/park/states", dm.device_states("park", [d for d, _ in devices], t[r], steps[r], stages[r],
+                                                          out[r])))
     bus_enc = RowEncoder(iface + "BusVoltages", exact("BusVoltages", messages[0][1]))
     dev_enc = [RowEncoder(iface + "DeviceState", exact("DeviceState", messages[1 + j][1])) for j in range(2)]
+    states_enc = RowEncoder(iface + "DeviceStates", exact("DeviceStates", messages[3][1]))
     with BagWriter(tmp_path / "rows") as bag:
         bag.add_topic("/grid/bus_voltages", iface + "BusVoltages", (qos.OUTPUT,))
         for name, _ in devices:
             bag.add_topic(f"/{name}/state", iface + "DeviceState", (qos.OUTPUT,))
+        bag.add_topic("/park/states", iface + "DeviceStates", (qos.OUTPUT,))
         groups = [(["/grid/bus_voltages"], [bus_enc], dict(common, v_re_pu=v.real, v_im_pu=v.imag, faulted=faulted))]
         for j, (name, _) in enumerate(devices):
             groups.append(([f"/{name}/state"], [dev_enc[j]],
                            dict(common, **{f: out[:, wg.OUT[f], j] for f in dm.STATE_FIELDS})))
+        groups.append((["/park/states"], [states_enc], dict(
+            {"header.stamp.sec": ns // 10**9, "header.stamp.nanosec": ns % 10**9, "step": steps, "stage": stages},
+            **{f: out[:, wg.OUT[f], :] for f in dm.STATE_FIELDS})))
         bag.write_rows(groups, ns)
     with open(tmp_path / "rows" / "rows_0.mcap", "rb") as f:
         got = [(c.topic, m.log_time, m.data) for _, c, m in make_reader(f).iter_messages(log_time_order=False)]
-    want = [(topic, int(gm.stamp_ns(msg.stamp.sec + msg.stamp.nanosec * 1e-9)), exact(
-        "BusVoltages" if topic.startswith("/grid") else "DeviceState", msg)) for topic, msg in messages]
-    assert len(got) == len(want) == 3 * n
-    types = {"/grid/bus_voltages": BusVoltages, "/wt7/state": DeviceState, "/wt10/state": DeviceState}
+    types = {"/grid/bus_voltages": BusVoltages, "/wt7/state": DeviceState, "/wt10/state": DeviceState,
+             "/park/states": DeviceStates}
+    stamps = [msg.header.stamp if topic == "/park/states" else msg.stamp for topic, msg in messages]
+    want = [(topic, int(gm.stamp_ns(st.sec + st.nanosec * 1e-9)), exact(types[topic].__name__, msg))
+            for (topic, msg), st in zip(messages, stamps)]
+    assert len(got) == len(want) == 4 * n
     for (ta, la, da), (tb, lb, db) in zip(got, want):
         assert (ta, la) == (tb, lb) and len(da) == len(db), (ta, la)
         # equal fields; the bytes differ at most in alignment padding, which rmw leaves uninitialised

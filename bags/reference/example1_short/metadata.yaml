@@ -52,8 +52,30 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_e3b7f831f46f7c5cd949029d759ba8d90f02ec02fbd1477debbe54e60cb950b7
     message_count: 2
   - topic_metadata:
-      name: /wt01/state
-      type: wind_emulator_interfaces/msg/DeviceState
+      name: /device_hosts
+      type: wind_emulator_interfaces/msg/DeviceGroup
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: system_default
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_6635e15e2e3d5668d70b7c129ed0cd9dcefbea1a5ba4e0d4326503d8db00b064
+    message_count: 1
+  - topic_metadata:
+      name: /park/states
+      type: wind_emulator_interfaces/msg/DeviceStates
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
@@ -71,30 +93,8 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_ddb502efebf5caaf429b8b1fc5375abfe945f16b694db4842e03b9a7cf770826
+      type_description_hash: RIHS01_a147907a4bf5ea8dd62ed1f397fffc0748ca12c10fd99efe8de7de098983009e
     message_count: 483
-  - topic_metadata:
-      name: /wt01/info
-      type: wind_emulator_interfaces/msg/DeviceInfo
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: keep_last
-        depth: 1
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 0
-          nsec: 0
-        lifespan:
-          sec: 0
-          nsec: 0
-        liveliness: system_default
-        liveliness_lease_duration:
-          sec: 0
-          nsec: 0
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_933212a0e1097666c0d55428b28b0028e77ddf17a16189df1b67001cd2f01d25
-    message_count: 1
   compression_format: ''
   compression_mode: ''
   relative_file_paths:

@@ -352,7 +352,8 @@ class GridBusNode(Node):
             self.events[k] = [e for e in self.events[k] if e.kind not in DEVICE_EVENT_KINDS]
 
     def exchange(self, ex, executor):
-        """Publish one StepCommand and wait for every host's reply (hosts declared lost excepted)."""
+        """Publish one StepCommand, then the solution's outputs while the devices compute, and wait
+        for every host's reply (hosts declared lost excepted)."""
         sol = ex.solution
         msg = StepCommand(stamp=gm.stamp(ex.step * self.h), step=ex.step, stage=ex.stage, integrate=ex.integrate,
                           step_s=self.h, v_re_pu=gm.f64(sol.v_dev.real), v_im_pu=gm.f64(sol.v_dev.imag),
@@ -363,6 +364,7 @@ class GridBusNode(Node):
         self.waiting = {h.name for h in self.hosts if not h.lost}     # _on_sources crosses off each reply
         t_send = time.monotonic()
         self.step_pub.publish(msg)
+        self.publish_solution(ex)                       # needs only the solution: overlaps the devices' step
         last_send = t_send
         while self.waiting:
             now = time.monotonic()
@@ -407,7 +409,7 @@ class GridBusNode(Node):
     def run(self, executor):
         self.start(executor)
         self.forward_device_events(executor)
-        driver = LockstepDriver(self.grid, lambda ex: self.exchange(ex, executor), self.publish_solution,
+        driver = LockstepDriver(self.grid, lambda ex: self.exchange(ex, executor), None,
                                 lambda k, ev, desc: self.publish_event(k, ev.kind, ev.target, desc, ev.requester),
                                 source_i=self.source_i)
         self.state = "running"

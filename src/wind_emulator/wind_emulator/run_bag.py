@@ -1,10 +1,14 @@
-"""Write an offline run (RunResult) as a bag with the offline topics of architecture section 4:
-`/grid/bus_voltages`, `/grid/branch_flows`, `/<device>/state`, `/<device>/info`, `/grid/events`.
+"""Write an offline run (RunResult) as a bag with the layout of a live `wind-emulator run --record`
+with one park process (architecture section 4): `/grid/bus_voltages`, `/grid/branch_flows`,
+`/grid/events`, `/device_hosts` (one DeviceGroup, host ``park``: every device's bus, model, turbines
+and rating) and `/park/states` (one DeviceStates per recorded exchange: every device's outputs as
+one array per field, header.frame_id ``park``). A live bag also has /clock and /grid/status.
 
 The bag stores the scenario text and the resolved parameters, so it says how it was made.
-Messages are logged at their sim time.
+Messages are logged at their sim time, the DeviceGroup at 0.
 """
 import dataclasses
+from types import SimpleNamespace
 
 import numpy as np
 from rclpy.serialization import serialize_message
@@ -15,9 +19,12 @@ from grid_bus import qos
 from wind_emulator import messages as dm
 from wind_emulator.bag.cdr import RowEncoder, length_function
 from wind_emulator.bag.writer import BagWriter
-from wind_emulator.model import wind_generator as wg
 
 IFACE = "wind_emulator_interfaces/msg/"
+#: the device host of an offline run: the one park process of a live run (nodes/park.py)
+HOST = "park"
+HOSTS_TOPIC = "/device_hosts"
+STATES_TOPIC = f"/{HOST}/states"
 
 
 def resolved_parameters(scenario, h) -> dict:
@@ -34,9 +41,9 @@ def resolved_parameters(scenario, h) -> dict:
 def write_run_bag(result, bag_dir, scenario, extra: dict | None = None):
     """Record `result` into a new bag directory `bag_dir`.
 
-    Every row of the result becomes /grid/bus_voltages, /grid/branch_flows and one
-    /<device>/state, encoded all at once per topic (`cdr.encode_rows` from one message of each
-    built as the live nodes build theirs), events in between at their step.
+    The park's DeviceGroup goes first; then every row of the result becomes /grid/bus_voltages,
+    /grid/branch_flows and /park/states, encoded all at once per topic (`BagWriter.write_rows`
+    from one message of each built as the live nodes build theirs), events in between at their step.
     """
     with BagWriter(bag_dir, scenario.path.read_text(), resolved_parameters(scenario, result.h),
                    extra={k: str(v) for k, v in (extra or {}).items()}) as bag:
@@ -45,12 +52,11 @@ def write_run_bag(result, bag_dir, scenario, extra: dict | None = None):
         if has_branches:
             bag.add_topic("/grid/branch_flows", IFACE + "BranchFlows", (qos.OUTPUT,))
         bag.add_topic("/grid/events", IFACE + "GridEvent", (qos.LATCHED_EVENTS,))
-        for name in result.device_names:
-            bag.add_topic(f"/{name}/state", IFACE + "DeviceState", (qos.OUTPUT,))
-            bag.add_topic(f"/{name}/info", IFACE + "DeviceInfo", (qos.LATCHED_INFO,))
-        for name in result.device_names:
-            bus, model, n, mva = result.device_meta[name]
-            bag.write(f"/{name}/info", dm.device_info(name, bus, model, n, mva), 0)
+        has_devices = bool(result.device_names)
+        if has_devices:
+            bag.add_topic(HOSTS_TOPIC, IFACE + "DeviceGroup", (qos.LATCHED_HOSTS,))
+            bag.add_topic(STATES_TOPIC, IFACE + "DeviceStates", (qos.OUTPUT,))
+            bag.write(HOSTS_TOPIC, _device_group(result), 0)
         events = sorted(result.events, key=lambda e: e["step"])
         ev_i, start = 0, 0
         for r in range(result.step.size + 1):      # rows [start, r) go out before the events due at row r
@@ -59,7 +65,7 @@ def write_run_bag(result, bag_dir, scenario, extra: dict | None = None):
             if not due and r < result.step.size:
                 continue
             if r > start:
-                _write_rows(bag, result, has_branches, start, r)
+                _write_rows(bag, result, has_branches, has_devices, start, r)
             while due and ev_i < len(events) and events[ev_i]["step"] <= result.step[r]:
                 _write_event(bag, events[ev_i])
                 ev_i += 1
@@ -67,6 +73,13 @@ def write_run_bag(result, bag_dir, scenario, extra: dict | None = None):
         for e in events[ev_i:]:
             _write_event(bag, e)
     return bag_dir
+
+
+def _device_group(result):
+    """The park host's DeviceGroup, from the run's device data (bus, model, turbines, rating [MVA])."""
+    bus, model, n_turbines, rated_mva = zip(*(result.device_meta[name] for name in result.device_names))
+    return dm.device_group(HOST, SimpleNamespace(names=result.device_names, buses=bus, models=model,
+                                                 n_turbines=n_turbines, rated_mva=rated_mva))
 
 
 def _write_event(bag, e):
@@ -77,49 +90,41 @@ def _write_event(bag, e):
 ROWS_PER_BATCH = 256   #: rows encoded together (bounds the memory of a large park's batch)
 
 
-def _write_rows(bag, result, has_branches, a, b):
-    """Rows [a, b) of the result: bus voltages, branch flows, device states (the devices grouped
-    by message layout, so that a field of all of them goes in at once)."""
-    encoders = _encoders(bag, result, has_branches, a)
-    bus_enc, flow_enc, dev_enc = encoders[0], encoders[1] if has_branches else None, encoders[1 + has_branches:]
-    by_layout = {}
-    for j, enc in enumerate(dev_enc):
-        by_layout.setdefault(enc.key, []).append(j)
+def _write_rows(bag, result, has_branches, has_devices, a, b):
+    """Rows [a, b) of the result: bus voltages, branch flows, the park's device states."""
+    bus_enc, flow_enc, states_enc = _encoders(result, has_branches, has_devices, a)
     for a0 in range(a, b, ROWS_PER_BATCH):
         b0 = min(a0 + ROWS_PER_BATCH, b)
         ns = np.rint(result.t_s[a0:b0] * 1e9).astype(np.int64)
-        common = {"stamp.sec": ns // 1_000_000_000, "stamp.nanosec": ns % 1_000_000_000,
-                  "step": result.step[a0:b0], "stage": result.stage[a0:b0]}
+        sec, nanosec = ns // 1_000_000_000, ns % 1_000_000_000
+        common = {"step": result.step[a0:b0], "stage": result.stage[a0:b0]}
+        stamped = dict(common, **{"stamp.sec": sec, "stamp.nanosec": nanosec})
         v = result.v_bus[a0:b0]
-        groups = [(["/grid/bus_voltages"], [bus_enc], dict(common, v_re_pu=v.real, v_im_pu=v.imag,
+        groups = [(["/grid/bus_voltages"], [bus_enc], dict(stamped, v_re_pu=v.real, v_im_pu=v.imag,
                                                            faulted=result.faulted[a0:b0]))]
         if has_branches:
             s_f, s_t = result.s_from[a0:b0], result.s_to[a0:b0]
             groups.append((["/grid/branch_flows"], [flow_enc], dict(
-                common, p_from_mw=s_f.real * SYSTEM_MVA, q_from_mvar=s_f.imag * SYSTEM_MVA,
+                stamped, p_from_mw=s_f.real * SYSTEM_MVA, q_from_mvar=s_f.imag * SYSTEM_MVA,
                 p_to_mw=s_t.real * SYSTEM_MVA, q_to_mvar=s_t.imag * SYSTEM_MVA, closed=result.closed[a0:b0])))
-        for members in by_layout.values():
-            k = len(members)
-            cols = {key: np.repeat(np.asarray(val)[:, None], k, axis=1) for key, val in common.items()}
-            cols.update({f: result.devices[f][a0:b0][:, members] for f in dm.STATE_FIELDS})
-            groups.append(([f"/{result.device_names[j]}/state" for j in members], [dev_enc[j] for j in members], cols))
+        if has_devices:
+            groups.append(([STATES_TOPIC], [states_enc], dict(
+                common, **{"header.stamp.sec": sec, "header.stamp.nanosec": nanosec},
+                **{f: result.devices[f][a0:b0] for f in dm.STATE_FIELDS})))
         bag.write_rows(groups, ns)
 
 
-def _encoders(bag, result, has_branches, r):
-    """cdr.RowEncoder of every row topic (bus voltages, branch flows, each device's state), from
-    the messages of row r built as the live nodes build theirs (strings, sequence lengths)."""
+def _encoders(result, has_branches, has_devices, r):
+    """cdr.RowEncoder of bus voltages, branch flows and the park's states (None where the bag has no
+    such topic), from the messages of row r built as the live nodes build theirs (strings, sequence
+    lengths)."""
     k, stage, t = int(result.step[r]), int(result.stage[r]), float(result.t_s[r])
-    out = [_encoder("BusVoltages", gm.bus_voltages(t, k, stage, result.bus_ids, result.v_bus[r], result.faulted[r]))]
-    if has_branches:
-        out.append(_encoder("BranchFlows", gm.branch_flows(t, k, stage, result.branch_ids, result.branch_from,
-                                                           result.branch_to, result.s_from[r], result.s_to[r],
-                                                           result.closed[r])))
-    first = np.array([result.devices[f][r] for f in wg.OUTPUT_FIELDS])     # (field, device) at row r
-    for j, name in enumerate(result.device_names):
-        bus, model, n, _ = result.device_meta[name]
-        out.append(_encoder("DeviceState", dm.device_state(t, k, stage, name, bus, n, model, first, j)))
-    return out
+    bus = _encoder("BusVoltages", gm.bus_voltages(t, k, stage, result.bus_ids, result.v_bus[r], result.faulted[r]))
+    flows = _encoder("BranchFlows", gm.branch_flows(t, k, stage, result.branch_ids, result.branch_from,
+                                                    result.branch_to, result.s_from[r], result.s_to[r],
+                                                    result.closed[r])) if has_branches else None
+    states = _encoder("DeviceStates", dm.device_states(HOST, result.device_names)) if has_devices else None
+    return bus, flows, states
 
 
 def _encoder(type_name, prototype):

@@ -1,19 +1,30 @@
 """A recorded run as time-major arrays, and its signals by name.
 
-``load_recording(DIR)`` reads a bag directory (architecture section 6) with the project's
-``BagReader`` and sorts its records by time, then stage. It knows these topics (architecture
-section 4; the .msg files of wind_emulator_interfaces are the reference for the fields):
+``load_recording(DIR)`` reads a bag directory (architecture section 6) in one pass over its MCAP
+file (bag/reader.py) and sorts each source's records by time, then stage. It knows these topics
+(architecture section 4; the .msg files of wind_emulator_interfaces are the reference for the
+fields):
 
-- every topic of type ``wind_emulator_interfaces/msg/DeviceState`` is a device (``/wt01/state``,
-  ``/park/wt01/state``, ...), named by the messages' ``device`` field (else by the topic); its
+- ``DeviceStates`` (``/<host>/states``, bags of ``wind-emulator run --record`` and ``simulate``):
+  every device of a host at every recorded exchange, one array per field, index j = device
+  ``devices[j]``. Each device becomes one source named by its name, its fields column j of the
+  arrays; its bus, model, turbines and rated MVA come from the ``DeviceGroup`` on
+  ``/device_hosts`` of the host ``header.frame_id`` (else from any DeviceGroup listing the
+  device; rated MVA nan if none does). The messages are not decoded one by one: their CDR bytes
+  are stacked and each field read as an (records, devices) numpy array (cdr.field_layout; every
+  message of a host has the first one's layout, since its device names do not change);
+- ``DeviceState`` (bags made before DeviceStates: ``/wt01/state``, ``/park/wt01/state``, ...):
+  a device per topic, named by the messages' ``device`` field (else by the topic); its
   ``/<...>/info`` topic (DeviceInfo) adds the rated MVA;
 - ``BusVoltages`` (``/grid/bus_voltages``), ``BranchFlows`` (``/grid/branch_flows``),
   ``Machines`` (``/grid/machines``): one column per bus, branch or machine id;
 - ``GridEvent`` (``/grid/events``): the events, in time order, duplicates dropped (a
   transient-local topic may deliver one event twice).
 
-Each source keeps every record: ``stage`` 0 is the solution at t_k, 2 the instant just after
-an event at t_k (an event step has two records at the same time). Signals are named::
+A device name met twice (two namespaces, or two hosts) is the second time prefixed with the
+topic's namespace (``park.wt01``, ``park_2.wt01``). Each source keeps every record: ``stage`` 0
+is the solution at t_k, 2 the instant just after an event at t_k (an event step has two records
+at the same time). Signals are named::
 
     <device>.<field>           wt01.p_mw, wt01.generator_speed_pu (each DeviceState float field)
     bus.<id>.v_pu              |V| [pu]; also bus.<id>.angle_rad (referred to the swing or
@@ -27,14 +38,20 @@ records (one per step) and ``uniform_window`` the uniformly spaced stage-0 sampl
 window, as a fit needs them.
 """
 import difflib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+from mcap.records import Channel, Message, Schema
+from mcap_ros2.decoder import DecoderFactory
 
-from wind_emulator.bag.reader import BagReader
+from wind_emulator.bag.cdr import field_layout
+from wind_emulator.bag.errors import BagError
+from wind_emulator.bag.reader import BagReader, McapScanner
 
 PACKAGE = "wind_emulator_interfaces"
+DEVICE_STATES = f"{PACKAGE}/msg/DeviceStates"
+DEVICE_GROUP = f"{PACKAGE}/msg/DeviceGroup"
 DEVICE_STATE = f"{PACKAGE}/msg/DeviceState"
 DEVICE_INFO = f"{PACKAGE}/msg/DeviceInfo"
 BUS_VOLTAGES = f"{PACKAGE}/msg/BusVoltages"
@@ -42,7 +59,7 @@ BRANCH_FLOWS = f"{PACKAGE}/msg/BranchFlows"
 MACHINES = f"{PACKAGE}/msg/Machines"
 GRID_EVENT = f"{PACKAGE}/msg/GridEvent"
 
-#: DeviceState fields that are not float signals
+#: DeviceState fields that are not float signals (DeviceStates: its float64[] fields are the signals)
 DEVICE_META_FIELDS = ("stamp", "step", "stage", "device", "bus", "n_turbines", "model")
 #: float64[] fields of BranchFlows and Machines that become signals
 BRANCH_FIELDS = ("p_from_mw", "q_from_mvar", "p_to_mw", "q_to_mvar")
@@ -83,14 +100,15 @@ class Records:
 
 @dataclass(frozen=True)
 class DeviceRecords(Records):
-    """The /<device>/state records of one device."""
+    """The records of one device: its /<device>/state topic, or its column of its host's
+    /<host>/states."""
 
     name: str = ""
-    topic: str = ""
+    topic: str = ""   # /<device>/state or /<host>/states
     bus: str = ""
     model: str = ""
     n_turbines: int = 0
-    rated_mva: float = float("nan")  # one turbine's rating, from DeviceInfo (nan: no info)
+    rated_mva: float = float("nan")  # one turbine's rating [MVA], from DeviceInfo or DeviceGroup (nan: none)
     fields: dict = field(default_factory=dict)  # field -> (n,) float array
 
 
@@ -164,12 +182,6 @@ class Signal:
         return f"{self.name} [{self.unit}]" if self.unit else self.name
 
 
-def message_type(message) -> str:
-    """``pkg/msg/Type`` of a message decoded by mcap_ros2."""
-    parts = str(getattr(message, "_type", type(message).__name__)).split("/")
-    return f"{parts[0]}/msg/{parts[-1]}" if len(parts) > 1 else parts[0]
-
-
 def _time_s(stamp) -> float:
     return stamp.sec + stamp.nanosec * 1e-9
 
@@ -207,6 +219,64 @@ def _device_records(topic, messages, info) -> DeviceRecords:
                          fields=values)
 
 
+class _HostStates:
+    """The DeviceStates of one /<host>/states topic as CDR bytes, appended in file order.
+
+    The first message (also decoded) gives the host (header.frame_id), its device names and the
+    layout; every later one must have the same length (a host's device names and array
+    lengths do not change), else BagError.
+    """
+
+    def __init__(self, topic: str, cdr: bytes, decoded):
+        if not cdr[1] & 1:
+            raise BagError(f"{topic}: big-endian CDR DeviceStates cannot be read")
+        self.topic, self.host, self.devices = topic, decoded.header.frame_id, list(decoded.devices)
+        self.layout, _ = field_layout(DEVICE_STATES, cdr)
+        self.size = len(cdr)
+        self.data = bytearray()
+        self.append(cdr)
+
+    def append(self, cdr: bytes):
+        if len(cdr) != self.size:
+            raise BagError(f"{self.topic}: a DeviceStates of {len(cdr)} bytes after one of {self.size}: "
+                           f"the layout (device names, array lengths) changed within the topic")
+        self.data += cdr
+
+    def column(self, path: str, rows=slice(None)) -> np.ndarray:
+        """(records, count) values of one field of the messages (those of ``rows``, in its order)."""
+        offset, dtype, count = self.layout[path]
+        block = np.frombuffer(self.data, dtype=np.uint8).reshape(-1, self.size)
+        width = np.dtype(dtype).itemsize * count
+        return np.ascontiguousarray(block[rows, offset:offset + width]).view(dtype)
+
+
+def _group_metadata(groups) -> dict:
+    """host -> {device: (bus, model, n_turbines, rated_mva [MVA])} of DeviceGroup messages (the
+    last of each host)."""
+    return {g.host: {name: (bus, model, int(n), float(mva)) for name, bus, model, n, mva
+                     in zip(g.devices, g.buses, g.models, g.n_turbines, g.rated_mva)}
+            for g in groups}
+
+
+def _host_records(states: _HostStates, metadata: dict) -> list:
+    """One DeviceRecords per device of a host's DeviceStates; metadata from _group_metadata."""
+    t = states.column("header.stamp.sec")[:, 0] + states.column("header.stamp.nanosec")[:, 0] * 1e-9
+    stage = states.column("stage")[:, 0].astype(np.int64)
+    order = _order(t, stage)
+    t, stage, step = t[order], stage[order], states.column("step", order)[:, 0].astype(np.int64)
+    names = [p for p, (_, dtype, _) in states.layout.items() if dtype == "<f8"]   # the float64[] fields
+    values = {f: states.column(f, order) for f in names}                            # (records, devices)
+    own = metadata.get(states.host, {})
+    records = []
+    for j, device in enumerate(states.devices):
+        bus, model, n_turbines, rated_mva = own.get(device) or next(
+            (m[device] for m in metadata.values() if device in m), ("", "", 0, float("nan")))
+        records.append(DeviceRecords(t, step, stage, name=device, topic=states.topic, bus=bus,
+                                     model=model, n_turbines=n_turbines, rated_mva=rated_mva,
+                                     fields={f: v[:, j] for f, v in values.items()}))
+    return records
+
+
 def _table_records(topic, messages, id_field, fields) -> TableRecords:
     """Columns of a grid topic; ids in order of first appearance, nan where a message lacks
     one."""
@@ -237,6 +307,49 @@ def _bus_records(topic, messages) -> TableRecords:
     return TableRecords(raw.t_s, raw.step, raw.stage, topic=topic, ids=raw.ids, columns=columns)
 
 
+def _read_bag(mcap_path):
+    """One pass over a bag's MCAP file: ({topic: decoded messages} of every topic but the
+    DeviceStates ones, {topic: _HostStates} of those, {topic: (type, message count)}), topics in
+    the order of their first message."""
+    factory = DecoderFactory()
+    schemas, channels = {}, {}         # channel id -> (topic, type, decoder)
+    decoded, raw, topics = {}, {}, {}
+    for record in McapScanner(mcap_path).records():
+        if isinstance(record, Message):
+            if record.channel_id not in channels:
+                raise BagError(f"{mcap_path}: message on channel {record.channel_id}, which was never defined")
+            topic, type_name, decode = channels[record.channel_id]
+            topics[topic] = (type_name, topics.get(topic, (type_name, 0))[1] + 1)
+            if topic in raw:
+                raw[topic].append(record.data)
+            elif decode is None:
+                raise BagError(f"{mcap_path}: topic {topic}: no ros2msg schema to decode its messages")
+            elif type_name == DEVICE_STATES:
+                raw[topic] = _HostStates(topic, record.data, decode(record.data))
+            else:
+                decoded.setdefault(topic, []).append(decode(record.data))
+        elif isinstance(record, Schema):
+            schemas[record.id] = record
+        elif isinstance(record, Channel):
+            schema = schemas.get(record.schema_id)
+            channels[record.id] = (record.topic, schema.name if schema else "",
+                                   factory.decoder_for(record.message_encoding, schema))
+    return decoded, raw, topics
+
+
+def _topic_path(topic: str) -> str:
+    """A topic's namespace as a name prefix: /park/wt01/state -> park.wt01, /park/states -> park."""
+    return topic.strip("/").rsplit("/", 1)[0].replace("/", ".")
+
+
+def _add_device(devices: dict, record: DeviceRecords, alias: str):
+    """Add a device under its name, or under ``alias`` if the name is taken (the same device
+    name under two namespaces or hosts)."""
+    if record.name in devices:
+        record = replace(record, name=alias)
+    devices[record.name] = record
+
+
 def load_recording(bag_dir) -> Recording:
     """Read a bag directory into a Recording (see the module docstring).
 
@@ -244,28 +357,21 @@ def load_recording(bag_dir) -> Recording:
     read.
     """
     reader = BagReader(bag_dir)
-    by_topic: dict[str, list] = {}
-    types: dict[str, str] = {}
-    n_messages = 0
-    for bag_message in reader.messages():
-        n_messages += 1
-        by_topic.setdefault(bag_message.topic, []).append(bag_message.message)
-        types.setdefault(bag_message.topic, message_type(bag_message.message))
+    by_topic, host_states, topics = _read_bag(reader.mcap_path)
+    types = {topic: kind for topic, (kind, _) in topics.items()}
     infos = {_namespace(topic): msgs[-1] for topic, msgs in by_topic.items()
              if types[topic] == DEVICE_INFO}
+    groups = _group_metadata(m for topic, msgs in by_topic.items() if types[topic] == DEVICE_GROUP
+                             for m in msgs)
     devices, buses, branches, machines, events = {}, None, None, None, []
-    for topic, messages in by_topic.items():
-        kind = types[topic]
-        if kind == DEVICE_STATE:
-            record = _device_records(topic, messages, infos.get(_namespace(topic)))
-            name = record.name
-            if name in devices:  # the same device name under two namespaces
-                name = topic.strip("/").rsplit("/", 1)[0].replace("/", ".")
-                record = DeviceRecords(record.t_s, record.step, record.stage, name=name,
-                                       topic=topic, bus=record.bus, model=record.model,
-                                       n_turbines=record.n_turbines,
-                                       rated_mva=record.rated_mva, fields=record.fields)
-            devices[name] = record
+    for topic, kind in types.items():
+        messages = by_topic.get(topic)
+        if kind == DEVICE_STATES:
+            for record in _host_records(host_states[topic], groups):
+                _add_device(devices, record, f"{_topic_path(topic)}.{record.name}")
+        elif kind == DEVICE_STATE:
+            _add_device(devices, _device_records(topic, messages, infos.get(_namespace(topic))),
+                        _topic_path(topic))
         elif kind == BUS_VOLTAGES and buses is None:
             buses = _bus_records(topic, messages)
         elif kind == BRANCH_FLOWS and branches is None:
@@ -278,8 +384,7 @@ def load_recording(bag_dir) -> Recording:
     unique = sorted(set(events), key=lambda e: (e.t_s, events.index(e)))
     return Recording(bag_dir=Path(bag_dir), devices=dict(sorted(devices.items())), buses=buses,
                      branches=branches, machines=machines, events=tuple(unique),
-                     n_messages=n_messages,
-                     topics={t: (types[t], len(m)) for t, m in by_topic.items()},
+                     n_messages=sum(n for _, n in topics.values()), topics=topics,
                      run_record=reader.run_record())
 
 

@@ -54,6 +54,7 @@ INJECTED_KINDS = ("apply_fault", "clear_fault", "trip_branch", "close_branch", "
 SWITCH_KINDS = ("apply_fault", "clear_fault", "trip_branch", "close_branch", "trip_device")
 GRID_EVENT_TYPE = "wind_emulator_interfaces/msg/GridEvent"
 DEVICE_STATE_TYPE = "wind_emulator_interfaces/msg/DeviceState"
+DEVICE_STATES_TYPE = "wind_emulator_interfaces/msg/DeviceStates"
 
 _NUMBER = r"([-+0-9.eEinfa]+)"
 _FAULT_THROUGH = re.compile(rf"\(through {_NUMBER} \+ j{_NUMBER} pu\)")
@@ -294,11 +295,14 @@ def metadata_records(bag_dir) -> dict:
 
 def recorded_history(bag_dir):
     """(events, last stage-0 state step per device, last step) of a bag, read from its
-    /grid/events (decoded) and DeviceState topics (step and stage from the raw CDR)."""
+    /grid/events (decoded), DeviceStates topics (bags since the per-host exchange: each of a
+    host's devices has the host's last stage-0 step; the device names decoded from a topic's
+    first message) and DeviceState topics (older bags); step and stage from the raw CDR."""
     from mcap.records import Channel, Message, Schema
     from mcap_ros2.decoder import DecoderFactory
     events, last_state, last_step = [], {}, -1
     schemas, kinds, decoders = {}, {}, {}
+    hosts = {}                        # DeviceStates channel id -> [its device names, last stage-0 step]
     factory = DecoderFactory()
     for record in McapScanner(find_mcap_file(bag_dir)).records():
         if isinstance(record, Message):
@@ -309,6 +313,14 @@ def recorded_history(bag_dir):
                 m = decoders[record.channel_id](record.data)
                 events.append(RecordedEvent(int(m.step), m.kind, m.target, m.description,
                                             m.requester))
+            elif kind[0] == "states":
+                _, step, stage = header_step_stage(record.data)
+                last_step = max(last_step, step)
+                host = hosts.get(record.channel_id)
+                if host is None:          # a host's device order is fixed: its names once per topic
+                    host = hosts[record.channel_id] = [decoders[record.channel_id](record.data).devices, -1]
+                if stage == 0:
+                    host[1] = max(host[1], step)
             else:
                 _, step, stage = stamp_step_stage(record.data)
                 last_step = max(last_step, step)
@@ -322,9 +334,16 @@ def recorded_history(bag_dir):
             if type_name == GRID_EVENT_TYPE:
                 kinds[record.id] = ("event", record.topic)
                 decoders[record.id] = factory.decoder_for(record.message_encoding, schema)
+            elif type_name == DEVICE_STATES_TYPE:
+                kinds[record.id] = ("states", record.topic)
+                decoders[record.id] = factory.decoder_for(record.message_encoding, schema)
             elif type_name == DEVICE_STATE_TYPE:
                 device = record.topic.strip("/").rsplit("/", 1)[0].rsplit("/", 1)[-1]
                 kinds[record.id] = ("state", device)
+    for devices, step in hosts.values():
+        if step >= 0:
+            for device in devices:
+                last_state[device] = max(last_state.get(device, -1), step)
     return events, last_state, last_step
 
 
