@@ -95,6 +95,15 @@ def bounded(cmd, timeout_s):
         return None, out + f"\n(timed out after {timeout_s:g} s)"
 
 
+def short(text, n=160):
+    return text if len(text) <= n else text[:n] + f" ... ({len(text)} chars)"
+
+
+def failure(r, n):
+    text = r.get("text", "")
+    return short(text if text.startswith("failed") else f"failed: {text}", n)
+
+
 def parse(code, out):
     m = SUMMARY.search(out)
     ok = code == 0 and m is not None and "finished" in out
@@ -140,7 +149,7 @@ def table_a(ns):
     rows = []
     for n in ns:
         r = bare(n, 1, BARE_STEPS)
-        print(f"#   -> {r}", flush=True)
+        print(f"#   -> {short(str(r), 400)}", flush=True)
         rows.append((n, r))
     ok = {n: r for n, r in rows if r.get("ok")}
     base_n = 1 if 1 in ok else (min(ok) if ok else None)
@@ -149,7 +158,7 @@ def table_a(ns):
     print("|---:|---:|---:|---:|---:|---:|---:|---:|")
     for n, r in rows:
         if not r.get("ok"):
-            print(f"| {n} | 1 | failed: {r.get('text', '')} | | | | | |")
+            print(f"| {n} | 1 | {failure(r, 100)} | | | | | |")
             continue
         ratio = us(r) / us(ok[base_n])
         print(f"| {n} | 1 | {r['rtf'] / H240:,.0f} | {us(r):.0f} | {ratio:.2f} | {r['median_ms']:.3f} | "
@@ -182,7 +191,7 @@ def log_alerts(run_dir, label):
     for log in sorted(run_dir.glob("*.log")):
         for line in log.read_text(errors="replace").splitlines():
             if LOG_ALERT.search(line):
-                found.append(f"{label}: {log.name}: {line.strip()[:300]}")
+                found.append(f"{label}: {log.name}: {short(line.strip(), 240)}")
     return found
 
 
@@ -205,7 +214,7 @@ def live(label, sc, k, rtf, duration_s, tmp, keep):
     res["bag_mb"] = dir_mb(bag)
     res["alerts"] = log_alerts(run_dir, label) if run_dir.exists() else [f"{label}: no run directory"]
     shutil.rmtree(bag, ignore_errors=True)
-    print(f"#   -> {({x: y for x, y in res.items() if x != 'alerts'})}", flush=True)
+    print(f"#   -> {short(str({x: y for x, y in res.items() if x != 'alerts'}), 400)}", flush=True)
     return res
 
 
@@ -225,6 +234,8 @@ def table_b(quick, tmp, keep):
     park100 = write_park(100, tmp / "park100")
     park1000 = write_park(1000, tmp / "park1000")
     park1000_h120 = with_step(park1000, park1000.parent / "park1000_h120.yaml", 0.008333333333333333)
+    print(f"# generated scenarios: {park100} and {park1000} (bench/large_park.py write_park(100 | 1000, DIR)), "
+          f"{park1000_h120} (a copy of park1000.yaml with step_s: 0.008333333333333333)", flush=True)
     cases = [(f"example4_detailed paced run {i}", EXAMPLE4, 1, H240, 1.0, paced_s) for i in range(1, paced_runs + 1)]
     cases += [("example4_detailed free", EXAMPLE4, 1, H240, 0.0, free_s),
               ("park100 paced", park100, 1, H240, 1.0, park100_s)]
@@ -239,8 +250,8 @@ def table_b(quick, tmp, keep):
     for label, k, h, rtf, dur, r in rows:
         n_steps = round(dur / h)
         mode = f"paced RTF {rtf:g}, {dur:g} s" if rtf > 0 else f"free-running, {dur:g} s"
-        if not r.get("ok") and "rtf" not in r:
-            print(f"| {label} | {k} | {h_label(h)} | {mode} | failed: {r.get('text', '')} | | | no | "
+        if not r.get("ok") and not r.get("rtf"):
+            print(f"| {label} | {k} | {h_label(h)} | {mode} | {failure(r, 100)} | | | no | "
                   f"{r['wall_s']:.0f} | {r['bag_mb']:.1f} |")
             continue
         flag = "yes" if holds(r, h, n_steps) else "no" + ("" if r.get("ok") else " (run failed)")
@@ -262,7 +273,7 @@ def table_b(quick, tmp, keep):
     alerts = [a for *_, r in rows for a in r["alerts"]]
     failed = [(label, r.get("text", "")) for label, *_, r in rows if not r.get("ok")]
     for label, text in failed:
-        print(f"# FAILED {label}: {text}")
+        print(f"# FAILED {label}: {short(text if text.startswith('failed') else 'failed: ' + text, 300)}")
     if alerts:
         print(f"# {len(alerts)} error/warning line(s) in the run logs" + (" (first 40):" if len(alerts) > 40 else ":"))
         for a in alerts[:40]:

@@ -184,3 +184,23 @@ def test_group_found_by_device_when_none_is_the_hosts(tmp_path):
     dev = load_recording(tmp_path / "moved").devices["wt05"]
     assert (dev.topic, dev.bus, dev.model, dev.n_turbines, dev.rated_mva) == ("/park_3/states", "5", "one_inertia",
                                                                              3, 2.5)
+
+
+def test_a_devices_decimated_state_beside_its_hosts_states_is_not_a_second_device(tmp_path):
+    """A recording of every topic of a live run holds /<host>/states (every step) and, when the
+    device node published it, /<device>/state (decimated): the device is read once, from the
+    DeviceStates; a DeviceState of a device no host lists is still a device."""
+    with BagWriter(tmp_path / "both") as bag:
+        bag.add_topic("/park/states", IFACE + "DeviceStates")
+        for k in range(4):
+            out = np.full((len(wg.OUTPUT_FIELDS), 1), float(k))
+            bag.write("/park/states", dm.device_states("park", ["wt01"], k * H_S, k, 0, out), k)
+        for name in ("wt01", "wt07"):
+            bag.add_topic(f"/{name}/state", IFACE + "DeviceState")
+            out = np.full((len(wg.OUTPUT_FIELDS), 1), 99.0)
+            bag.write(f"/{name}/state", dm.device_state(0.0, 0, 0, name, "1", 1, "two_inertia", out, 0), 0)
+    rec = load_recording(tmp_path / "both")
+    assert sorted(rec.devices) == ["wt01", "wt07"]
+    assert rec.devices["wt01"].topic == "/park/states"
+    assert rec.devices["wt01"].fields["p_mw"].tolist() == [0.0, 1.0, 2.0, 3.0]
+    assert rec.devices["wt07"].fields["p_mw"].tolist() == [99.0]

@@ -55,6 +55,11 @@ class Host:
         self.lost = False
 
 
+def _names(names, most=10):
+    """A list of names for a log line: all of them, or the first `most` and how many in all."""
+    return ", ".join(names) if len(names) <= most else f"{', '.join(names[:most])} ... ({len(names)} in all)"
+
+
 class RunFailed(RuntimeError):
     """The run cannot go on (a device missing at start-up, a failed power flow, ...)."""
 
@@ -215,7 +220,7 @@ class GridBusNode(Node):
         self.status("waiting for devices")
         self.spin_until(executor, lambda: len(self.covered()) == len(names), self.startup_s,
                         lambda: "a device host (on /device_hosts) for device(s) " +
-                                ", ".join(n for n in names if n not in self.covered()))
+                                _names([n for n in names if n not in self.covered()]))
         order, bus_of = self.lay_out_hosts()
         for h in self.hosts:
             if not self.init_clients[h.name].wait_for_service(timeout_sec=self.startup_s):
@@ -363,12 +368,15 @@ class GridBusNode(Node):
         self.awaiting = (ex.step, ex.stage)
         self.waiting = {h.name for h in self.hosts if not h.lost}     # _on_sources crosses off each reply
         t_send = time.monotonic()
+        # the first exchange also waits for discovery (matching /grid/step and every /<host>/sources
+        # takes seconds in a large park): it is bounded by the start-up timeout, later ones by the device timeout
+        timeout_s = self.startup_s if ex.step == 0 else self.timeout_s
         self.step_pub.publish(msg)
         self.publish_solution(ex)                       # needs only the solution: overlaps the devices' step
         last_send = t_send
         while self.waiting:
             now = time.monotonic()
-            if now - t_send > self.timeout_s:
+            if now - t_send > timeout_s:
                 for h in self.hosts:
                     if h.name in self.waiting:
                         self.declare_lost(h, ex.step)
@@ -385,10 +393,11 @@ class GridBusNode(Node):
 
     def declare_lost(self, host, step):
         host.lost = True
+        wait = self.startup_s if step == 0 else self.timeout_s
         for name in host.devices:
             self.grid.apply("trip_device", name)
             self.lost.append(name)
-            text = (f"device {name} did not answer step {step} within {self.timeout_s:g} s (its host {host.name} "
+            text = (f"device {name} did not answer step {step} within {wait:g} s (its host {host.name} "
                     f"did not reply): declared lost and tripped")
             self.get_logger().warning(text)
             self.publish_event(step, "device_lost", name, text, "grid_bus")
@@ -438,14 +447,16 @@ class GridBusNode(Node):
                 deadline = self.t_start + (k + 1) * budget
                 while (left := deadline - time.monotonic()) > 0:
                     executor.spin_once(timeout_sec=left)
-            else:
+            elif not self.hosts:
+                # free-running: services are served while the replies are awaited; a run without
+                # devices has no such wait (an idle spin_once costs about 0.1 ms: not every step)
                 executor.spin_once(timeout_sec=0.0)
             if time.monotonic() >= next_status:
                 self.status()
                 next_status += 1.0
         self.state = "finished"
         return (f"finished {self.n_steps} steps ({self.n_steps * self.h:g} s)" +
-                (f"; devices lost: {', '.join(self.lost)}" if self.lost else ""))
+                (f"; devices lost: {_names(self.lost)}" if self.lost else ""))
 
     def summary(self, message):
         lat = np.array(self.latencies) * 1e3 if self.latencies else np.zeros(1)

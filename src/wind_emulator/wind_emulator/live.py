@@ -23,6 +23,9 @@ from wind_emulator.events import expand_events
 from wind_emulator.run_bag import resolved_parameters
 
 STOP_WAIT_S = 10.0
+#: devices above which the park processes start their device nodes without parameter services
+#: (nodes/device_host.py: they are most of a large park's start-up)
+LARGE_PARK = 100
 #: devices one park process steps before `run` spreads a park over more processes by default: at
 #: 250 two-inertia devices a process spends about 0.2 ms of a step on physics and messages
 #: (bench/live_lockstep.py), so below that a second process costs more in exchange than it saves
@@ -34,6 +37,13 @@ def default_device_processes(n_devices: int, cpus: int | None = None) -> int:
     left after the grid's (and at least one)."""
     cpus = cpus or len(os.sched_getaffinity(0))
     return max(1, min(math.ceil(n_devices / DEVICES_PER_PROCESS), cpus - 1, n_devices))
+
+
+def startup_timeout_s(n_devices: int) -> float:
+    """Bound of each start-up wait of the grid: 30 s (discovery, a loaded VM), plus the time a park
+    process takes to create its device nodes, which grows with their number (about 40 s for
+    1,000 in one process on this project's 2-core VM: 0.1 s a device is a 2x margin)."""
+    return 30.0 + 0.1 * n_devices
 
 
 def device_hosts(names, k: int) -> dict:
@@ -84,10 +94,12 @@ def params_for(scenario, real_time_factor, duration_s, device_timeout_s, wait_fo
             "network_file": str((sc.path.parent / sc.data.network).resolve()),
             "devices": names or [""], "step_s": sc.h, "duration_s": float(duration_s),
             "real_time_factor": float(real_time_factor), "device_timeout_s": float(device_timeout_s),
-            "events_yaml": grid_events_yaml(sc), "wait_for_ready": list(wait_for_ready) or [""]}},
+            "events_yaml": grid_events_yaml(sc), "wait_for_ready": list(wait_for_ready) or [""],
+            "startup_timeout_s": startup_timeout_s(len(names))}},
     }
     for host, members in hosts.items():
-        params[host] = {"ros__parameters": {"devices": members}}
+        params[host] = {"ros__parameters": {"devices": members,
+                                            "device_parameter_services": len(names) <= LARGE_PARK}}
     for d in sc.data.devices:
         params[d.name] = {"ros__parameters": {
             "bus": d.bus, "model": d.model, "n_turbines": d.n_turbines,

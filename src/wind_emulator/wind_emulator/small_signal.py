@@ -52,10 +52,16 @@ def linearise(scenario):
         [f"{name}.{state}" for state in sm.STATE_NAMES for name in grid.machines.names]
     keep = _active_states(params, grid.machines)
     full = lambda x: system.rhs(x, u)
+    one = np.flatnonzero(params.drive.one_inertia)
+    n = params.n
 
     def reduced(xr):
         x = x0.copy()
         x[keep] = xr
+        # a one-inertia device's theta1 and w1 are w2's copies, not states: they follow it (its
+        # wind torque P_aero / w1, eq. 4, then follows the speed, as in the time domain)
+        x[wg.THETA1 * n + one] = x[wg.THETA2 * n + one]
+        x[wg.W1 * n + one] = x[wg.W2 * n + one]
         return full(x)[keep]
 
     return jacobian(reduced, x0[keep]), [labels[k] for k in keep]

@@ -15,7 +15,9 @@ fields):
   message of a host has the first one's layout, since its device names do not change);
 - ``DeviceState`` (bags made before DeviceStates: ``/wt01/state``, ``/park/wt01/state``, ...):
   a device per topic, named by the messages' ``device`` field (else by the topic); its
-  ``/<...>/info`` topic (DeviceInfo) adds the rated MVA;
+  ``/<...>/info`` topic (DeviceInfo) adds the rated MVA. A device that also has a column in a
+  DeviceStates topic (a recording of every topic of a live run, where ``/<device>/state`` is the
+  decimated copy a live device node publishes for dashboards) is read from the DeviceStates;
 - ``BusVoltages`` (``/grid/bus_voltages``), ``BranchFlows`` (``/grid/branch_flows``),
   ``Machines`` (``/grid/machines``): one column per bus, branch or machine id;
 - ``GridEvent`` (``/grid/events``): the events, in time order, duplicates dropped (a
@@ -365,13 +367,16 @@ def load_recording(bag_dir) -> Recording:
                              for m in msgs)
     devices, buses, branches, machines, events = {}, None, None, None, []
     for topic, kind in types.items():
-        messages = by_topic.get(topic)
         if kind == DEVICE_STATES:
             for record in _host_records(host_states[topic], groups):
                 _add_device(devices, record, f"{_topic_path(topic)}.{record.name}")
-        elif kind == DEVICE_STATE:
-            _add_device(devices, _device_records(topic, messages, infos.get(_namespace(topic))),
-                        _topic_path(topic))
+    every_step = set(devices)        # a /<device>/state beside its host's /<host>/states is a decimated copy
+    for topic, kind in types.items():
+        messages = by_topic.get(topic)
+        if kind == DEVICE_STATE:
+            record = _device_records(topic, messages, infos.get(_namespace(topic)))
+            if record.name not in every_step:
+                _add_device(devices, record, _topic_path(topic))
         elif kind == BUS_VOLTAGES and buses is None:
             buses = _bus_records(topic, messages)
         elif kind == BRANCH_FLOWS and branches is None:

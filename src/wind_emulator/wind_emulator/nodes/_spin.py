@@ -4,13 +4,16 @@ import sys
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
+from rclpy.task import Future
 
 
 def spin_forever(executor):
-    """Spin until shutdown with spin_once: in rclpy 7.1.6 (PyPI wheels) EventsExecutor.spin()
-    never serves service requests, while a spin_once loop does (measured here)."""
+    """Spin until shutdown. In rclpy 7.1.6 (PyPI wheels) EventsExecutor.spin() never serves
+    service requests; spin_until_future_complete on a future that never completes does, and
+    costs a quarter less per message than a spin_once loop (measured here)."""
+    never = Future()
     while rclpy.ok():
-        executor.spin_once(timeout_sec=0.1)
+        executor.spin_until_future_complete(never, timeout_sec=0.1)
 
 
 def run_nodes(build, args=None) -> int:

@@ -2,7 +2,11 @@
 
 Each device is its own node (name = device name): it publishes `/<device>/info` (transient
 local, once) and `/<device>/state` (at `state_rate_hz`, for dashboards and controllers), and
-serves `/<device>/initialise`, `set_wind` and `brake_pulse`.
+serves `/<device>/initialise`, `set_wind` and `brake_pulse`; the events those services schedule
+go out on /grid/events through the host's one publisher. Every DDS entity costs start-up time
+that grows with the number already in the process (rmw announces each process's whole entity
+list on every change): a park of 1,000 device nodes with their parameter services took minutes
+to create here, and without them (park parameter `device_parameter_services`) about 40 s.
 
 A DeviceHost is the device half of one process (the `park` process, or one `turbine`): a
 DeviceHalf over all its devices, driven by /grid/step. Its traffic is per process, not per
@@ -80,7 +84,6 @@ class DeviceNode(Node):
         self.device = name
         self.state_pub = self.create_publisher(DeviceState, f"/{name}/state", qos.OUTPUT)
         self.info_pub = self.create_publisher(dm.DeviceInfo, f"/{name}/info", qos.LATCHED_INFO)
-        self.event_pub = self.create_publisher(GridEvent, "/grid/events", qos.LATCHED_EVENTS)
         self.host = None
 
     def attach(self, host: "DeviceHost", index: int):
@@ -143,6 +146,7 @@ class DeviceHost:
                            for d in devices]
         self.state_spans = [m.float_run(dm.STATE_FIELDS) for m in self.state_msgs]
         self.state_every = None       # steps between two /<device>/state of each device (set with h)
+        self.event_pub = host_node.create_publisher(GridEvent, "/grid/events", qos.LATCHED_EVENTS)
         host_node.create_service(InitialiseDevices, f"/{self.name}/initialise_devices", self.initialise_all)
         host_node.create_subscription(StepCommand, "/grid/step", self._on_step, qos.LOCKSTEP)
         for j, d in enumerate(devices):
@@ -232,7 +236,7 @@ class DeviceHost:
                                    f"(next step boundary {k_next * self.h:.6g} s)")
         do(k)
         t = k * self.h
-        node.event_pub.publish(GridEvent(stamp=dm.stamp(t), step=k, kind=kind, target=node.device,
+        self.event_pub.publish(GridEvent(stamp=dm.stamp(t), step=k, kind=kind, target=node.device,
                                          description=description, requester=requester or "unknown"))
         resp.success, resp.message, resp.applied_at_s = True, f"{description} at t = {t:.6g} s", t
         return resp

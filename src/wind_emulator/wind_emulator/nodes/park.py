@@ -13,6 +13,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 
 from wind_emulator.nodes._spin import run_nodes
+from wind_emulator.live import LARGE_PARK
 from wind_emulator.nodes.device_host import DeviceHost, DeviceNode
 
 
@@ -25,7 +26,12 @@ class ParkNode(Node):
         self.declare_parameter("devices", [""], ParameterDescriptor(
             description="names of the device nodes this process hosts (each configured under /<name>)",
             read_only=True))
+        self.declare_parameter("device_parameter_services", True, ParameterDescriptor(
+            description="start each device node's parameter services (`ros2 param` on /<device>); they are six "
+                        "services per node, most of a large park's start-up (wind-emulator run turns them off "
+                        f"above {LARGE_PARK} devices)", read_only=True))
         self.devices = [d for d in self.get_parameter("devices").value if d]
+        self.device_parameter_services = bool(self.get_parameter("device_parameter_services").value)
         if not self.devices:
             raise ValueError(f"{self.get_name()}: parameter 'devices' is empty (list the device names in the params file)")
 
@@ -33,7 +39,8 @@ class ParkNode(Node):
 def main(args=None):
     def build():
         park = ParkNode()
-        devices = [DeviceNode(name) for name in park.devices]
+        options = {} if park.device_parameter_services else dict(start_parameter_services=False)
+        devices = [DeviceNode(name, enable_rosout=False, **options) for name in park.devices]   # the park node logs
         DeviceHost(park, devices)
         park.get_logger().info(f"{park.get_name()}: {len(devices)} devices ready: {', '.join(park.devices[:10])}"
                                + (f" ... ({len(devices)})" if len(devices) > 10 else ""))

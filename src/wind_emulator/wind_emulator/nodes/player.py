@@ -68,7 +68,7 @@ class Track:
     topic: str
     type_name: str
     qos: QoSProfile
-    stamped: bool          # its messages start with builtin_interfaces/Time (a sim-time stamp)
+    stamped: bool          # its messages start with a sim-time stamp (builtin_interfaces/Time or a Header)
     count: int = 0         # messages published
     publisher: object = None
 
@@ -112,7 +112,8 @@ def _stamped(type_name: str) -> bool:
         first = fields(type_name)
     except BagError:
         return False
-    return bool(first) and first[0][0] == "builtin_interfaces/Time"
+    # a std_msgs/Header starts with its stamp: the same leading Time (DeviceStates)
+    return bool(first) and first[0][0] in ("builtin_interfaces/Time", "std_msgs/Header")
 
 
 def bag_tracks(bag_dir, topics=(), clock=False) -> tuple[Path, dict]:
