@@ -106,13 +106,16 @@ def failure(r, n):
 
 def parse(code, out):
     m = SUMMARY.search(out)
-    ok = code == 0 and m is not None and "finished" in out
+    # a run that lost devices went on without them: its figures are not the park's
+    ok = code == 0 and m is not None and "finished" in out and "devices lost" not in out
     if not m:
         return dict(ok=False, text=out.strip().splitlines()[-1] if out.strip() else f"exit {code}")
     rtf, overruns, med, p99, mx = float(m.group(1)), int(m.group(2)), *map(float, m.groups()[2:])
     res = dict(ok=ok, rtf=rtf, overruns=overruns, median_ms=med, p99_ms=p99, max_ms=mx)
     if not ok:
-        res["text"] = next((ln for ln in out.splitlines() if SUMMARY.search(ln)), out.strip().splitlines()[-1])
+        line = next((ln for ln in out.splitlines() if SUMMARY.search(ln)), out.strip().splitlines()[-1])
+        res["text"] = (f"failed: {line.split('; devices lost: ')[1].split(';')[0]} lost" if "devices lost" in line
+                       else line)
     return res
 
 

@@ -765,3 +765,19 @@ def test_ctrl_c_stops_a_run_started_with_sigint_ignored(tmp_path):
             os.kill(proc.pid, signal.SIGKILL)
         kill_by_argument(params_file(run_dir))
         out.close()
+
+
+# ------------------------------------------------------------------ how `run` spreads the devices
+
+def test_devices_are_spread_over_k_park_processes_in_scenario_order():
+    from wind_emulator.live import default_device_processes, device_hosts
+    names = [f"wt{j:02d}" for j in range(1, 8)]
+    assert device_hosts(names, 1) == {"park": names}
+    hosts = device_hosts(names, 3)
+    assert list(hosts) == ["park_1", "park_2", "park_3"]
+    assert [d for members in hosts.values() for d in members] == names      # contiguous blocks, in order
+    assert sorted(len(m) for m in hosts.values()) == [2, 2, 3]
+    assert default_device_processes(21, cpus=2) == 1       # the grid takes one of the two cores
+    assert default_device_processes(1000, cpus=8) == 4     # one per 250 devices
+    assert default_device_processes(3000, cpus=8) == 7     # at most one per core after the grid's
+    assert default_device_processes(1, cpus=64) == 1

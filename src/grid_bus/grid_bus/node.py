@@ -41,6 +41,10 @@ import yaml
 
 COMMIT_DERIVATIVE_TOL = 1e-6     #: a device's committed steady state must have |dx/dt| below this
 RESEND_S = 0.5                   #: the first exchange is re-sent this often until answered (discovery)
+#: a later exchange not answered this long is re-sent (hosts answer a repeated exchange again): a
+#: sample the shared-memory transport dropped is otherwise recovered only at the writer's next
+#: heartbeat, seconds later, and a large park was declared lost that way (measured: 1,000 devices)
+RESEND_LATE_S = 0.1
 DEVICE_HOSTS_TOPIC = "/device_hosts"
 
 
@@ -382,8 +386,8 @@ class GridBusNode(Node):
                         self.declare_lost(h, ex.step)
                 self.waiting.clear()
                 break
-            if ex.step == 0 and now - last_send > RESEND_S:
-                self.step_pub.publish(msg)              # discovery can be slow: re-send the first step
+            if now - last_send > (RESEND_S if ex.step == 0 else RESEND_LATE_S):
+                self.step_pub.publish(msg)              # discovery, or a dropped sample: send it again
                 last_send = now
             executor.spin_once(timeout_sec=0.02)
         if self.first_send is None:

@@ -11,7 +11,9 @@
   recorder, a dashboard) still gets what the device is and every event so far (depth 1000).
 * `/grid/status`: RELIABLE, TRANSIENT_LOCAL, depth 1 (the latest status).
 * `/clock`: as rclpy's own clock subscription expects: BEST_EFFORT would be lossy; we publish
-  RELIABLE, depth 10, VOLATILE, which matches both reliable and best-effort subscribers.
+  RELIABLE, VOLATILE, which matches both reliable and best-effort subscribers; writer depth 1000
+  (a few ms of a recorder's stall at hundreds of steps a second overflowed depth 10: 5 of 2,401
+  /clock messages of a 1,000-turbine run were lost that way).
 """
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -27,4 +29,4 @@ LATCHED_EVENTS = _profile(1000, DurabilityPolicy.TRANSIENT_LOCAL)
 LATCHED_HOSTS = _profile(1000, DurabilityPolicy.TRANSIENT_LOCAL)
 LATCHED_INFO = _profile(1, DurabilityPolicy.TRANSIENT_LOCAL)
 STATUS = _profile(1, DurabilityPolicy.TRANSIENT_LOCAL)
-CLOCK = _profile(10)
+CLOCK = _profile(1000)

@@ -1,4 +1,5 @@
 """Common `main` of the device executables: init, build nodes, spin one EventsExecutor, end cleanly."""
+import gc
 import sys
 
 import rclpy
@@ -26,6 +27,9 @@ def run_nodes(build, args=None) -> int:
     nodes = []
     try:
         nodes = build()
+        # the nodes and their data live to the end: keep them out of every later garbage
+        # collection (a full one over a 1,000-device park's objects takes about 0.1 s)
+        gc.freeze()
         executor = EventsExecutor()
         for n in nodes:
             executor.add_node(n)
