@@ -6,7 +6,7 @@ and send stage 2 (the post-switch solution; devices integrate from it); otherwis
 with integrate = true. The devices' replies are their sources at t_(k+1); the grid then
 advances its machines. How the exchange reaches the devices is the caller's: the offline
 simulator calls the device half directly, the grid-bus node publishes /grid/step and waits for
-every /<device>/source. Both run this same sequence, so a live run and an offline run agree to
+every device host's /<host>/sources. Both run this same sequence, so a live run and an offline run agree to
 round-off.
 """
 from dataclasses import dataclass, field
