@@ -683,7 +683,7 @@ def test_killed_device_is_declared_lost_and_the_run_goes_on(tmp_path):
     finally:
         run.stop()
     log = grid_log(run_dir)
-    assert code == 0, output + log
+    assert code == 3, output + log                     # finished, but a device was lost (run --help)
     n_steps = round(KILL_RUN_S / H)
     assert f"finished {n_steps} steps" in output and f"devices lost: {KILLED}" in output, output
     # declared within the timeout (plus 1 s for a VM stall: counted, never hidden), by wall clock
@@ -781,3 +781,51 @@ def test_devices_are_spread_over_k_park_processes_in_scenario_order():
     assert default_device_processes(1000, cpus=8) == 4     # one per 250 devices
     assert default_device_processes(3000, cpus=8) == 7     # at most one per core after the grid's
     assert default_device_processes(1, cpus=64) == 1
+
+
+# ------------------------------------------------------------------ SIGTERM, and a killed `run`
+
+def _start_long_run(tmp_path, *extra):
+    run_dir = tmp_path / "run"
+    scenario = derived_scenario(SCENARIOS / "example1_short.yaml", tmp_path / "example1_60s.yaml", duration_s=60.0)
+    out = open(tmp_path / "run.out", "w")
+    proc = subprocess.Popen([str(WIND_EMULATOR), "run", str(scenario), "--real-time-factor", "1", "--run-dir",
+                             str(run_dir), *map(str, extra)], stdout=out, stderr=subprocess.STDOUT, env=live_env(),
+                            start_new_session=True)
+    wait_for(lambda: "stepping" in grid_log(run_dir) or proc.poll() is not None, 60.0, "the grid to step")
+    assert proc.poll() is None, (tmp_path / "run.out").read_text()
+    return proc, run_dir, out
+
+
+@pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGHUP, 129)], ids=["SIGTERM", "SIGHUP"])
+def test_sigterm_and_sighup_stop_a_run_like_ctrl_c(tmp_path, signum, code):
+    proc, run_dir, out = _start_long_run(tmp_path)
+    try:
+        os.kill(proc.pid, signum)
+        assert proc.wait(timeout=30) == code, (tmp_path / "run.out").read_text()
+        assert f"stopped by {signal.Signals(signum).name}" in (tmp_path / "run.out").read_text()
+        assert processes_with_argument(params_file(run_dir)) == []
+    finally:
+        if proc.poll() is None:
+            os.kill(proc.pid, signal.SIGKILL)
+        kill_by_argument(params_file(run_dir))
+        out.close()
+
+
+def test_the_processes_of_a_killed_run_stop_by_themselves_and_the_bag_is_closed(tmp_path):
+    """kill -9 of `wind-emulator run` leaves no supervisor: each child sees its parent change
+    (grid_bus.supervision) and stops; the recorder writes its summary (a complete bag)."""
+    from wind_emulator.bag.reader import find_mcap_file, has_footer
+    proc, run_dir, out = _start_long_run(tmp_path, "--record", tmp_path / "bag")
+    try:
+        children = processes_with_argument(params_file(run_dir))
+        assert len(children) == 3, children                       # grid, park, recorder
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=10)
+        wait_for(lambda: processes_with_argument(params_file(run_dir)) == [], 20.0,
+                 "every child of the killed run to exit")
+        assert has_footer(find_mcap_file(tmp_path / "bag"))
+        assert "is gone" in grid_log(run_dir)
+    finally:
+        kill_by_argument(params_file(run_dir))
+        out.close()

@@ -195,3 +195,34 @@ def test_nested_error_names_the_file_once(tmp_path):
     with pytest.raises(ConfigError) as err:
         load_turbine(path)
     assert str(err.value).count(str(path)) == 1, str(err.value)
+
+
+def test_event_after_the_end_of_the_run(tmp_path):
+    path = copy_with(tmp_path, EXAMPLE1, ("at_s: 1.0,", "at_s: 6.0,"))       # duration_s: 5.0
+    with raises_at(path, "scenario: events[0] (apply_fault '1'): time 6 s is after the end of the run "
+                         "(duration_s = 5 s); allowed [0, 5] s"):
+        load_scenario(path)
+
+
+# ------------------------------------------------------------------------------ command-line values
+WIND_EMULATOR = CONFIG.parent / ".venv" / "bin" / "wind-emulator"
+
+
+@pytest.mark.parametrize("args, text", [
+    (["run", "--duration", "nan"], "--duration nan is outside (0, 1e+06]"),
+    (["run", "--duration", "inf"], "--duration inf is outside (0, 1e+06]"),
+    (["run", "--duration", "0.5"], "--duration 0.5 s ends the run before the scenario's event apply_fault '1' at 1 s"),
+    (["run", "--real-time-factor", "nan"], "--real-time-factor nan is outside [0, 1000]"),
+    (["run", "--device-timeout", "0"], "--device-timeout 0.0 is outside [0.01, 600]"),
+    (["run", "--device-timeout", "-1"], "--device-timeout -1.0 is outside [0.01, 600]"),
+    (["run", "--device-processes", "2"], "--device-processes 2 is outside [1, 1] (the scenario has 1 devices)"),
+    (["simulate", "--step", "0"], "--step 0.0 must be > 0 and divide the scenario step"),
+    (["simulate", "--step", "nan"], "--step nan must be > 0 and divide the scenario step"),
+])
+def test_bad_command_line_values_stop_before_anything_starts(tmp_path, args, text):
+    import subprocess
+    res = subprocess.run([str(WIND_EMULATOR), args[0], str(EXAMPLE1), *args[1:], "--run-dir" if args[0] == "run"
+                          else "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 2, res.stdout + res.stderr
+    assert text in res.stderr, res.stderr
+    assert not (tmp_path / "out").exists()          # no run directory, no params file, no bag

@@ -34,6 +34,7 @@ from grid_bus.lockstep import DEVICE_EVENT_KINDS, LockstepDriver, TimedEvent
 from grid_bus.network.case import load_case
 from grid_bus.network.power_flow import SolveError
 from grid_bus.schema import ConfigError, from_dict
+from grid_bus.supervision import supervisor_gone
 from wind_emulator_interfaces.msg import (BusVoltages, BranchFlows, DeviceGroup, DeviceSources, GridEvent,
                                           GridStatus, Machines, StepCommand)
 from wind_emulator_interfaces.srv import ApplyFault, BrakePulse, ClearFault, InitialiseDevices, SetWind, SwitchBranch
@@ -147,6 +148,8 @@ class GridBusNode(Node):
         """Spin until done() or the bound passes (then RunFailed naming `what`)."""
         deadline = time.monotonic() + timeout_s
         while not done():
+            if supervisor_gone():
+                raise RunFailed("the wind-emulator run that started this process is gone")
             left = deadline - time.monotonic()
             if left <= 0:
                 raise RunFailed(f"timed out after {timeout_s:g} s waiting for {what()}")
@@ -387,6 +390,8 @@ class GridBusNode(Node):
                 self.waiting.clear()
                 break
             if now - last_send > (RESEND_S if ex.step == 0 else RESEND_LATE_S):
+                if supervisor_gone():
+                    raise RunFailed("the wind-emulator run that started this process is gone")
                 self.step_pub.publish(msg)              # discovery, or a dropped sample: send it again
                 last_send = now
             executor.spin_once(timeout_sec=0.02)
@@ -456,6 +461,9 @@ class GridBusNode(Node):
                 # devices has no such wait (an idle spin_once costs about 0.1 ms: not every step)
                 executor.spin_once(timeout_sec=0.0)
             if time.monotonic() >= next_status:
+                if supervisor_gone():
+                    self.state = "failed"
+                    return f"failed at t = {k * self.h:.4f} s: the wind-emulator run that started this process is gone"
                 self.status()
                 next_status += 1.0
         self.state = "finished"
@@ -487,7 +495,7 @@ def main(args=None):
         t_end = time.monotonic() + 0.5                  # let the last status and events go out
         while time.monotonic() < t_end:
             executor.spin_once(timeout_sec=0.05)
-        code = 0 if node.state == "finished" else 1
+        code = (3 if node.lost else 0) if node.state == "finished" else 1   # 3: finished without some devices
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ValueError, ConfigError) as err:

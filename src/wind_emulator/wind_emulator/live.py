@@ -19,6 +19,7 @@ import time
 import yaml
 from ament_index_python.packages import get_package_prefix
 
+from grid_bus.supervision import SUPERVISOR_ENV
 from wind_emulator.events import expand_events
 from wind_emulator.run_bag import resolved_parameters
 
@@ -134,6 +135,7 @@ class LiveRun:
         env.setdefault("OPENBLAS_NUM_THREADS", "1")
         log = self.run_dir / f"{name}.log"
         f = open(log, "w")
+        env[SUPERVISOR_ENV] = str(os.getpid())
         proc = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT, env=env, start_new_session=True)
         self.children.append(Child(name, proc, log))
         return proc
@@ -180,12 +182,29 @@ def kill_by_argument(argument):
             pass
 
 
-def _take_ctrl_c():
+class Stopped(Exception):
+    """SIGTERM or SIGHUP to `run`: stop the run as Ctrl-C does."""
+
+    def __init__(self, signum):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _raise_stopped(signum, _frame):
+    raise Stopped(signum)
+
+
+def _take_signals():
     """Ctrl-C (SIGINT) interrupts this run even when it was started with SIGINT ignored or
     blocked (both are inherited through exec: a parent's setting would otherwise make Ctrl-C do
-    nothing); the children started after this inherit the same."""
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
+    nothing), and SIGTERM or SIGHUP (a service manager, a closed terminal) stop it the same way
+    instead of leaving its processes running unsupervised (exec gives the children the default
+    handlers back; they handle SIGTERM themselves)."""
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM, signal.SIGHUP})
     signal.signal(signal.SIGINT, signal.default_int_handler)
+    for s in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(s, _raise_stopped)
+
 
 
 def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_s=None,
@@ -214,7 +233,7 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
     params_file = run_dir / "params.yaml"
     params_file.write_text(yaml.dump(params, Dumper=_NoAliasDumper, sort_keys=False))
     ros = ["--ros-args", "--params-file", str(params_file)]
-    _take_ctrl_c()
+    _take_signals()
     live = LiveRun(run_dir)
     say = lambda text: print(text, file=out, flush=True)
     try:
@@ -247,6 +266,10 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         say("interrupted: stopping every process")
         live.stop()
         return 130, "interrupted"
+    except Stopped as stop:
+        say(f"stopped by {stop}: stopping every process")
+        live.stop()
+        return 128 + stop.signum, f"stopped by {stop}"
     finally:
         live.stop()
     summary = [ln for ln in (run_dir / "grid_bus.log").read_text().splitlines() if ln.startswith("grid_bus: ")]

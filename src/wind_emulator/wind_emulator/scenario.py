@@ -98,6 +98,9 @@ class ScenarioData:
                     raise ConfigError(f"events[{k}] ({ev.kind} {ev.target!r}): {label} {t:.12g} s is not a multiple "
                                       f"of the step h = {self.step_s:.12g} s; nearest valid times {lo:.12g} s "
                                       f"and {hi:.12g} s")
+            if ev.time_s > self.duration_s + TIME_TOL_S:
+                raise ConfigError(f"events[{k}] ({ev.kind} {ev.target!r}): time {ev.time_s:.12g} s is after the end of "
+                                  f"the run (duration_s = {self.duration_s:.12g} s); allowed [0, {self.duration_s:.12g}] s")
             if ev.kind in DEVICE_TARGET_EVENTS and ev.target not in names:
                 raise ConfigError(f"events[{k}] ({ev.kind}): {ev.target!r} is not a device of the scenario "
                                   f"(devices: {', '.join(names)})")

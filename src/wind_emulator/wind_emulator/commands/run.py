@@ -1,25 +1,60 @@
 """`wind-emulator run SCENARIO.yaml [--record DIR] [--real-time-factor X] [--duration S]
 [--device-processes K | --process-per-device]`: a live emulation over ROS 2 (architecture section 5)."""
+import math
 import pathlib
 import sys
 import tempfile
 
 from wind_emulator.commands import load_scenario_or_report
 
+#: exit status of `run` -> meaning (printed by --help)
+EXIT_STATUS = {0: "the run finished", 1: "the run failed or went unstable (the grid's message says why)",
+               2: "bad arguments or scenario", 3: "the run finished, but devices were declared lost",
+               130: "stopped by Ctrl-C (SIGINT)", 129: "stopped by SIGHUP", 143: "stopped by SIGTERM"}
+#: (option, attribute, low, high): ranges of the grid node's parameters
+RANGES = (("--real-time-factor", "real_time_factor", 0.0, 1000.0), ("--device-timeout", "device_timeout", 0.01, 600.0),
+          ("--duration", "duration", 0.0, 1e6))
+
 
 def add_arguments(p):
     p.add_argument("scenario", type=pathlib.Path, help="scenario YAML file")
     p.add_argument("--record", type=pathlib.Path, metavar="DIR", help="record the run into this bag directory")
     p.add_argument("--real-time-factor", type=float, default=1.0, metavar="X",
-                   help="sim seconds per wall second; 0 = as fast as possible (default 1)")
-    p.add_argument("--duration", type=float, default=None, metavar="S", help="simulated time [s] (default: the scenario's)")
+                   help="sim seconds per wall second, in [0, 1000]; 0 = as fast as possible (default 1)")
+    p.add_argument("--duration", type=float, default=None, metavar="S",
+                   help="simulated time [s], in (0, 1e6] (default: the scenario's)")
     p.add_argument("--device-processes", type=int, default=None, metavar="K",
                    help="spread the devices over K park processes (default: one per 250 devices, at most one "
                         "per core after the grid's: 1 on a 2-core machine)")
     p.add_argument("--process-per-device", action="store_true", help="one OS process per device (default: park processes)")
     p.add_argument("--device-timeout", type=float, default=1.0, metavar="S",
-                   help="wall time after which a silent device is declared lost (default 1 s)")
+                   help="wall time in [0.01, 600] s after which a silent device process is declared lost (default 1 s)")
     p.add_argument("--run-dir", type=pathlib.Path, default=None, help="where params and logs go (default: a temporary directory)")
+    p.epilog = "exit status: " + "; ".join(f"{code} {text}" for code, text in sorted(EXIT_STATUS.items()))
+
+
+def check_arguments(args, sc) -> str:
+    """The first bad argument, as a message naming it and its allowed range ('' if none)."""
+    for option, attribute, lo, hi in RANGES:
+        value = getattr(args, attribute)
+        if value is None:
+            continue
+        low_ok = value > lo if option == "--duration" else value >= lo
+        if not (math.isfinite(value) and low_ok and value <= hi):
+            bracket = "(" if option == "--duration" else "["
+            return f"{option} {value} is outside {bracket}{lo:g}, {hi:g}]"
+    n = len(sc.data.devices)
+    if args.device_processes is not None and not 1 <= args.device_processes <= max(1, n):
+        return f"--device-processes {args.device_processes} is outside [1, {max(1, n)}] (the scenario has {n} devices)"
+    if args.duration is not None:
+        late = [ev for ev in sc.data.events if ev.time_s > args.duration + 1e-9]
+        if late:
+            return (f"--duration {args.duration:g} s ends the run before the scenario's event {late[0].kind} "
+                    f"{late[0].target!r} at {late[0].time_s:g} s (and {len(late) - 1} more); allowed from "
+                    f"{max(ev.time_s for ev in sc.data.events):g} s")
+    if args.record is not None and args.record.exists() and any(args.record.iterdir()):
+        return f"--record {args.record} exists and is not empty; a bag is never overwritten"
+    return ""
 
 
 def run(args) -> int:
@@ -27,16 +62,9 @@ def run(args) -> int:
     sc = load_scenario_or_report(args.scenario, "run")
     if sc is None:
         return 2
-    if args.real_time_factor < 0 or (args.duration is not None and args.duration <= 0):
-        print("wind-emulator run: --real-time-factor must be >= 0 and --duration > 0", file=sys.stderr)
-        return 2
-    if args.device_processes is not None and not 1 <= args.device_processes <= max(1, len(sc.data.devices)):
-        print(f"wind-emulator run: --device-processes {args.device_processes} is outside [1, {max(1, len(sc.data.devices))}] "
-              f"(the scenario has {len(sc.data.devices)} devices)", file=sys.stderr)
-        return 2
-    if args.record is not None and args.record.exists() and any(args.record.iterdir()):
-        print(f"wind-emulator run: --record {args.record} exists and is not empty; a bag is never overwritten",
-              file=sys.stderr)
+    error = check_arguments(args, sc)
+    if error:
+        print(f"wind-emulator run: {error}", file=sys.stderr)
         return 2
     run_dir = args.run_dir or pathlib.Path(tempfile.mkdtemp(prefix=f"wind-emulator-{sc.data.name}-"))
     code, line = run_live(sc, run_dir, args.record, args.real_time_factor, args.duration,

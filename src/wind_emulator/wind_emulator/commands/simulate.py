@@ -1,4 +1,5 @@
 """`wind-emulator simulate SCENARIO.yaml --out DIR [--reference] [--step H]`: offline run to a bag."""
+import math
 import pathlib
 import sys
 
@@ -21,8 +22,8 @@ def run(args) -> int:
     if sc is None:
         return 2
     if args.step is not None:
-        ratio = sc.h / args.step
-        if args.step <= 0 or abs(ratio - round(ratio)) > 1e-9:
+        ratio = sc.h / args.step if math.isfinite(args.step) and args.step > 0 else math.nan
+        if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9:
             print(f"wind-emulator simulate: --step {args.step} must be > 0 and divide the scenario step "
                   f"{sc.h:.12g} s", file=sys.stderr)
             return 2

@@ -7,14 +7,18 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.task import Future
 
+from grid_bus.supervision import supervisor_gone
+
 
 def spin_forever(executor):
     """Spin until shutdown. In rclpy 7.1.6 (PyPI wheels) EventsExecutor.spin() never serves
     service requests; spin_until_future_complete on a future that never completes does, and
     costs a quarter less per message than a spin_once loop (measured here)."""
     never = Future()
-    while rclpy.ok():
+    while rclpy.ok() and not supervisor_gone():
         executor.spin_until_future_complete(never, timeout_sec=0.1)
+    if supervisor_gone():
+        print("the wind-emulator run that started this process is gone: stopping", file=sys.stderr, flush=True)
 
 
 def run_nodes(build, args=None) -> int:

@@ -41,6 +41,7 @@ from rclpy.task import Future
 from std_msgs.msg import String
 
 from grid_bus import qos
+from grid_bus.supervision import supervisor_gone
 from wind_emulator.bag import provenance
 from wind_emulator.bag.errors import BagError
 from wind_emulator.bag.writer import BagWriter
@@ -333,6 +334,8 @@ def main(args=None):
         never = Future()              # spin until timeout: a quarter less per message than spin_once (measured)
         while rclpy.ok() and "signal" not in stop and not node.run_over:
             executor.spin_until_future_complete(never, timeout_sec=0.1)
+            if supervisor_gone():
+                stop["signal"] = "the end of the wind-emulator run that started it"
         node.drain(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
