@@ -382,6 +382,7 @@ NEW_WIND_MPS = 11.0
 def invalid_requests(srv):
     """(service, request, text the failure message must contain) for each invalid call."""
     A, C, S, W = srv.ApplyFault.Request, srv.ClearFault.Request, srv.SwitchBranch.Request, srv.SetWind.Request
+    B = srv.BrakePulse.Request
     r = INVALID_REQUESTER
     return [
         ("/grid/apply_fault", A(bus="99", r_pu=0.0, x_pu=0.0, duration_s=0.1, at_time_s=-1.0, requester=r), "'99'"),
@@ -399,6 +400,12 @@ def invalid_requests(srv):
         ("/wt03/set_wind", W(wind_mps=50.0, ramp_s=0.0, at_time_s=-1.0, requester=r), "wind_mps"),
         ("/wt03/set_wind", W(wind_mps=10.0, ramp_s=-1.0, at_time_s=-1.0, requester=r), "ramp_s"),
         ("/wt03/set_wind", W(wind_mps=10.0, ramp_s=0.0, at_time_s=0.0, requester=r), "in the past"),
+        # no-ops, requests after the end of the run, a pulse shorter than one step
+        ("/grid/close_branch", S(branch="L15-16_1", at_time_s=-1.0, requester=r), "already closed"),
+        ("/grid/apply_fault", A(bus="17", r_pu=0.0, x_pu=0.0, duration_s=0.1, at_time_s=1e5, requester=r),
+         "after the end of the run"),
+        ("/wt03/set_wind", W(wind_mps=10.0, ramp_s=0.0, at_time_s=1e5, requester=r), "after the end of the run"),
+        ("/wt03/brake_pulse", B(torque_pu=0.5, duration_s=1e-9, at_time_s=-1.0, requester=r), "shorter than one step"),
     ]
 
 
@@ -448,7 +455,7 @@ class Client:
         from wind_emulator_interfaces import srv
         kinds = {"/grid/apply_fault": srv.ApplyFault, "/grid/clear_fault": srv.ClearFault,
                  "/grid/trip_branch": srv.SwitchBranch, "/grid/close_branch": srv.SwitchBranch,
-                 "/wt03/set_wind": srv.SetWind}
+                 "/wt03/set_wind": srv.SetWind, "/wt03/brake_pulse": srv.BrakePulse}
         if name not in self.clients:
             self.clients[name] = self.node.create_client(kinds[name], name)
         return self.clients[name]

@@ -213,7 +213,8 @@ class GridBusNode(Node):
         """One initialise_devices call per host at device voltages v_dev (grid order)."""
         requests = {h.name: InitialiseDevices.Request(v_re_pu=gm.f64(v_dev[h.offset:h.stop].real),
                                                       v_im_pu=gm.f64(v_dev[h.offset:h.stop].imag),
-                                                      commit=commit, step_offset=h.offset) for h in self.hosts}
+                                                      commit=commit, step_offset=h.offset, last_step=self.n_steps)
+                    for h in self.hosts}
         res = self.call_all(executor, self.init_clients, requests, what)
         column = lambda f: np.concatenate([np.asarray(getattr(res[h.name], f), dtype=float) for h in self.hosts])
         for h in self.hosts:
@@ -269,6 +270,9 @@ class GridBusNode(Node):
         k = math.ceil(at_time_s / self.h - 1e-9)
         if k < k_next:
             return None, f"at_time_s = {at_time_s:g} s is in the past (next step boundary {k_next * self.h:.6g} s)"
+        if k > self.n_steps:
+            return None, (f"at_time_s = {at_time_s:g} s is after the end of the run at {self.n_steps * self.h:.6g} s; "
+                          f"allowed [{k_next * self.h:.6g}, {self.n_steps * self.h:.6g}] s")
         return k, ""
 
     def _faulted_after(self, k):
@@ -284,6 +288,17 @@ class GridBusNode(Node):
                 elif ev.kind == "clear_fault":
                     faulted.discard(ev.target)
         return faulted
+
+    def _closed_after(self, k, branch):
+        """Whether `branch` is in service once the events queued up to step k have acted."""
+        closed = bool(self.grid.closed[self.grid.branch_index[branch]])
+        for kk in sorted(self.events):
+            if kk > k:
+                break
+            for ev in self.events[kk]:
+                if ev.target == branch and ev.kind in ("trip_branch", "close_branch"):
+                    closed = ev.kind == "close_branch"
+        return closed
 
     def _queue(self, resp, k, ev):
         self.events[k].append(ev)
@@ -340,6 +355,10 @@ class GridBusNode(Node):
         if req.branch not in self.grid.branch_index:
             resp.success, resp.message = False, (f"{kind}: branch {req.branch!r} is not a branch of network "
                                                  f"{self.case.name!r}")
+            return resp
+        if self._closed_after(k, req.branch) == (kind == "close_branch"):
+            resp.success, resp.message = False, (f"{kind}: branch {req.branch!r} is already "
+                                                 f"{'closed' if kind == 'close_branch' else 'open'} at t = {k * self.h:.6g} s")
             return resp
         return self._queue(resp, k, TimedEvent(k, kind, req.branch, requester=req.requester or "unknown"))
 

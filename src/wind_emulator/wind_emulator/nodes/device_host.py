@@ -114,6 +114,9 @@ class DeviceNode(Node):
             return _fail(resp, f"brake_pulse {self.device}: torque_pu = {req.torque_pu} is outside [0, 10] pu")
         if not (math.isfinite(req.duration_s) and req.duration_s > 0.0):
             return _fail(resp, f"brake_pulse {self.device}: duration_s = {req.duration_s} must be > 0 s")
+        if self.host.h is not None and round(req.duration_s / self.host.h) < 1:
+            return _fail(resp, f"brake_pulse {self.device}: duration_s = {req.duration_s:g} s is shorter than one step "
+                               f"(h = {self.host.h:.6g} s); allowed >= {self.host.h:.6g} s")
         return self.host.schedule(self, resp, req.at_time_s, req.requester, "brake_pulse",
                                   f"brake pulse {req.torque_pu!r} pu on {self.device} for {req.duration_s!r} s",
                                   lambda k: self.host.half.schedule_brake(self.index, req.torque_pu,
@@ -133,6 +136,7 @@ class DeviceHost:
         self.half = DeviceHalf.at_steady_state(self.params, np.ones(n, dtype=complex), winds)  # until committed
         self.h = None
         self.offset = None            # where this host's devices start in /grid/step's arrays (set at commit)
+        self.last_step = None         # the run's last step (set at commit): later device events are refused
         self._last = None             # (step, stage, reply bytes) of the last exchange answered
         self._out_of_step = False
         self.sources_pub = host_node.create_publisher(DeviceSources, f"/{self.name}/sources", qos.LOCKSTEP)
@@ -191,6 +195,7 @@ class DeviceHost:
         if req.commit:
             self.half.x = x0
             self.offset = int(req.step_offset)
+            self.last_step = int(req.last_step)
         resp.success, resp.message = True, "committed" if req.commit else "steady state"
         resp.p_pu, resp.q_pu = s_sys.real, s_sys.imag
         resp.i_re_pu, resp.i_im_pu, resp.y_re_pu, resp.y_im_pu = i.real, i.imag, y.real, y.imag
@@ -234,6 +239,9 @@ class DeviceHost:
             if k < k_next:
                 return _fail(resp, f"{kind} {node.device}: at_time_s = {at_time_s:g} s is in the past "
                                    f"(next step boundary {k_next * self.h:.6g} s)")
+        if self.last_step is not None and k > self.last_step:
+            return _fail(resp, f"{kind} {node.device}: at_time_s = {at_time_s:g} s is after the end of the run at "
+                               f"{self.last_step * self.h:.6g} s")
         do(k)
         t = k * self.h
         self.event_pub.publish(GridEvent(stamp=dm.stamp(t), step=k, kind=kind, target=node.device,
