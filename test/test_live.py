@@ -25,6 +25,7 @@ What is shown (the issue's must-show list):
 7. the grid alone with a device that never starts exits non-zero naming it.
 """
 import ast
+import contextlib
 import json
 import math
 import os
@@ -755,23 +756,10 @@ def test_ctrl_c_stops_a_run_started_with_sigint_ignored(tmp_path):
     """A run whose parent ignores SIGINT (the setting survives exec: nohup, some CI runners, a
     test process after some library set it) still stops on Ctrl-C, with its children. Before
     run_live took SIGINT back, such a run went on to its end: a full suite saw it twice."""
-    run_dir = tmp_path / "run"
-    scenario = derived_scenario(SCENARIOS / "example1_short.yaml", tmp_path / "example1_60s.yaml", duration_s=60.0)
-    out = open(tmp_path / "run.out", "w")
-    proc = subprocess.Popen([str(WIND_EMULATOR), "run", str(scenario), "--real-time-factor", "1", "--run-dir",
-                             str(run_dir)], stdout=out, stderr=subprocess.STDOUT, env=live_env(),
-                            start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
-    try:
-        wait_for(lambda: "stepping" in grid_log(run_dir) or proc.poll() is not None, 60.0, "the grid to step")
-        assert proc.poll() is None
+    with long_run(tmp_path, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) as (proc, run_dir):
         os.kill(proc.pid, signal.SIGINT)
         assert proc.wait(timeout=30) == 130, (tmp_path / "run.out").read_text()
         assert processes_with_argument(params_file(run_dir)) == []
-    finally:
-        if proc.poll() is None:
-            os.kill(proc.pid, signal.SIGKILL)
-        kill_by_argument(params_file(run_dir))
-        out.close()
 
 
 # ------------------------------------------------------------------ how `run` spreads the devices
@@ -792,26 +780,20 @@ def test_devices_are_spread_over_k_park_processes_in_scenario_order():
 
 # ------------------------------------------------------------------ SIGTERM, and a killed `run`
 
-def _start_long_run(tmp_path, *extra):
+@contextlib.contextmanager
+def long_run(tmp_path, *extra, preexec_fn=None):
+    """A 60 s example-1 run at real time, started and stepping: yields (process, run dir); whatever
+    it started is killed afterwards."""
     run_dir = tmp_path / "run"
     scenario = derived_scenario(SCENARIOS / "example1_short.yaml", tmp_path / "example1_60s.yaml", duration_s=60.0)
     out = open(tmp_path / "run.out", "w")
     proc = subprocess.Popen([str(WIND_EMULATOR), "run", str(scenario), "--real-time-factor", "1", "--run-dir",
                              str(run_dir), *map(str, extra)], stdout=out, stderr=subprocess.STDOUT, env=live_env(),
-                            start_new_session=True)
-    wait_for(lambda: "stepping" in grid_log(run_dir) or proc.poll() is not None, 60.0, "the grid to step")
-    assert proc.poll() is None, (tmp_path / "run.out").read_text()
-    return proc, run_dir, out
-
-
-@pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGHUP, 129)], ids=["SIGTERM", "SIGHUP"])
-def test_sigterm_and_sighup_stop_a_run_like_ctrl_c(tmp_path, signum, code):
-    proc, run_dir, out = _start_long_run(tmp_path)
+                            start_new_session=True, preexec_fn=preexec_fn)
     try:
-        os.kill(proc.pid, signum)
-        assert proc.wait(timeout=30) == code, (tmp_path / "run.out").read_text()
-        assert f"stopped by {signal.Signals(signum).name}" in (tmp_path / "run.out").read_text()
-        assert processes_with_argument(params_file(run_dir)) == []
+        wait_for(lambda: "stepping" in grid_log(run_dir) or proc.poll() is not None, 60.0, "the grid to step")
+        assert proc.poll() is None, (tmp_path / "run.out").read_text()
+        yield proc, run_dir
     finally:
         if proc.poll() is None:
             os.kill(proc.pid, signal.SIGKILL)
@@ -819,12 +801,20 @@ def test_sigterm_and_sighup_stop_a_run_like_ctrl_c(tmp_path, signum, code):
         out.close()
 
 
+@pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGHUP, 129)], ids=["SIGTERM", "SIGHUP"])
+def test_sigterm_and_sighup_stop_a_run_like_ctrl_c(tmp_path, signum, code):
+    with long_run(tmp_path) as (proc, run_dir):
+        os.kill(proc.pid, signum)
+        assert proc.wait(timeout=30) == code, (tmp_path / "run.out").read_text()
+        assert f"stopped by {signal.Signals(signum).name}" in (tmp_path / "run.out").read_text()
+        assert processes_with_argument(params_file(run_dir)) == []
+
+
 def test_the_processes_of_a_killed_run_stop_by_themselves_and_the_bag_is_closed(tmp_path):
     """kill -9 of `wind-emulator run` leaves no supervisor: each child sees its parent change
     (grid_bus.supervision) and stops; the recorder writes its summary (a complete bag)."""
     from wind_emulator.bag.reader import find_mcap_file, has_footer
-    proc, run_dir, out = _start_long_run(tmp_path, "--record", tmp_path / "bag")
-    try:
+    with long_run(tmp_path, "--record", tmp_path / "bag") as (proc, run_dir):
         children = processes_with_argument(params_file(run_dir))
         assert len(children) == 3, children                       # grid, park, recorder
         os.kill(proc.pid, signal.SIGKILL)
@@ -833,6 +823,3 @@ def test_the_processes_of_a_killed_run_stop_by_themselves_and_the_bag_is_closed(
                  "every child of the killed run to exit")
         assert has_footer(find_mcap_file(tmp_path / "bag"))
         assert "is gone" in grid_log(run_dir)
-    finally:
-        kill_by_argument(params_file(run_dir))
-        out.close()
