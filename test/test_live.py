@@ -823,3 +823,43 @@ def test_the_processes_of_a_killed_run_stop_by_themselves_and_the_bag_is_closed(
                  "every child of the killed run to exit")
         assert has_footer(find_mcap_file(tmp_path / "bag"))
         assert "is gone" in grid_log(run_dir)
+
+
+# ------------------------------------------------------------------ a burst of requests
+
+BURST = 1000
+
+
+def test_a_burst_of_requests_gets_every_answer_and_nothing_is_applied_unanswered(tmp_path):
+    """1,000 set_wind requests sent at once to one device while the run steps: 1,000 answers, and
+    /grid/events holds exactly the requests answered with success (half of them are invalid)."""
+    from grid_bus import qos
+    from wind_emulator_interfaces import srv
+    from wind_emulator_interfaces.msg import GridEvent
+    scenario = derived_scenario(PARK7, tmp_path / "park7_quiet.yaml", name="park7_quiet", duration_s=8.0, events=[])
+    run = Background([WIND_EMULATOR, "run", scenario, "--real-time-factor", "1", "--run-dir", tmp_path / "run"],
+                     tmp_path / "run")
+    client = Client()
+    try:
+        events = []
+        client.node.create_subscription(GridEvent, "/grid/events", events.append, qos.LATCHED_EVENTS)
+        wind = client.node.create_client(srv.SetWind, "/wt03/set_wind", qos_profile=qos.SERVICES)
+        client.spin_until(wind.service_is_ready, STARTUP_S, "service /wt03/set_wind")
+        client.spin_until(lambda: client.last_bus_ns is not None and client.last_bus_ns > 1e9, STARTUP_S,
+                          "sim time 1 s")
+        futures = [wind.call_async(srv.SetWind.Request(wind_mps=12.0 if j % 2 else 50.0, ramp_s=0.0, at_time_s=-1.0,
+                                                        requester="burst"))
+                   for j in range(BURST)]
+        client.spin_until(lambda: all(f.done() for f in futures), 60.0, "every answer of the burst")
+        answers = [f.result() for f in futures]
+        client.spin_until(lambda: sum(e.requester == "burst" for e in events) >= BURST // 2, 10.0,
+                          "the burst's events")
+        code = run.wait(RUN_TIMEOUT_S)
+    finally:
+        client.close()
+        run.stop()
+    assert code == 0, run.output
+    assert len(answers) == BURST and sum(a.success for a in answers) == BURST // 2
+    assert all("wind_mps" in a.message for a in answers if not a.success)
+    applied = [e for e in events if e.requester == "burst"]
+    assert len(applied) == BURST // 2 and {e.kind for e in applied} == {"set_wind"}

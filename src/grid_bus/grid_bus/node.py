@@ -120,10 +120,12 @@ class GridBusNode(Node):
             self.create_subscription(String, t, lambda m, t=t: self.ready_seen.add(t), qos.LATCHED_INFO)
         self.init_clients = {}
         self.wind_clients, self.brake_clients = {}, {}    # per device, made when an event needs one
-        self.create_service(ApplyFault, "/grid/apply_fault", self._srv_apply_fault)
-        self.create_service(ClearFault, "/grid/clear_fault", self._srv_clear_fault)
-        self.create_service(SwitchBranch, "/grid/trip_branch", lambda q, r: self._srv_switch(q, r, "trip_branch"))
-        self.create_service(SwitchBranch, "/grid/close_branch", lambda q, r: self._srv_switch(q, r, "close_branch"))
+        services = ((ApplyFault, "/grid/apply_fault", self._srv_apply_fault),
+                    (ClearFault, "/grid/clear_fault", self._srv_clear_fault),
+                    (SwitchBranch, "/grid/trip_branch", lambda q, r: self._srv_switch(q, r, "trip_branch")),
+                    (SwitchBranch, "/grid/close_branch", lambda q, r: self._srv_switch(q, r, "close_branch")))
+        for kind, name, handler in services:
+            self.create_service(kind, name, handler, qos_profile=qos.SERVICES)
         self.k = 0                     # the step being exchanged; requests act from k + 1 on
         self.grid = None
         self.lost = []

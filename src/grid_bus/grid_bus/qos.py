@@ -10,6 +10,11 @@
 * `info` and `/grid/events`: RELIABLE + TRANSIENT_LOCAL, so a node that joins late (a
   recorder, a dashboard) still gets what the device is and every event so far (depth 1000).
 * `/grid/status`: RELIABLE, TRANSIENT_LOCAL, depth 1 (the latest status).
+* Services (the grid's fault and switching services, each device's): RELIABLE, KEEP_LAST depth
+  1000 for requests and responses, so that a burst of requests is neither dropped unread nor
+  answered into a response history that overwrites answers not yet delivered (rclpy's default
+  depth 10 lost requests and replies of a burst of 200). A client sending bursts needs a deep
+  response queue too (`create_client(..., qos_profile=grid_bus.qos.SERVICES)`).
 * `/clock`: as rclpy's own clock subscription expects: BEST_EFFORT would be lossy; we publish
   RELIABLE, VOLATILE, which matches both reliable and best-effort subscribers; writer depth 1000
   (a few ms of a recorder's stall at hundreds of steps a second overflowed depth 10: 5 of 2,401
@@ -30,3 +35,4 @@ LATCHED_HOSTS = _profile(1000, DurabilityPolicy.TRANSIENT_LOCAL)
 LATCHED_INFO = _profile(1, DurabilityPolicy.TRANSIENT_LOCAL)
 STATUS = _profile(1, DurabilityPolicy.TRANSIENT_LOCAL)
 CLOCK = _profile(1000)
+SERVICES = _profile(1000)

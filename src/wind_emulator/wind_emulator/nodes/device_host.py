@@ -89,9 +89,9 @@ class DeviceNode(Node):
     def attach(self, host: "DeviceHost", index: int):
         """Serve this device's services from the host's arrays (device `index` there)."""
         self.host, self.index = host, index
-        self.create_service(Initialise, f"/{self.device}/initialise", self._initialise)
-        self.create_service(SetWind, f"/{self.device}/set_wind", self._set_wind)
-        self.create_service(BrakePulse, f"/{self.device}/brake_pulse", self._brake_pulse)
+        self.create_service(Initialise, f"/{self.device}/initialise", self._initialise, qos_profile=qos.SERVICES)
+        self.create_service(SetWind, f"/{self.device}/set_wind", self._set_wind, qos_profile=qos.SERVICES)
+        self.create_service(BrakePulse, f"/{self.device}/brake_pulse", self._brake_pulse, qos_profile=qos.SERVICES)
         self.info_pub.publish(dm.device_info(self.device, self.spec.bus, self.spec.model, self.spec.n_turbines,
                                              float(host.params.rated_mva[index])))
 
@@ -151,7 +151,8 @@ class DeviceHost:
         self.state_spans = [m.float_run(dm.STATE_FIELDS) for m in self.state_msgs]
         self.state_every = None       # steps between two /<device>/state of each device (set with h)
         self.event_pub = host_node.create_publisher(GridEvent, "/grid/events", qos.LATCHED_EVENTS)
-        host_node.create_service(InitialiseDevices, f"/{self.name}/initialise_devices", self.initialise_all)
+        host_node.create_service(InitialiseDevices, f"/{self.name}/initialise_devices", self.initialise_all,
+                                 qos_profile=qos.SERVICES)
         host_node.create_subscription(StepCommand, "/grid/step", self._on_step, qos.LOCKSTEP)
         for j, d in enumerate(devices):
             d.attach(self, j)
