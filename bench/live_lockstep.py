@@ -244,7 +244,7 @@ def table_b(quick, tmp, keep):
               ("park100 paced", park100, 1, H240, 1.0, park100_s)]
     cases += [(f"park1000 free h={h_label(h)} K={k}", sc, k, h, 0.0, big_s)
               for h, sc in ((H240, park1000), (H120, park1000_h120)) for k in big_ks]
-    print(f"\n## B. live runs with recording (`wind-emulator run ... --record`)\n", flush=True)
+    print("\n## B. live runs with recording (`wind-emulator run ... --record`)\n", flush=True)
     rows = []
     for label, sc, k, h, rtf, dur in cases:
         rows.append((label, k, h, rtf, dur, live(label, sc, k, rtf, dur, tmp, keep)))
@@ -271,8 +271,8 @@ def table_b(quick, tmp, keep):
                   f"{r['rtf'] / h:,.0f} steps/s, p99 {r['p99_ms']:.2f} ms against h = {h * 1e3:.2f} ms)")
         else:
             print(f"# 1,000 turbines, h = {h_label(h)} s: no run finished")
-    print(f"# holds real time = RTF >= 0.99, p99 < h, overruns < 1 % of the steps; free-running runs have no "
-          f"overruns by construction; wall s = the whole `wind-emulator run` (start-up and shut-down included)")
+    print("# holds real time = RTF >= 0.99, p99 < h, overruns < 1 % of the steps; free-running runs have no "
+          "overruns by construction; wall s = the whole `wind-emulator run` (start-up and shut-down included)")
     alerts = [a for *_, r in rows for a in r["alerts"]]
     failed = [(label, r.get("text", "")) for label, *_, r in rows if not r.get("ok")]
     for label, text in failed:
