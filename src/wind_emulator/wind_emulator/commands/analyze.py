@@ -31,6 +31,7 @@ from wind_emulator.analysis.signals import (
     SignalError, TIME_TOL_S, device_signal_names, load_recording, select_signal, stage0_table,
     uniform_window,
 )
+from wind_emulator.bag.coverage import step_coverage
 from wind_emulator.bag.errors import BagError
 
 PROG = "wind-emulator analyze"
@@ -112,6 +113,9 @@ def summary(rec) -> str:
                   default=0)
     lines.append(f"Duration: {duration:.6g} s (t = {first:.6g} ... {last:.6g} s); "
                  f"{rec.n_messages} records on {len(rec.topics)} topics, {n_steps} steps")
+    for steps in step_coverage(rec.bag_dir).values():
+        if steps.missing.size:             # a gap is never silent: the CSV has empty cells there
+            lines.append(f"Warning: {steps.topic} holds {steps.describe()}")
     lines.append(f"Devices ({len(rec.devices)}):")
     if rec.devices:
         lines += _table(("name", "bus", "model", "n_turbines", "rated [MVA]", "topic"),

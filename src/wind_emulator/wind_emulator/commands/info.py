@@ -8,6 +8,7 @@ import sys
 import time
 from pathlib import Path
 
+from wind_emulator.bag.coverage import step_coverage
 from wind_emulator.bag.errors import BagError
 from wind_emulator.bag.metadata import read_metadata
 from wind_emulator.bag.reader import BagReader, has_footer
@@ -72,6 +73,13 @@ def describe(bag_dir: Path) -> str:
     scenario = reader.run_record().get("scenario_name")
     if scenario:
         lines.append(_line("Scenario", scenario))
+    coverage = step_coverage(bag_dir)
+    for i, steps in enumerate(coverage.values()):
+        lines.append(_line("Steps (stage 0)" if i == 0 else "", f"{steps.topic}: {steps.describe()}"))
+    lossy = [s.topic for s in coverage.values() if s.missing.size]
+    if lossy:
+        lines.append(f"Warning: steps are missing on {', '.join(lossy)} (lost in the recording, or not yet "
+                     f"written if it was cut short)")
     if not has_footer(reader.mcap_path):
         lines.append(f"Warning: {reader.mcap_path} has no summary (the recording was cut "
                      f"short?); metadata.yaml may be up to a second behind it; "

@@ -72,4 +72,20 @@ def run(args) -> int:
     print(line)
     if args.record:
         print(f"bag: {args.record}")
+        print(recording_report(args.record))
     return code
+
+
+def recording_report(bag_dir) -> str:
+    """One line per output topic that lacks steps, or one line saying every step is there."""
+    from wind_emulator.bag.coverage import step_coverage
+    from wind_emulator.bag.errors import BagError
+    try:
+        coverage = step_coverage(bag_dir)
+    except (BagError, OSError) as err:
+        return f"warning: the bag cannot be read back: {err}"
+    lossy = [f"warning: {c.topic} holds {c.describe()}" for c in coverage.values() if c.missing.size]
+    if lossy:
+        return "\n".join(lossy)
+    last = max((c.last_step for c in coverage.values()), default=-1)
+    return f"recorded: every step (0 ... {last}) on every output topic ({len(coverage)} topics)"

@@ -1,0 +1,103 @@
+"""Which steps a bag holds, topic by topic, and which are missing.
+
+Every output message of a run carries its step index k (architecture section 4): the grid
+topics and DeviceState start ``Time stamp; uint64 step; uint8 stage``, DeviceStates ``Header
+header; uint64 step; uint8 stage``, and /clock is sim time t = k h (h from the bag's run record).
+A run records stage 0 of every step 0 ... N, N its last step: the end record's ``last_step``
+when the recorder wrote one, else the largest step any topic holds. A step a topic lacks was
+lost (or, in a bag cut short, not written yet); `info` and `analyze` report them so that a gap
+is never silent. A per-device DeviceState topic beside DeviceStates topics is the decimated copy
+a live device node publishes for dashboards (docs/live.md), not a record of every step: left out. Read from the raw CDR of the MCAP file, without decoding the messages.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+import yaml
+
+from .metadata import RUN_RECORD
+from .provenance import END_RECORD, header_step_stage, stamp_ns, stamp_step_stage
+from .reader import McapScanner, find_mcap_file
+
+#: types whose messages start with (stamp, step, stage), and with (header, step, stage)
+STAMPED = {f"wind_emulator_interfaces/msg/{t}" for t in ("DeviceState", "BusVoltages", "BranchFlows", "Machines")}
+HEADED = {"wind_emulator_interfaces/msg/DeviceStates"}
+CLOCK = "rosgraph_msgs/msg/Clock"
+
+
+@dataclass(frozen=True)
+class TopicSteps:
+    """The stage-0 steps one topic holds, against the run's steps 0 ... last_step."""
+    topic: str
+    steps: np.ndarray        # sorted distinct stage-0 step indices
+    last_step: int
+
+    @property
+    def missing(self) -> np.ndarray:
+        """Steps 0 ... last_step the topic does not hold."""
+        return np.setdiff1d(np.arange(self.last_step + 1), self.steps)
+
+    def describe(self) -> str:
+        """'2401 of 2401 steps' or '2387 of 2401 steps; missing 14: 2405-2417, 2600'."""
+        missing = self.missing
+        text = f"{self.last_step + 1 - missing.size} of {self.last_step + 1} steps"
+        return text + (f"; missing {missing.size}: {step_ranges(missing)}" if missing.size else "")
+
+
+def step_ranges(steps, most=8) -> str:
+    """Sorted step indices as ranges: '5-18, 40' (the first `most` ranges, then how many more)."""
+    if not len(steps):
+        return ""
+    breaks = np.flatnonzero(np.diff(steps) > 1)
+    starts, ends = np.r_[steps[0], steps[breaks + 1]], np.r_[steps[breaks], steps[-1]]
+    parts = [f"{a}" if a == b else f"{a}-{b}" for a, b in zip(starts, ends)]
+    return ", ".join(parts[:most]) + (f", ... ({len(parts) - most} more ranges)" if len(parts) > most else "")
+
+
+def step_coverage(bag_dir) -> dict:
+    """{topic: TopicSteps} of every topic of the bag whose messages carry a step."""
+    from mcap.records import Channel, Message, Metadata, Schema
+    schemas, readers, steps, records = {}, {}, {}, {}
+    clock_channels, single_device = set(), set()
+    for record in McapScanner(find_mcap_file(bag_dir)).records():
+        if isinstance(record, Message):
+            read = readers.get(record.channel_id)
+            if read is not None:
+                _, k, stage = read(record.data)
+                if stage == 0:
+                    steps[record.channel_id].append(k)
+            elif record.channel_id in clock_channels:
+                steps[record.channel_id].append(stamp_ns(record.data))
+        elif isinstance(record, Schema):
+            schemas[record.id] = record.name
+        elif isinstance(record, Channel):
+            kind = schemas.get(record.schema_id, "")
+            if kind in STAMPED or kind in HEADED:
+                readers[record.id] = stamp_step_stage if kind in STAMPED else header_step_stage
+                if kind.endswith("/DeviceState"):
+                    single_device.add(record.id)
+            elif kind == CLOCK:
+                clock_channels.add(record.id)
+            else:
+                continue
+            steps[record.id], records[record.id] = [], record.topic
+        elif isinstance(record, Metadata):
+            records[record.name] = dict(record.metadata)
+    if any(read is header_step_stage for read in readers.values()):      # the bag has DeviceStates
+        for cid in single_device:
+            steps.pop(cid)
+    h = _step_s(records.get(RUN_RECORD, {}))
+    for cid in clock_channels:                      # sim time -> step
+        steps[cid] = [round(ns * 1e-9 / h) for ns in steps[cid]] if h else []
+    found = {records[cid]: np.unique(np.array(k, dtype=np.int64)) for cid, k in steps.items()
+             if k or cid not in clock_channels}
+    end = records.get(END_RECORD, {})
+    last = int(end["last_step"]) if end.get("last_step") else max((int(s[-1]) for s in found.values() if s.size),
+                                                                   default=-1)
+    return {topic: TopicSteps(topic, s, last) for topic, s in sorted(found.items())}
+
+
+def _step_s(run_record: dict) -> float:
+    try:
+        return float((yaml.safe_load(run_record.get("parameters_yaml", "")) or {}).get("step_s", 0.0))
+    except (yaml.YAMLError, AttributeError, TypeError, ValueError):
+        return 0.0
