@@ -14,6 +14,14 @@ from dataclasses import dataclass, field
 from grid_bus.grid_half import GridHalf, Solution
 
 STAGE_SOLUTION, STAGE_PREDICTOR, STAGE_POST_EVENT = 0, 1, 2
+#: where every device host announces its devices (DeviceGroup); its exchange is /<host>/sources
+DEVICE_HOSTS_TOPIC = "/device_hosts"
+
+
+def name_list(names, most=10) -> str:
+    """Names for a log line: all of them, or the first `most` and how many in all (a park may have 1,000)."""
+    names = list(names)
+    return ", ".join(names) if len(names) <= most else f"{', '.join(names[:most])} ... ({len(names)} in all)"
 
 
 @dataclass(frozen=True)

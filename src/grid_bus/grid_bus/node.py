@@ -30,7 +30,7 @@ from std_msgs.msg import String
 from grid_bus import messages as gm
 from grid_bus import qos
 from grid_bus.grid_half import EventError, GridHalf
-from grid_bus.lockstep import DEVICE_EVENT_KINDS, LockstepDriver, TimedEvent
+from grid_bus.lockstep import DEVICE_EVENT_KINDS, DEVICE_HOSTS_TOPIC, LockstepDriver, TimedEvent, name_list
 from grid_bus.network.case import load_case
 from grid_bus.network.power_flow import SolveError
 from grid_bus.schema import ConfigError, from_dict
@@ -46,7 +46,6 @@ RESEND_S = 0.5                   #: the first exchange is re-sent this often unt
 #: sample the shared-memory transport dropped is otherwise recovered only at the writer's next
 #: heartbeat, seconds later, and a large park was declared lost that way (measured: 1,000 devices)
 RESEND_LATE_S = 0.1
-DEVICE_HOSTS_TOPIC = "/device_hosts"
 
 
 class Host:
@@ -58,11 +57,6 @@ class Host:
         self.offset = offset
         self.stop = offset + len(self.devices)
         self.lost = False
-
-
-def _names(names, most=10):
-    """A list of names for a log line: all of them, or the first `most` and how many in all."""
-    return ", ".join(names) if len(names) <= most else f"{', '.join(names[:most])} ... ({len(names)} in all)"
 
 
 class RunFailed(RuntimeError):
@@ -230,7 +224,7 @@ class GridBusNode(Node):
         self.status("waiting for devices")
         self.spin_until(executor, lambda: len(self.covered()) == len(names), self.startup_s,
                         lambda: "a device host (on /device_hosts) for device(s) " +
-                                _names([n for n in names if n not in self.covered()]))
+                                name_list(n for n in names if n not in self.covered()))
         order, bus_of = self.lay_out_hosts()
         for h in self.hosts:
             if not self.init_clients[h.name].wait_for_service(timeout_sec=self.startup_s):
@@ -277,29 +271,27 @@ class GridBusNode(Node):
                           f"allowed [{k_next * self.h:.6g}, {self.n_steps * self.h:.6g}] s")
         return k, ""
 
+    def _queued_until(self, k):
+        """The queued events of steps up to k, in the order they will act."""
+        return [ev for kk in sorted(self.events) if kk <= k for ev in self.events[kk]]
+
     def _faulted_after(self, k):
         """Bus ids with a fault in force once the events queued up to step k have acted."""
         ids = [b.id for b in self.case.buses]
         faulted = {ids[i] for i in self.grid.faults}
-        for kk in sorted(self.events):
-            if kk > k:
-                break
-            for ev in self.events[kk]:
-                if ev.kind == "apply_fault":
-                    faulted.add(ev.target)
-                elif ev.kind == "clear_fault":
-                    faulted.discard(ev.target)
+        for ev in self._queued_until(k):
+            if ev.kind == "apply_fault":
+                faulted.add(ev.target)
+            elif ev.kind == "clear_fault":
+                faulted.discard(ev.target)
         return faulted
 
     def _closed_after(self, k, branch):
         """Whether `branch` is in service once the events queued up to step k have acted."""
         closed = bool(self.grid.closed[self.grid.branch_index[branch]])
-        for kk in sorted(self.events):
-            if kk > k:
-                break
-            for ev in self.events[kk]:
-                if ev.target == branch and ev.kind in ("trip_branch", "close_branch"):
-                    closed = ev.kind == "close_branch"
+        for ev in self._queued_until(k):
+            if ev.target == branch and ev.kind in ("trip_branch", "close_branch"):
+                closed = ev.kind == "close_branch"
         return closed
 
     def _queue(self, resp, k, ev):
@@ -489,7 +481,7 @@ class GridBusNode(Node):
                 next_status += 1.0
         self.state = "finished"
         return (f"finished {self.n_steps} steps ({self.n_steps * self.h:g} s)" +
-                (f"; devices lost: {_names(self.lost)}" if self.lost else ""))
+                (f"; devices lost: {name_list(self.lost)}" if self.lost else ""))
 
     def summary(self, message):
         lat = np.array(self.latencies) * 1e3 if self.latencies else np.zeros(1)

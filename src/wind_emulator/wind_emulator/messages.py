@@ -13,6 +13,7 @@ from wind_emulator_interfaces.msg import DeviceGroup, DeviceInfo, DeviceSources,
 
 from grid_bus.messages import stamp
 from wind_emulator.bag.cdr import RowEncoder, length_function
+from wind_emulator.bag.writer import message_type_name
 from wind_emulator.model.wind_generator import OUT
 
 #: DeviceState / DeviceStates float fields, in message order; each is a row of wind_generator.OUTPUT_FIELDS.
@@ -21,12 +22,6 @@ STATE_FIELDS = ("p_mw", "q_mvar", "p_pu", "q_pu", "v_pu", "generator_speed_pu", 
                 "p_aero_mw")
 STATE_ROWS = np.array([OUT[f] for f in STATE_FIELDS])
 _ROWS = tuple((f, OUT[f]) for f in STATE_FIELDS)
-
-
-def type_name(message) -> str:
-    """``pkg/msg/Type`` of a rosidl message instance."""
-    module = type(message).__module__.split(".")[0]
-    return f"{module}/msg/{type(message).__name__}"
 
 
 class Preserialized:
@@ -38,7 +33,7 @@ class Preserialized:
     """
 
     def __init__(self, prototype):
-        name = type_name(prototype)
+        name = message_type_name(prototype)
         data = serialize_message(prototype)
         self.encoder = RowEncoder(name, data[:length_function(name)(data)])
         self.buffer = self.encoder.prototype.copy()

@@ -44,7 +44,6 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
-from mcap.records import Channel, Message, Schema
 from mcap_ros2.decoder import DecoderFactory
 
 from wind_emulator.bag.cdr import field_layout
@@ -314,28 +313,23 @@ def _read_bag(mcap_path):
     DeviceStates ones, {topic: _HostStates} of those, {topic: (type, message count)}), topics in
     the order of their first message."""
     factory = DecoderFactory()
-    schemas, channels = {}, {}         # channel id -> (topic, type, decoder)
+    decoders = {}                      # channel id -> decoder (None: no ros2msg schema)
     decoded, raw, topics = {}, {}, {}
-    for record in McapScanner(mcap_path).records():
-        if isinstance(record, Message):
-            if record.channel_id not in channels:
-                raise BagError(f"{mcap_path}: message on channel {record.channel_id}, which was never defined")
-            topic, type_name, decode = channels[record.channel_id]
-            topics[topic] = (type_name, topics.get(topic, (type_name, 0))[1] + 1)
-            if topic in raw:
-                raw[topic].append(record.data)
-            elif decode is None:
-                raise BagError(f"{mcap_path}: topic {topic}: no ros2msg schema to decode its messages")
-            elif type_name == DEVICE_STATES:
-                raw[topic] = _HostStates(topic, record.data, decode(record.data))
-            else:
-                decoded.setdefault(topic, []).append(decode(record.data))
-        elif isinstance(record, Schema):
-            schemas[record.id] = record
-        elif isinstance(record, Channel):
-            schema = schemas.get(record.schema_id)
-            channels[record.id] = (record.topic, schema.name if schema else "",
-                                   factory.decoder_for(record.message_encoding, schema))
+    for channel, schema, record in McapScanner(mcap_path).channel_messages():
+        if channel is None:            # a metadata record (the run record is read apart)
+            continue
+        if channel.id not in decoders:
+            decoders[channel.id] = factory.decoder_for(channel.message_encoding, schema)
+        topic, type_name, decode = channel.topic, schema.name if schema else "", decoders[channel.id]
+        topics[topic] = (type_name, topics.get(topic, (type_name, 0))[1] + 1)
+        if topic in raw:
+            raw[topic].append(record.data)
+        elif decode is None:
+            raise BagError(f"{mcap_path}: topic {topic}: no ros2msg schema to decode its messages")
+        elif type_name == DEVICE_STATES:
+            raw[topic] = _HostStates(topic, record.data, decode(record.data))
+        else:
+            decoded.setdefault(topic, []).append(decode(record.data))
     return decoded, raw, topics
 
 

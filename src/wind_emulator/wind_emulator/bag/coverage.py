@@ -55,40 +55,37 @@ def step_ranges(steps, most=8) -> str:
 
 def step_coverage(bag_dir) -> dict:
     """{topic: TopicSteps} of every topic of the bag whose messages carry a step."""
-    from mcap.records import Channel, Message, Metadata, Schema
-    schemas, readers, steps, records = {}, {}, {}, {}
-    clock_channels, single_device = set(), set()
-    for record in McapScanner(find_mcap_file(bag_dir)).records():
-        if isinstance(record, Message):
-            read = readers.get(record.channel_id)
-            if read is not None:
-                _, k, stage = read(record.data)
-                if stage == 0:
-                    steps[record.channel_id].append(k)
-            elif record.channel_id in clock_channels:
-                steps[record.channel_id].append(stamp_ns(record.data))
-        elif isinstance(record, Schema):
-            schemas[record.id] = record.name
-        elif isinstance(record, Channel):
-            kind = schemas.get(record.schema_id, "")
-            if kind in STAMPED or kind in HEADED:
-                readers[record.id] = stamp_step_stage if kind in STAMPED else header_step_stage
-                if kind.endswith("/DeviceState"):
-                    single_device.add(record.id)
-            elif kind == CLOCK:
-                clock_channels.add(record.id)
-            else:
-                continue
-            steps[record.id], records[record.id] = [], record.topic
-        elif isinstance(record, Metadata):
+    steps, topics, records = {}, {}, {}
+    read_of = {}                      # channel id -> how its messages give their step (None: they do not)
+    single_device = set()
+    for channel, schema, record in McapScanner(find_mcap_file(bag_dir)).channel_messages():
+        if channel is None:                               # a metadata record
             records[record.name] = dict(record.metadata)
-    if any(read is header_step_stage for read in readers.values()):      # the bag has DeviceStates
+            continue
+        cid = channel.id
+        if cid not in read_of:                            # the channel's first message
+            kind = schema.name if schema else ""
+            read_of[cid] = (stamp_step_stage if kind in STAMPED else header_step_stage if kind in HEADED
+                            else CLOCK if kind == CLOCK else None)
+            if read_of[cid] is not None:
+                topics[cid], steps[cid] = channel.topic, []
+            if kind.endswith("/DeviceState"):
+                single_device.add(cid)
+        read = read_of[cid]
+        if read == CLOCK:
+            steps[cid].append(stamp_ns(record.data))      # sim time, made a step below
+        elif read is not None:
+            _, k, stage = read(record.data)
+            if stage == 0:
+                steps[cid].append(k)
+    if header_step_stage in read_of.values():             # the bag has DeviceStates
         for cid in single_device:
             steps.pop(cid)
+    clock_channels = [cid for cid, read in read_of.items() if read == CLOCK]
     h = _step_s(records.get(RUN_RECORD, {}))
     for cid in clock_channels:                      # sim time -> step
         steps[cid] = [round(ns * 1e-9 / h) for ns in steps[cid]] if h else []
-    found = {records[cid]: np.unique(np.array(k, dtype=np.int64)) for cid, k in steps.items()
+    found = {topics[cid]: np.unique(np.array(k, dtype=np.int64)) for cid, k in steps.items()
              if k or cid not in clock_channels}
     end = records.get(END_RECORD, {})
     last = int(end["last_step"]) if end.get("last_step") else max((int(s[-1]) for s in found.values() if s.size),

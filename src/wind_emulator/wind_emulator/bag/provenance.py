@@ -298,48 +298,36 @@ def recorded_history(bag_dir):
     /grid/events (decoded), DeviceStates topics (bags since the per-host exchange: each of a
     host's devices has the host's last stage-0 step; the device names decoded from a topic's
     first message) and DeviceState topics (older bags); step and stage from the raw CDR."""
-    from mcap.records import Channel, Message, Schema
     from mcap_ros2.decoder import DecoderFactory
     events, last_state, last_step = [], {}, -1
-    schemas, kinds, decoders = {}, {}, {}
+    decoders = {}
     hosts = {}                        # DeviceStates channel id -> [its device names, last stage-0 step]
     factory = DecoderFactory()
-    for record in McapScanner(find_mcap_file(bag_dir)).records():
-        if isinstance(record, Message):
-            kind = kinds.get(record.channel_id)
-            if kind is None:
-                continue
-            if kind[0] == "event":
-                m = decoders[record.channel_id](record.data)
-                events.append(RecordedEvent(int(m.step), m.kind, m.target, m.description,
-                                            m.requester))
-            elif kind[0] == "states":
-                _, step, stage = header_step_stage(record.data)
-                last_step = max(last_step, step)
-                host = hosts.get(record.channel_id)
-                if host is None:          # a host's device order is fixed: its names once per topic
-                    host = hosts[record.channel_id] = [decoders[record.channel_id](record.data).devices, -1]
-                if stage == 0:
-                    host[1] = max(host[1], step)
-            else:
-                _, step, stage = stamp_step_stage(record.data)
-                last_step = max(last_step, step)
-                if stage == 0:
-                    last_state[kind[1]] = max(last_state.get(kind[1], -1), step)
-        elif isinstance(record, Schema):
-            schemas[record.id] = record
-        elif isinstance(record, Channel):
-            schema = schemas.get(record.schema_id)
-            type_name = schema.name if schema else ""
-            if type_name == GRID_EVENT_TYPE:
-                kinds[record.id] = ("event", record.topic)
-                decoders[record.id] = factory.decoder_for(record.message_encoding, schema)
-            elif type_name == DEVICE_STATES_TYPE:
-                kinds[record.id] = ("states", record.topic)
-                decoders[record.id] = factory.decoder_for(record.message_encoding, schema)
-            elif type_name == DEVICE_STATE_TYPE:
-                device = record.topic.strip("/").rsplit("/", 1)[0].rsplit("/", 1)[-1]
-                kinds[record.id] = ("state", device)
+
+    def decode(channel, schema, data):
+        if channel.id not in decoders:
+            decoders[channel.id] = factory.decoder_for(channel.message_encoding, schema)
+        return decoders[channel.id](data)
+
+    for channel, schema, record in McapScanner(find_mcap_file(bag_dir)).channel_messages():
+        type_name = schema.name if schema else ""
+        if type_name == GRID_EVENT_TYPE:
+            m = decode(channel, schema, record.data)
+            events.append(RecordedEvent(int(m.step), m.kind, m.target, m.description, m.requester))
+        elif type_name == DEVICE_STATES_TYPE:
+            _, step, stage = header_step_stage(record.data)
+            last_step = max(last_step, step)
+            host = hosts.get(channel.id)
+            if host is None:              # a host's device order is fixed: its names once per topic
+                host = hosts[channel.id] = [decode(channel, schema, record.data).devices, -1]
+            if stage == 0:
+                host[1] = max(host[1], step)
+        elif type_name == DEVICE_STATE_TYPE:
+            device = channel.topic.strip("/").rsplit("/", 1)[0].rsplit("/", 1)[-1]
+            _, step, stage = stamp_step_stage(record.data)
+            last_step = max(last_step, step)
+            if stage == 0:
+                last_state[device] = max(last_state.get(device, -1), step)
     for devices, step in hosts.values():
         if step >= 0:
             for device in devices:

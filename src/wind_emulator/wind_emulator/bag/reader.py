@@ -83,6 +83,24 @@ class McapScanner:
     def _fail(self, offset: int, what: str):
         return BagError(f"{self.path}: {what} at offset {offset}")
 
+    def channel_messages(self) -> Iterator:
+        """Yield (Channel, its Schema or None, Message) for each message (raw CDR in
+        ``message.data``), and (None, None, Metadata) for each metadata record, in file order;
+        a message on a channel never defined is a BagError."""
+        schemas, channels = {}, {}
+        for record in self.records():
+            if isinstance(record, Message):
+                if record.channel_id not in channels:
+                    raise BagError(f"{self.path}: message on channel {record.channel_id}, which was never defined")
+                channel = channels[record.channel_id]
+                yield channel, schemas.get(channel.schema_id), record
+            elif isinstance(record, Schema):
+                schemas[record.id] = record
+            elif isinstance(record, Channel):
+                channels[record.id] = record
+            elif isinstance(record, Metadata):
+                yield None, None, record
+
     def records(self, open_chunks: bool = True) -> Iterator:
         """Yield the records; with ``open_chunks=False``, skip the contents of chunks."""
         try:

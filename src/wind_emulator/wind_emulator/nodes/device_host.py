@@ -23,6 +23,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.node import Node
 
 from grid_bus import qos
+from grid_bus.lockstep import DEVICE_HOSTS_TOPIC
 from wind_emulator import messages as dm
 from wind_emulator.coupling.device_half import DeviceHalf, StepInput
 from wind_emulator.model import wind_generator as wg
@@ -35,7 +36,6 @@ STATE_STAGES = (0, 2)
 #: default rate of /<device>/state [Hz]: enough to watch one turbine's 2 Hz swing and 4-5 Hz blade
 #: mode on a dashboard; every step of every device is on /<host>/states (what a recording keeps)
 STATE_RATE_HZ = 30.0
-DEVICE_HOSTS_TOPIC = "/device_hosts"
 
 
 def _descriptor(description, read_only=True, fp_range=None, int_range=None):
@@ -149,7 +149,7 @@ class DeviceHost:
                                                             d.spec.model, np.zeros((len(wg.OUTPUT_FIELDS), 1)), 0))
                            for d in devices]
         self.state_spans = [m.float_run(dm.STATE_FIELDS) for m in self.state_msgs]
-        self.state_every = None       # steps between two /<device>/state of each device (set with h)
+        self.state_every = []         # steps between two /<device>/state of each device (set with h)
         self.event_pub = host_node.create_publisher(GridEvent, "/grid/events", qos.LATCHED_EVENTS)
         host_node.create_service(InitialiseDevices, f"/{self.name}/initialise_devices", self.initialise_all,
                                  qos_profile=qos.SERVICES)
@@ -168,11 +168,13 @@ class DeviceHost:
         dx = np.vstack([dx[[wg.W1, wg.W2, wg.E_D, wg.E_Q]], dx[0] - dx[2]])   # angles matter only as the twist
         return x0, s_out, np.max(np.abs(dx), axis=0)
 
-    def _check_voltages(self, v, what):
+    @staticmethod
+    def _voltage_error(v, names):
+        """'' or the message naming the first device whose offered |v| is outside [0.2, 2] pu."""
         bad = np.flatnonzero(~np.isfinite(v) | (np.abs(v) < 0.2) | (np.abs(v) > 2.0))
         if bad.size:
             j = bad[0]
-            return (f"{what} {self.params.names[j]}: |v| = {abs(v[j]):.4g} pu is outside [0.2, 2] pu"
+            return (f"initialise {names[j]}: |v| = {abs(v[j]):.4g} pu is outside [0.2, 2] pu"
                     + (f" ({bad.size} devices)" if bad.size > 1 else ""))
         return ""
 
@@ -183,7 +185,7 @@ class DeviceHost:
             return _fail(resp, f"initialise_devices {self.name}: v_re_pu, v_im_pu have {len(req.v_re_pu)}, "
                                f"{len(req.v_im_pu)} entries; this host has {n} devices")
         v = np.asarray(req.v_re_pu, dtype=float) + 1j * np.asarray(req.v_im_pu, dtype=float)
-        err = self._check_voltages(v, "initialise")
+        err = self._voltage_error(v, self.params.names)
         if err:
             return _fail(resp, err)
         try:
@@ -206,9 +208,9 @@ class DeviceHost:
     def initialise_one(self, j, req, resp):
         """/<device>/initialise: device j's steady state at one offered voltage (the others keep theirs)."""
         v = complex(req.v_re_pu, req.v_im_pu)
-        err = self._check_voltages(np.full(self.params.n, v), "initialise")
+        err = self._voltage_error(np.array([v]), [self.params.names[j]])
         if err:
-            return _fail(resp, f"initialise {self.params.names[j]}: |v| = {abs(v):.4g} pu is outside [0.2, 2] pu")
+            return _fail(resp, err)
         try:
             x0, s_out, dx = self._steady_state(np.full(self.params.n, v))
         except ValueError as err:
@@ -266,9 +268,9 @@ class DeviceHost:
             return
         if self.h is None:
             self.h = msg.step_s
-            rate = max(d.state_rate_hz for d in self.devices)
+            # steps between two /<device>/state of each device (0: never)
             self.state_every = [max(1, round(1.0 / (d.state_rate_hz * self.h))) if d.state_rate_hz > 0 else 0
-                                for d in self.devices] if rate > 0 else None
+                                for d in self.devices]
             self.listen_refresh = max(1, round(1.0 / self.h))
             self.listened = []
         a, b = self.offset, self.offset + self.params.n
@@ -297,7 +299,7 @@ class DeviceHost:
         for view, row in zip(self.states_block, rows):
             view[:] = row
         self.states_pub.publish(s.bytes())
-        if self.state_every is None or stage != 0:
+        if stage != 0:
             return
         if step % self.listen_refresh == 0:       # who listens to /<device>/state, looked up once a sim second
             self.listened = [j for j, d in enumerate(self.devices)

@@ -13,6 +13,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 
 from wind_emulator.nodes._spin import run_nodes
+from grid_bus.lockstep import name_list
 from wind_emulator.live import LARGE_PARK
 from wind_emulator.nodes.device_host import DeviceHost, DeviceNode
 
@@ -42,8 +43,7 @@ def main(args=None):
         options = {} if park.device_parameter_services else dict(start_parameter_services=False)
         devices = [DeviceNode(name, enable_rosout=False, **options) for name in park.devices]   # the park node logs
         DeviceHost(park, devices)
-        park.get_logger().info(f"{park.get_name()}: {len(devices)} devices ready: {', '.join(park.devices[:10])}"
-                               + (f" ... ({len(devices)})" if len(devices) > 10 else ""))
+        park.get_logger().info(f"{park.get_name()}: {len(devices)} devices ready: {name_list(park.devices)}")
         return [park, *devices]
     return run_nodes(build, args)
 
