@@ -863,3 +863,43 @@ def test_a_burst_of_requests_gets_every_answer_and_nothing_is_applied_unanswered
     assert all("wind_mps" in a.message for a in answers if not a.success)
     applied = [e for e in events if e.requester == "burst"]
     assert len(applied) == BURST // 2 and {e.kind for e in applied} == {"set_wind"}
+
+
+# ------------------------------------------------------------------ two runs on one host
+
+def test_two_runs_at_once_on_the_default_environment_each_get_their_own_result(tmp_path, offline_bags):
+    """Two example-1 runs started together without ROS_DOMAIN_ID: each claims its own domain
+    (wind_emulator.domain), says which, and records exactly what it records alone (the offline
+    run to 1e-9, every step once)."""
+    env = live_env()
+    env.pop("ROS_DOMAIN_ID")
+    runs = [Background([WIND_EMULATOR, "run", EXAMPLE1, "--real-time-factor", "0", "--duration", "3",
+                        "--record", tmp_path / f"bag{i}", "--run-dir", tmp_path / f"run{i}"], tmp_path / f"run{i}", env=env)
+            for i in (0, 1)]
+    try:
+        codes = [r.wait(RUN_TIMEOUT_S) for r in runs]
+        outputs = [r.output for r in runs]
+    finally:
+        for r in runs:
+            r.stop()
+    assert codes == [0, 0], outputs
+    domains = [int(re.search(r"ROS domain (\d+)", out).group(1)) for out in outputs]
+    assert domains[0] != domains[1], outputs
+    offline = offline_bags(EXAMPLE1, 3.0)
+    for i in (0, 1):
+        assert_bags_agree(tmp_path / f"bag{i}", offline)
+        for dev, table in device_states(tmp_path / f"bag{i}").items():
+            steps = [k for k, s in table if s == 0]
+            assert steps == list(range(721)), (dev, len(steps))     # each step once: no other run's
+
+
+def test_a_domain_held_by_another_run_is_refused_before_anything_starts(tmp_path):
+    from wind_emulator import domain
+    claim = domain.claim("test holder", ROS_DOMAIN_ID)
+    try:
+        res = run_to_end([WIND_EMULATOR, "run", EXAMPLE1, "--run-dir", tmp_path / "run"], tmp_path / "run")
+    finally:
+        claim.release()
+    assert res.returncode == 2, res.stdout + res.stderr
+    assert f"ROS domain {ROS_DOMAIN_ID} is in use" in res.stderr and "test holder" in res.stderr
+    assert not (tmp_path / "run" / "grid_bus.log").exists()

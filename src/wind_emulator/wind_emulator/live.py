@@ -20,6 +20,8 @@ import yaml
 from ament_index_python.packages import get_package_prefix
 
 from grid_bus.supervision import SUPERVISOR_ENV
+from wind_emulator import domain
+from wind_emulator.domain import DISCOVERY_RANGES
 from wind_emulator.events import expand_events
 from wind_emulator.run_bag import resolved_parameters
 
@@ -129,9 +131,12 @@ class LiveRun:
     run_dir: pathlib.Path
     children: list = field(default_factory=list)
 
-    def start(self, name, cmd, env=None):
+    #: variables every child gets on top of this process's environment (the run's ROS domain)
+    environment: dict = field(default_factory=dict)
+
+    def start(self, name, cmd):
         # one BLAS thread per process: many small processes share the cores
-        env = dict(os.environ if env is None else env)
+        env = dict(os.environ, **self.environment)
         env.setdefault("OPENBLAS_NUM_THREADS", "1")
         log = self.run_dir / f"{name}.log"
         f = open(log, "w")
@@ -207,11 +212,21 @@ def _take_signals():
 
 
 
+def ros_environment(claim, discovery_range=None) -> dict:
+    """What a run's processes need on top of the environment: the claimed domain and the
+    discovery range (default: ROS_AUTOMATIC_DISCOVERY_RANGE if set, else this host only)."""
+    rng = DISCOVERY_RANGES[discovery_range] if discovery_range else \
+        os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") or DISCOVERY_RANGES["localhost"]
+    return {"ROS_DOMAIN_ID": str(claim.domain_id), "ROS_AUTOMATIC_DISCOVERY_RANGE": rng}
+
+
 def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_s=None,
-             process_per_device=False, device_timeout_s=1.0, out=sys.stdout, device_processes=None):
+             process_per_device=False, device_timeout_s=1.0, out=sys.stdout, device_processes=None,
+             domain_id=None, discovery_range=None):
     """Run a scenario live; returns (exit status, the grid's summary line). device_processes:
     K park processes (default: default_device_processes); process_per_device: one turbine
-    process per device instead."""
+    process per device instead. domain_id: the ROS domain (default: ROS_DOMAIN_ID if set, else
+    the lowest free one); it must be free of other runs (domain.claim: raises DomainInUse)."""
     run_dir = pathlib.Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     duration = scenario.data.duration_s if duration_s is None else duration_s
@@ -234,8 +249,11 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
     params_file.write_text(yaml.dump(params, Dumper=_NoAliasDumper, sort_keys=False))
     ros = ["--ros-args", "--params-file", str(params_file)]
     _take_signals()
-    live = LiveRun(run_dir)
+    claim = domain.claim(f"wind-emulator run {scenario.data.name}", domain.requested_domain(domain_id))
+    live = LiveRun(run_dir, environment=ros_environment(claim, discovery_range))
     say = lambda text: print(text, file=out, flush=True)
+    say(f"ROS domain {claim.domain_id}, discovery {live.environment['ROS_AUTOMATIC_DISCOVERY_RANGE'].lower()} "
+        f"(join it with ROS_DOMAIN_ID={claim.domain_id})")
     try:
         if record_dir:
             live.start("recorder", [executable("wind_emulator", "recorder"), *ros])
@@ -272,6 +290,7 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         return 128 + stop.signum, f"stopped by {stop}"
     finally:
         live.stop()
+        claim.release()
     summary = [ln for ln in (run_dir / "grid_bus.log").read_text().splitlines() if ln.startswith("grid_bus: ")]
     line = summary[-1][len("grid_bus: "):] if summary else f"grid_bus exited with status {code} (see {run_dir / 'grid_bus.log'})"
     return code, line

@@ -2,7 +2,9 @@
 topics with the recorded timing, scaled (like `ros2 bag play`; architecture section 5).
 
 Runs the player node (wind_emulator.nodes.player, also `ros2 run wind_emulator player`) in this
-process, on the ROS domain of the environment (ROS_DOMAIN_ID). Each topic is published with the
+process, on the ROS domain of the environment (ROS_DOMAIN_ID; if unset, the lowest domain no live
+run or replay of this host holds, printed), which it holds so that no live run starts on it while
+the replay publishes (wind_emulator.domain). Each topic is published with the
 recorded type and QoS, raw CDR as recorded, in the order recorded; ends after the last message
 (or on Ctrl-C) with a line saying what was published and the rate achieved.
 """
@@ -37,6 +39,16 @@ def run(args) -> int:
         print(f"{PROG}: error: --rate, --delay, --wait-timeout and --wait-for-subscribers must "
               f"be >= 0", file=sys.stderr)
         return 2
+    import os
+    from wind_emulator import domain
+    try:
+        claim = domain.claim(f"wind-emulator replay {args.bag_dir}", domain.requested_domain(None))
+    except (ValueError, domain.DomainInUse) as err:
+        print(f"{PROG}: error: {err}; set ROS_DOMAIN_ID to a free domain (or unset it to let replay choose one)",
+              file=sys.stderr)
+        return 2
+    os.environ["ROS_DOMAIN_ID"] = str(claim.domain_id)
+    print(f"replaying on ROS domain {claim.domain_id} (join it with ROS_DOMAIN_ID={claim.domain_id})", flush=True)
     overrides = [
         Parameter("bag_dir", value=str(args.bag_dir)),
         Parameter("rate", value=float(args.rate)),
@@ -46,4 +58,7 @@ def run(args) -> int:
         Parameter("wait_timeout_s", value=float(args.wait_timeout)),
         Parameter("start_delay_s", value=float(args.delay)),
     ]
-    return run_player(args=["wind-emulator"], parameter_overrides=overrides)
+    try:
+        return run_player(args=["wind-emulator"], parameter_overrides=overrides)
+    finally:
+        claim.release()

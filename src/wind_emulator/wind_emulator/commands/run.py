@@ -6,6 +6,7 @@ import sys
 import tempfile
 
 from wind_emulator.commands import load_scenario_or_report
+from wind_emulator.domain import DISCOVERY_RANGES, requested_domain
 
 #: exit status of `run` -> meaning (printed by --help)
 EXIT_STATUS = {0: "the run finished", 1: "the run failed or went unstable (the grid's message says why)",
@@ -29,6 +30,12 @@ def add_arguments(p):
     p.add_argument("--process-per-device", action="store_true", help="one OS process per device (default: park processes)")
     p.add_argument("--device-timeout", type=float, default=1.0, metavar="S",
                    help="wall time in [0.01, 600] s after which a silent device process is declared lost (default 1 s)")
+    p.add_argument("--domain-id", type=int, default=None, metavar="N",
+                   help="ROS domain of the run, in [0, 101] (default: ROS_DOMAIN_ID if set, else the lowest domain "
+                        "no other run on this host holds); a domain another run holds is refused")
+    p.add_argument("--discovery-range", choices=sorted(DISCOVERY_RANGES), default=None,
+                   help="where DDS looks for peers (ROS_AUTOMATIC_DISCOVERY_RANGE; default: the variable if set, "
+                        "else localhost, this host only; see docs/security.md)")
     p.add_argument("--run-dir", type=pathlib.Path, default=None, help="where params and logs go (default: a temporary directory)")
     p.epilog = "exit status: " + "; ".join(f"{code} {text}" for code, text in sorted(EXIT_STATUS.items()))
 
@@ -52,6 +59,10 @@ def check_arguments(args, sc) -> str:
             return (f"--duration {args.duration:g} s ends the run before the scenario's event {late[0].kind} "
                     f"{late[0].target!r} at {late[0].time_s:g} s (and {len(late) - 1} more); allowed from "
                     f"{max(ev.time_s for ev in sc.data.events):g} s")
+    try:
+        requested_domain(args.domain_id)
+    except ValueError as err:
+        return str(err).replace("ROS domain", "--domain-id", 1)
     if args.record is not None and args.record.exists() and any(args.record.iterdir()):
         return f"--record {args.record} exists and is not empty; a bag is never overwritten"
     return ""
@@ -66,9 +77,16 @@ def run(args) -> int:
     if error:
         print(f"wind-emulator run: {error}", file=sys.stderr)
         return 2
+    from wind_emulator.domain import DomainInUse
     run_dir = args.run_dir or pathlib.Path(tempfile.mkdtemp(prefix=f"wind-emulator-{sc.data.name}-"))
-    code, line = run_live(sc, run_dir, args.record, args.real_time_factor, args.duration,
-                          args.process_per_device, args.device_timeout, device_processes=args.device_processes)
+    try:
+        code, line = run_live(sc, run_dir, args.record, args.real_time_factor, args.duration,
+                              args.process_per_device, args.device_timeout, device_processes=args.device_processes,
+                              domain_id=args.domain_id, discovery_range=args.discovery_range)
+    except DomainInUse as err:
+        print(f"wind-emulator run: {err}; pass --domain-id N (or unset ROS_DOMAIN_ID to let run choose a free one)",
+              file=sys.stderr)
+        return 2
     print(line)
     if args.record:
         print(f"bag: {args.record}")
