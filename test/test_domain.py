@@ -39,8 +39,8 @@ def test_the_lock_goes_with_the_process_that_held_it(tmp_path):
     domain.claim("after", 3).release()
 
 
-@pytest.mark.parametrize("value, message", [("abc", "ROS_DOMAIN_ID='abc' is not an integer in [0, 101]"),
-                                            ("102", "ROS_DOMAIN_ID=102 is outside [0, 101]")])
+@pytest.mark.parametrize("value, message", [("abc", "ROS_DOMAIN_ID='abc' is not an integer in [0, 232]"),
+                                            ("233", "ROS_DOMAIN_ID=233 is outside [0, 232]")])
 def test_a_bad_ros_domain_id_is_named(value, message):
     with pytest.raises(ValueError, match=message.replace("[", r"\[").replace("]", r"\]")):
         domain.requested_domain(None, {"ROS_DOMAIN_ID": value})
@@ -50,5 +50,5 @@ def test_the_option_wins_over_the_environment_and_unset_means_choose():
     assert domain.requested_domain(5, {"ROS_DOMAIN_ID": "9"}) == 5
     assert domain.requested_domain(None, {"ROS_DOMAIN_ID": "9"}) == 9
     assert domain.requested_domain(None, {}) is None
-    with pytest.raises(ValueError, match=r"ROS domain -1 is outside \[0, 101\]"):
+    with pytest.raises(ValueError, match=r"ROS domain -1 is outside \[0, 232\]"):
         domain.requested_domain(-1, {})

@@ -19,6 +19,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/DeviceGroup.msg"
   "msg/DeviceSources.msg"
   "msg/DeviceStates.msg"
+  "msg/RecorderProgress.msg"
   "srv/ApplyFault.srv"
   "srv/ClearFault.srv"
   "srv/SwitchBranch.srv"

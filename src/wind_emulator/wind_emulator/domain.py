@@ -15,9 +15,11 @@ import pathlib
 
 #: where the lock files are (shared by every user of the host; override for tests)
 LOCK_DIR = pathlib.Path(os.environ.get("WIND_EMULATOR_LOCK_DIR", "/tmp/wind-emulator-domains"))
-#: domain ids that are safe on Linux with the default DDS port mapping (ROS 2 docs, "The
-#: ROS_DOMAIN_ID": 0-101; higher ids collide with ephemeral ports or need other ranges)
+#: domain ids a run chooses from: those safe on Linux with the default DDS port mapping (ROS 2
+#: docs, "The ROS_DOMAIN_ID": 0-101; higher ones may collide with the ephemeral ports)
 DOMAINS = range(0, 102)
+#: domain ids that may be asked for (232 is the largest the DDS port mapping allows)
+VALID = range(0, 233)
 #: discovery ranges `run` offers -> the value of ROS_AUTOMATIC_DISCOVERY_RANGE it sets
 DISCOVERY_RANGES = {"localhost": "LOCALHOST", "subnet": "SUBNET"}
 
@@ -87,10 +89,10 @@ def claim(what: str, domain_id: int | None = None) -> DomainClaim:
 
 def requested_domain(option: int | None, environ=os.environ) -> int | None:
     """The domain asked for: the option, else ROS_DOMAIN_ID if set, else None (choose a free one).
-    A ROS_DOMAIN_ID that is not an integer in DOMAINS raises ValueError naming it."""
+    A ROS_DOMAIN_ID that is not an integer in VALID raises ValueError naming it."""
     if option is not None:
-        if option not in DOMAINS:
-            raise ValueError(f"ROS domain {option} is outside [{DOMAINS.start}, {DOMAINS.stop - 1}]")
+        if option not in VALID:
+            raise ValueError(f"ROS domain {option} is outside [{VALID.start}, {VALID.stop - 1}]")
         return option
     text = environ.get("ROS_DOMAIN_ID", "").strip()
     if not text:
@@ -98,7 +100,7 @@ def requested_domain(option: int | None, environ=os.environ) -> int | None:
     try:
         value = int(text)
     except ValueError:
-        raise ValueError(f"ROS_DOMAIN_ID={text!r} is not an integer in [{DOMAINS.start}, {DOMAINS.stop - 1}]") from None
-    if value not in DOMAINS:
-        raise ValueError(f"ROS_DOMAIN_ID={value} is outside [{DOMAINS.start}, {DOMAINS.stop - 1}]")
+        raise ValueError(f"ROS_DOMAIN_ID={text!r} is not an integer in [{VALID.start}, {VALID.stop - 1}]") from None
+    if value not in VALID:
+        raise ValueError(f"ROS_DOMAIN_ID={value} is outside [{VALID.start}, {VALID.stop - 1}]")
     return value

@@ -87,11 +87,28 @@ class McapFileWriter:
         self._write(MAGIC + _encode(Header(profile=profile, library=LIBRARY)))
 
     def _write(self, data: bytes) -> None:
+        """Append data, or nothing: a failed write (a full disk) is cut off the file again, so
+        the file ends with whole records, and the OSError is raised."""
         view = memoryview(data)
-        while view:
-            written = os.write(self._fd, view)
-            view = view[written:]
+        try:
+            while view:
+                written = os.write(self._fd, view)
+                view = view[written:]
+        except OSError:
+            os.ftruncate(self._fd, self._offset)
+            os.lseek(self._fd, self._offset, os.SEEK_SET)
+            raise
         self._offset += len(data)
+
+    def discard_chunk(self) -> int:
+        """Drop the chunk in progress (one the disk had no room for); returns how many messages it held."""
+        dropped = 0
+        for channel_id, entries in self._chunk_index.items():
+            self.channel_message_counts[channel_id] -= len(entries) // 2
+            dropped += len(entries) // 2
+        self._chunk = bytearray()
+        self._chunk_index = {}
+        return dropped
 
     @property
     def message_count(self) -> int:

@@ -16,7 +16,14 @@ A killed run leaves a readable bag: chunks go to the file as they fill, and abou
 second (wall clock, checked on every write) the chunk in progress is written too and
 ``metadata.yaml`` is rewritten, so its counts are those of the file and at most about a second
 old. ``close()`` writes the summary, the index and the final metadata.yaml.
+
+A full disk (or any write error) never leaves a torn bag: the failed write is cut off the file,
+the chunk in progress is dropped (its messages counted as lost), and the writer gives back a
+reserve it took at the start (``.reserve`` in the bag directory, RESERVE_BYTES) so that the
+metadata.yaml, an end record, the summary and the footer still fit; then ``failure`` says what
+happened and every later write raises BagError with that text. ``close()`` finishes the bag.
 """
+import os
 import struct
 import time
 from collections.abc import Sequence
@@ -41,6 +48,10 @@ from .schemas import message_definition, split_type_name, topic_type_hash
 _RECORD_HEADER = 1 + 8 + 2 + 4 + 8 + 8
 ROWS_PER_CHUNK = 64
 TOPICS_PER_INTERVAL = 200
+#: disk space held back for closing a bag when the disk fills [bytes]: metadata.yaml, the end record,
+#: and a summary of about 100 bytes per chunk and per topic (4 MiB: over 10,000 topics or 10 GB of chunks)
+RESERVE_BYTES = 4 << 20
+RESERVE_FILE = ".reserve"
 
 
 def message_type_name(message) -> str:
@@ -87,7 +98,7 @@ class BagWriter:
 
     def __init__(self, bag_dir, scenario_yaml: str = "", parameters: dict | None = None,
                  extra: dict | None = None, *, chunk_size: int = DEFAULT_CHUNK_SIZE,
-                 metadata_interval_s: float = 1.0):
+                 metadata_interval_s: float = 1.0, reserve_bytes: int = RESERVE_BYTES):
         self.bag_dir = Path(bag_dir)
         if self.bag_dir.exists() and (not self.bag_dir.is_dir() or any(self.bag_dir.iterdir())):
             raise BagError(f"{self.bag_dir}: already exists and is not an empty directory; "
@@ -108,8 +119,47 @@ class BagWriter:
         self._interval_s = metadata_interval_s
         self._next_metadata_s = time.monotonic() + metadata_interval_s
         self._closed = False
+        self.failure = None          #: why writing stopped (a full disk), else None
+        self.lost_messages = 0       #: messages given to the writer that a write failure dropped
+        self._reserve = self.bag_dir / RESERVE_FILE
+        self._take_reserve(reserve_bytes)
         self._mcap.add_metadata(ROSBAG2_RECORD, self._rosbag2_record())
         write_metadata(self.bag_dir, self._information())
+
+    def _take_reserve(self, size: int) -> None:
+        if size <= 0:
+            return
+        try:
+            fd = os.open(self._reserve, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+            try:
+                os.posix_fallocate(fd, 0, size)
+            finally:
+                os.close(fd)
+        except OSError as err:
+            self._reserve.unlink(missing_ok=True)
+            raise BagError(f"{self.bag_dir}: no room for the {size} bytes held back to close the bag "
+                           f"on a full disk ({err.strerror})") from None
+
+    def _write_failed(self, reason: str):
+        """A write found no room (or failed): drop the chunk in progress, give the reserve back,
+        write metadata.yaml of what the file holds, and raise BagError saying so."""
+        if self.failure is None:
+            dropped = self._mcap.discard_chunk()
+            self.lost_messages += dropped
+            self._reserve.unlink(missing_ok=True)
+            self.failure = (f"{self.bag_dir}: cannot write ({reason}); recording stopped: the bag holds the "
+                            f"{self._mcap.message_count} messages written before, the {dropped} of the chunk "
+                            f"in progress are lost")
+            try:
+                write_metadata(self.bag_dir, self._information())
+            except BagError:
+                pass
+        raise BagError(self.failure)
+
+    def _refuse_if_failed(self):
+        if self.failure is not None:
+            self.lost_messages += 1
+            raise BagError(self.failure)
 
     def __enter__(self) -> "BagWriter":
         return self
@@ -158,8 +208,12 @@ class BagWriter:
                 raise BagError(f"{self.bag_dir}: bag is closed; cannot write on {topic}")
             raise BagError(f"topic {topic}: not added to {self.bag_dir} (call add_topic first); "
                            f"added: {sorted(self._channel_ids)}")
-        self._mcap.add_message(channel_id, log_time_ns, cdr,
-                               log_time_ns if publish_time_ns is None else publish_time_ns)
+        self._refuse_if_failed()
+        try:
+            self._mcap.add_message(channel_id, log_time_ns, cdr,
+                                   log_time_ns if publish_time_ns is None else publish_time_ns)
+        except OSError as err:
+            self._write_failed(err.strerror or str(err))
         if time.monotonic() >= self._next_metadata_s:
             self.flush_metadata()
 
@@ -222,10 +276,15 @@ class BagWriter:
         # at least ROWS_PER_CHUNK rows a chunk: a chunk carries one message index per channel, and a
         # large park has thousands of channels (a 1,000-turbine row is about 220 kB)
         rows_per_chunk = max(ROWS_PER_CHUNK, self._mcap.chunk_size // row_bytes)
+        self._refuse_if_failed()
         for a in range(0, n, rows_per_chunk):
             b = min(a + rows_per_chunk, n)
             offsets = np.arange(b - a, dtype=np.uint64) * row_bytes
-            self._mcap.add_records(block[a:b].tobytes(), ids, log_ns[a:b], offsets, starts)
+            try:
+                self._mcap.add_records(block[a:b].tobytes(), ids, log_ns[a:b], offsets, starts)
+            except OSError as err:
+                self.lost_messages += (n - b) * len(ids)
+                self._write_failed(err.strerror or str(err))
         if time.monotonic() >= self._next_metadata_s:
             self.flush_metadata()
 
@@ -255,13 +314,23 @@ class BagWriter:
                 "ROS_DISTRO": ROS_DISTRO}
 
     def add_metadata(self, name: str, record: dict) -> None:
-        """Add an MCAP metadata record (string keys and values), e.g. an end-of-run summary."""
-        self._mcap.add_metadata(name, {str(k): str(v) for k, v in record.items()})
+        """Add an MCAP metadata record (string keys and values), e.g. an end-of-run summary
+        (also after a write failure: the reserve given back makes room for it)."""
+        try:
+            self._mcap.add_metadata(name, {str(k): str(v) for k, v in record.items()})
+        except OSError as err:
+            raise BagError(f"{self.bag_dir}: metadata record {name!r} not written ({err.strerror})") from None
 
     def flush_metadata(self) -> None:
         """Write the chunk in progress to the file and rewrite metadata.yaml to match."""
-        self._mcap.flush_chunk()
-        write_metadata(self.bag_dir, self._information())
+        if self.failure is None:
+            try:
+                self._mcap.flush_chunk()
+                write_metadata(self.bag_dir, self._information())
+            except OSError as err:
+                self._write_failed(err.strerror or str(err))
+            except BagError as err:
+                self._write_failed(str(err))
         # describing a bag costs a fraction of a millisecond per topic: past TOPICS_PER_INTERVAL topics the period
         # grows with their number, so that rewriting metadata.yaml stays a small part of the time
         stretch = max(1.0, len(self._topics) / TOPICS_PER_INTERVAL)
@@ -272,8 +341,17 @@ class BagWriter:
         if self._closed:
             return
         self._closed = True
-        self._mcap.flush_chunk()
-        self._mcap.add_metadata(ROSBAG2_RECORD, self._rosbag2_record())
-        self._mcap.finish()
+        try:
+            if self.failure is None:
+                self._mcap.flush_chunk()
+            self._mcap.add_metadata(ROSBAG2_RECORD, self._rosbag2_record())
+            self._mcap.finish()
+        except OSError as err:
+            self._mcap.close()
+            self._reserve.unlink(missing_ok=True)
+            self._channel_ids = {}
+            raise BagError(f"{self.bag_dir}: the bag could not be closed ({err.strerror}); its messages are "
+                           f"readable, `wind-emulator reindex` adds the summary") from None
+        self._reserve.unlink(missing_ok=True)
         write_metadata(self.bag_dir, self._information())
         self._channel_ids = {}  # writing on now says the bag is closed

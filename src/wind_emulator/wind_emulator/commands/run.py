@@ -31,7 +31,7 @@ def add_arguments(p):
     p.add_argument("--device-timeout", type=float, default=1.0, metavar="S",
                    help="wall time in [0.01, 600] s after which a silent device process is declared lost (default 1 s)")
     p.add_argument("--domain-id", type=int, default=None, metavar="N",
-                   help="ROS domain of the run, in [0, 101] (default: ROS_DOMAIN_ID if set, else the lowest domain "
+                   help="ROS domain of the run, in [0, 232] (default: ROS_DOMAIN_ID if set, else the lowest domain "
                         "no other run on this host holds); a domain another run holds is refused")
     p.add_argument("--discovery-range", choices=sorted(DISCOVERY_RANGES), default=None,
                    help="where DDS looks for peers (ROS_AUTOMATIC_DISCOVERY_RANGE; default: the variable if set, "
