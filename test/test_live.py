@@ -903,3 +903,87 @@ def test_a_domain_held_by_another_run_is_refused_before_anything_starts(tmp_path
     assert res.returncode == 2, res.stdout + res.stderr
     assert f"ROS domain {ROS_DOMAIN_ID} is in use" in res.stderr and "test holder" in res.stderr
     assert not (tmp_path / "run" / "grid_bus.log").exists()
+
+
+# ------------------------------------------------------------------ a recorder that stalls, dies, or fills the disk
+
+def recorder_pid(run_dir):
+    found = [pid for pid, argv in processes_with_argument(params_file(run_dir))
+             if any(a.endswith("/wind_emulator/recorder") for a in argv[:2])]
+    assert len(found) == 1, found
+    return found[0]
+
+
+def recorded_park7(tmp_path, duration_s, *extra, bag=None):
+    """A park7 run at real time, recorded, in the background once it steps."""
+    bag = bag or tmp_path / "bag"
+    run = Background([WIND_EMULATOR, "run", PARK7, "--duration", str(duration_s), "--record", bag,
+                      "--run-dir", tmp_path / "run", *extra], tmp_path / "run")
+    wait_for(lambda: "stepping" in grid_log(tmp_path / "run") or run.proc.poll() is not None, 60.0, "the grid to step")
+    return run, bag
+
+
+def test_a_recorder_stalled_for_3_s_loses_no_step(tmp_path):
+    """SIGSTOP of the recorder for 3 s (the window is 1 s of steps): the grid holds the lockstep
+    (back-pressure) instead of letting the writers' histories overflow; every step is in the bag."""
+    from wind_emulator.bag.coverage import step_coverage
+    run, bag = recorded_park7(tmp_path, 10.0)
+    try:
+        time.sleep(2.0)
+        pid = recorder_pid(tmp_path / "run")
+        os.kill(pid, signal.SIGSTOP)
+        time.sleep(3.0)
+        os.kill(pid, signal.SIGCONT)
+        code = run.wait(RUN_TIMEOUT_S)
+    finally:
+        run.stop()
+    assert code == 0, run.output
+    assert re.search(r"held \d+ times for the recorder \(longest [12]\.\d+ s\)", run.output), run.output
+    coverage = step_coverage(bag)
+    assert set(coverage) == {"/clock", "/grid/branch_flows", "/grid/bus_voltages", "/grid/machines", "/park/states"}
+    for c in coverage.values():
+        assert c.last_step == 2400 and c.missing.size == 0, c.describe()
+    assert "recorded: every step (0 ... 2400) on every output topic" in run.output
+
+
+def test_a_killed_recorder_stops_the_run_with_status_4_and_a_readable_bag(tmp_path):
+    from wind_emulator.bag.coverage import step_coverage
+    from wind_emulator.bag.reindex import reindex
+    run, bag = recorded_park7(tmp_path, 60.0)
+    try:
+        time.sleep(2.0)
+        os.kill(recorder_pid(tmp_path / "run"), signal.SIGKILL)
+        t_kill = time.monotonic()
+        code = run.wait(RUN_TIMEOUT_S)
+        stopped_after_s = time.monotonic() - t_kill
+    finally:
+        run.stop()
+    assert code == 4, run.output
+    assert "recording failed at t = " in run.output and "the recorder process ended" in run.output
+    assert stopped_after_s < 10.0, stopped_after_s          # told by `run` at once, not after a DDS lease
+    reindex(bag)
+    for c in step_coverage(bag).values():                    # a prefix of the run, nothing in between lost
+        assert c.steps.size > 0 and c.missing.min() == c.steps.max() + 1, c.describe()
+
+
+@pytest.mark.parametrize("policy", ["stop", "continue"])
+def test_a_full_disk_ends_recording_with_one_message_and_status_4(tmp_path, policy):
+    """A 7 MiB tmpfs fills about 10 s into a free-running park7 run: one clear message, exit
+    status 4, the bag closed with exact metadata; 'continue' runs on to the end unrecorded."""
+    from test_full_disk import small_disk
+    from wind_emulator.bag.coverage import step_coverage
+    from wind_emulator.bag.provenance import END_RECORD, metadata_records
+    from wind_emulator.bag.reader import has_footer
+    with small_disk(tmp_path / "disk", "7m") as disk:
+        res = run_to_end([WIND_EMULATOR, "run", PARK7, "--duration", "30", "--real-time-factor", "0", "--record",
+                          disk / "bag", "--run-dir", tmp_path / "run", "--on-record-failure", policy], tmp_path / "run")
+        assert res.returncode == 4, res.stdout + res.stderr
+        assert res.stdout.count("No space left on device") == 1, res.stdout
+        assert ("finished 7200 steps" in res.stdout) == (policy == "continue"), res.stdout
+        assert has_footer(disk / "bag" / "bag_0.mcap")
+        end = metadata_records(disk / "bag")[END_RECORD]
+        assert "No space left on device" in end["recording_failure"]
+        recorded = yaml.safe_load(end["steps_recorded_yaml"])
+        coverage = step_coverage(disk / "bag")
+        assert {t: c.steps.size for t, c in coverage.items()} == recorded      # the recorder's count is the file's
+        assert all(c.missing.size and c.missing.min() == c.steps.max() + 1 for c in coverage.values())

@@ -19,7 +19,7 @@ import sys
 import time
 
 import numpy as np
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
@@ -34,9 +34,9 @@ from grid_bus.lockstep import DEVICE_EVENT_KINDS, DEVICE_HOSTS_TOPIC, LockstepDr
 from grid_bus.network.case import load_case
 from grid_bus.network.power_flow import SolveError
 from grid_bus.schema import ConfigError, from_dict
-from grid_bus.supervision import supervisor_gone
+from grid_bus.supervision import recorder_ended, supervisor_gone, watch_for_recorder_end
 from wind_emulator_interfaces.msg import (BusVoltages, BranchFlows, DeviceGroup, DeviceSources, GridEvent,
-                                          GridStatus, Machines, StepCommand)
+                                          GridStatus, Machines, RecorderProgress, StepCommand)
 from wind_emulator_interfaces.srv import ApplyFault, BrakePulse, ClearFault, InitialiseDevices, SetWind, SwitchBranch
 import yaml
 
@@ -46,6 +46,8 @@ RESEND_S = 0.5                   #: the first exchange is re-sent this often unt
 #: sample the shared-memory transport dropped is otherwise recovered only at the writer's next
 #: heartbeat, seconds later, and a large park was declared lost that way (measured: 1,000 devices)
 RESEND_LATE_S = 0.1
+#: default bound of a hold for a recorder that writes nothing [s] (record_timeout_s)
+RECORD_TIMEOUT_S = 10.0
 
 
 class Host:
@@ -81,6 +83,19 @@ class GridBusNode(Node):
         self.declare_parameter("startup_timeout_s", 30.0, _fp("bound of every start-up wait [s]", 0.1, 3600.0))
         self.declare_parameter("events_yaml", "[]", ro("scenario events: YAML list of {step, kind, target, ...}"))
         self.declare_parameter("wait_for_ready", [""], ro("topics (std_msgs/String) to hear from before stepping, e.g. /recorder/ready"))
+        self.declare_parameter("recorder_progress_topic", "", ro(
+            "RecorderProgress topic of the run's recorder: hold a step while the recorder is more than "
+            "record_window_steps behind ('' = no recorder to wait for)"))
+        self.declare_parameter("record_window_steps", qos.RECORD_WINDOW_STEPS, ParameterDescriptor(
+            description="steps the recorder may lag before the run holds for it", read_only=True,
+            integer_range=[IntegerRange(from_value=1, to_value=qos.OUTPUT_DEPTH // 2, step=1)]))
+        self.declare_parameter("record_timeout_s", RECORD_TIMEOUT_S, _fp(
+            "wall time a held run waits for a recorder that writes nothing before recording is declared failed [s]",
+            0.1, 3600.0, True))
+        self.declare_parameter("on_record_failure", "stop", ParameterDescriptor(
+            description="when recording fails (recorder gone, stalled, disk full): 'stop' the run or "
+                        "'continue' without recording; either way the exit status is 4", read_only=True,
+            additional_constraints="stop | continue"))
         g = lambda n: self.get_parameter(n).value
         if not g("network_file"):
             raise ValueError("grid_bus: parameter 'network_file' is empty")
@@ -92,6 +107,20 @@ class GridBusNode(Node):
         self.timeout_s = float(g("device_timeout_s"))
         self.startup_s = float(g("startup_timeout_s"))
         self.ready_topics = [t for t in g("wait_for_ready") if t]
+        self.window = int(g("record_window_steps"))
+        self.record_timeout_s = float(g("record_timeout_s"))
+        self.on_record_failure = g("on_record_failure")
+        if self.on_record_failure not in ("stop", "continue"):
+            raise ValueError(f"grid_bus: parameter on_record_failure = {self.on_record_failure!r}; allowed: stop, continue")
+        self.progress = None              # the last RecorderProgress
+        self.progress_changed = 0.0       # monotonic time its steps last moved
+        self.recording_failed = None      # why, once recording failed
+        self.holds, self.held_s = 0, 0.0  # steps held for the recorder, longest hold [s]
+        self.progress_sub = None
+        if g("recorder_progress_topic"):
+            self.progress_sub = self.create_subscription(RecorderProgress, g("recorder_progress_topic"),
+                                                         self._on_progress, qos.PROGRESS)
+            watch_for_recorder_end()
         self.events = defaultdict(list)
         for k, item in enumerate(yaml.safe_load(g("events_yaml")) or []):
             ev = from_dict(TimedEvent, item, source="parameter events_yaml", prefix=f"[{k}]")
@@ -138,6 +167,52 @@ class GridBusNode(Node):
             i.real = np.frombuffer(msg.i_re_pu, dtype=np.float64)
             i.imag = np.frombuffer(msg.i_im_pu, dtype=np.float64)
             self.waiting.discard(host.name)
+
+    def _on_progress(self, msg: RecorderProgress):
+        if self.progress is None or list(msg.last_step) != list(self.progress.last_step):
+            self.progress_changed = time.monotonic()
+        self.progress = msg
+
+    # ------------------------------------------------------------------ the recorder
+    def recorded_step(self) -> int:
+        """The step every recorded topic has reached (the states of hosts declared lost left out)."""
+        lost = {f"/{h.name}/states" for h in self.hosts if h.lost}
+        return min((k for t, k in zip(self.progress.topics, self.progress.last_step) if t not in lost), default=-1)
+
+    def hold_for_recorder(self, executor, k):
+        """Back-pressure: before step k, wait until the recorder has written step k - window
+        (grid_bus.qos: then no history overflows); a recorder that fails, ends or writes nothing
+        for record_timeout_s fails the recording (record_failed)."""
+        if self.progress_sub is None or self.recording_failed or (self.progress is None and k < self.window):
+            return
+        t0 = time.monotonic()
+        held = False
+        while True:
+            p = self.progress
+            if p is not None and p.state == "failed":
+                return self.record_failed(k, f"the recorder could not write: {p.message}")
+            if p is not None and self.recorded_step() >= k - self.window:
+                break
+            now = time.monotonic()
+            if recorder_ended() or (p is not None and self.progress_sub.get_publisher_count() == 0):
+                return self.record_failed(k, "the recorder process ended (its log says why)")
+            if now - max(self.progress_changed, t0) > self.record_timeout_s:
+                return self.record_failed(k, f"the recorder wrote nothing for {self.record_timeout_s:g} s "
+                                             f"(stalled at step {self.recorded_step() if p else -1})")
+            if supervisor_gone():
+                raise RunFailed("the wind-emulator run that started this process is gone")
+            held = True
+            executor.spin_once(timeout_sec=0.005)
+        if held:
+            self.holds += 1
+            self.held_s = max(self.held_s, time.monotonic() - t0)
+
+    def record_failed(self, k, reason):
+        self.recording_failed = f"recording failed at t = {k * self.h:.4f} s: {reason}"
+        if self.on_record_failure == "stop":
+            raise RunFailed(self.recording_failed)
+        self.get_logger().error(self.recording_failed + "; the run goes on without recording "
+                                                        "(on_record_failure: continue)")
 
     # ------------------------------------------------------------------ helpers
     def spin_until(self, executor, done, timeout_s, what):
@@ -450,6 +525,7 @@ class GridBusNode(Node):
         for k in range(self.n_steps + 1):
             self.k = k
             self.first_send = None
+            self.hold_for_recorder(executor, k)
             try:
                 driver.step(k, self.events.pop(k, []), last=k == self.n_steps)
             except (SolveError, EventError) as err:
@@ -486,8 +562,11 @@ class GridBusNode(Node):
     def summary(self, message):
         lat = np.array(self.latencies) * 1e3 if self.latencies else np.zeros(1)
         wall = time.monotonic() - getattr(self, "t_start", time.monotonic())
+        held = f"; held {self.holds} times for the recorder (longest {self.held_s:.3f} s)" if self.holds else ""
+        failed = f"; {self.recording_failed}" if self.recording_failed and self.recording_failed not in message else ""
         return (f"{message}; real-time factor {self.k * self.h / wall if wall > 0 else 0:.3g}, overruns {self.overruns}, "
-                f"step latency median {np.median(lat):.3f} ms, p99 {np.percentile(lat, 99):.3f} ms, max {lat.max():.3f} ms")
+                f"step latency median {np.median(lat):.3f} ms, p99 {np.percentile(lat, 99):.3f} ms, max {lat.max():.3f} ms"
+                f"{held}{failed}")
 
 
 def main(args=None):
@@ -508,7 +587,8 @@ def main(args=None):
         t_end = time.monotonic() + 0.5                  # let the last status and events go out
         while time.monotonic() < t_end:
             executor.spin_once(timeout_sec=0.05)
-        code = (3 if node.lost else 0) if node.state == "finished" else 1   # 3: finished without some devices
+        # 4: recording failed; 3: finished without some devices (live.EXIT_STATUS)
+        code = 4 if node.recording_failed else (3 if node.lost else 0) if node.state == "finished" else 1
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ValueError, ConfigError) as err:

@@ -3,8 +3,13 @@
 * Lockstep topics (`/grid/step` and each device host's `/<host>/sources`): RELIABLE, KEEP_LAST,
   depth 8, so no exchange is dropped (one sources topic per process: a reader never holds more
   than a step or two of one writer's replies); VOLATILE, since a late joiner must not act on an old step.
-* Outputs (`/<host>/states`, `/<device>/state`, `/grid/bus_voltages`, `/grid/branch_flows`, `/grid/machines`): RELIABLE so
-  recorders get every step, depth 100 to ride over a subscriber's short stall; VOLATILE.
+* Outputs (`/<host>/states`, `/<device>/state`, `/grid/bus_voltages`, `/grid/branch_flows`, `/grid/machines`):
+  RELIABLE so recorders get every step, writer depth OUTPUT_DEPTH (500); VOLATILE. Reliable alone
+  is not enough: a reader that stalls for longer than the writer's history lasts loses the
+  oldest samples (a 60 s park7 bag lost 14 steps that way at depth 100). So a recorded run has
+  back-pressure: the recorder reports on `/recorder/progress` (RecorderProgress, RELIABLE, depth
+  10) the last step it wrote per topic, and the grid holds step k until every recorded topic has
+  reached k - RECORD_WINDOW_STEPS (240: one second at h = 1/240 s), well inside the history.
 * `/device_hosts` (each device process's DeviceGroup, one message per process): RELIABLE +
   TRANSIENT_LOCAL, reader depth 1000, so the grid and a recorder get every host's, whenever they join.
 * `info` and `/grid/events`: RELIABLE + TRANSIENT_LOCAL, so a node that joins late (a
@@ -29,7 +34,13 @@ def _profile(depth, durability=DurabilityPolicy.VOLATILE):
 
 
 LOCKSTEP = _profile(8)
-OUTPUT = _profile(100)
+#: writer depth of the output topics [messages]: a recorded run holds the lockstep while its recorder is
+#: more than RECORD_WINDOW_STEPS behind (about one message per step and topic, a few more at events), so a
+#: recorder's stall never overflows it
+OUTPUT_DEPTH = 500
+RECORD_WINDOW_STEPS = 240
+PROGRESS = _profile(10)
+OUTPUT = _profile(OUTPUT_DEPTH)
 LATCHED_EVENTS = _profile(1000, DurabilityPolicy.TRANSIENT_LOCAL)
 LATCHED_HOSTS = _profile(1000, DurabilityPolicy.TRANSIENT_LOCAL)
 LATCHED_INFO = _profile(1, DurabilityPolicy.TRANSIENT_LOCAL)

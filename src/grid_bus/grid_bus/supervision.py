@@ -6,10 +6,27 @@ and each one notices that its parent is no longer that PID at its next check (ev
 checks at least every 0.1 s, the grid once a second while it steps) and stops cleanly: the
 recorder closes its bag. A process started otherwise (`ros2 run`, a launch file) has no such
 variable and is never stopped by this.
+
+`run` also tells the grid at once when its recorder process ends (RECORDER_ENDED_SIGNAL): DDS
+notices a killed participant only when its lease runs out (20 s by default), so without this
+the grid would find out only when its hold for the recorder times out.
 """
 import os
+import signal
 
 SUPERVISOR_ENV = "WIND_EMULATOR_SUPERVISOR_PID"
+RECORDER_ENDED_SIGNAL = signal.SIGUSR1
+_recorder_ended = []
+
+
+def watch_for_recorder_end() -> None:
+    """Note RECORDER_ENDED_SIGNAL from here on (call from the main thread)."""
+    signal.signal(RECORDER_ENDED_SIGNAL, lambda *_: _recorder_ended.append(True))
+
+
+def recorder_ended() -> bool:
+    """True once `run` has signalled that the run's recorder process ended."""
+    return bool(_recorder_ended)
 
 
 def supervisor_gone() -> bool:

@@ -19,7 +19,7 @@ import time
 import yaml
 from ament_index_python.packages import get_package_prefix
 
-from grid_bus.supervision import SUPERVISOR_ENV
+from grid_bus.supervision import RECORDER_ENDED_SIGNAL, SUPERVISOR_ENV
 from wind_emulator import domain
 from wind_emulator.domain import DISCOVERY_RANGES
 from wind_emulator.events import expand_events
@@ -86,9 +86,11 @@ def grid_events_yaml(scenario) -> str:
     return yaml.safe_dump(items, sort_keys=False)
 
 
-def params_for(scenario, real_time_factor, duration_s, device_timeout_s, wait_for_ready=(), hosts=None):
+def params_for(scenario, real_time_factor, duration_s, device_timeout_s, wait_for_ready=(), hosts=None,
+               recorder_progress_topic="", on_record_failure="stop"):
     """The params-file mapping (node name -> ros__parameters) of a scenario's run; hosts: park
-    process node name -> devices (default: one `park`)."""
+    process node name -> devices (default: one `park`); recorder_progress_topic: the recorder's
+    RecorderProgress topic the grid holds for ('' = not recording)."""
     sc = scenario
     names = [d.name for d in sc.data.devices]
     hosts = device_hosts(names, 1) if hosts is None else hosts
@@ -98,7 +100,8 @@ def params_for(scenario, real_time_factor, duration_s, device_timeout_s, wait_fo
             "devices": names or [""], "step_s": sc.h, "duration_s": float(duration_s),
             "real_time_factor": float(real_time_factor), "device_timeout_s": float(device_timeout_s),
             "events_yaml": grid_events_yaml(sc), "wait_for_ready": list(wait_for_ready) or [""],
-            "startup_timeout_s": startup_timeout_s(len(names))}},
+            "startup_timeout_s": startup_timeout_s(len(names)),
+            "recorder_progress_topic": recorder_progress_topic, "on_record_failure": on_record_failure}},
     }
     for host, members in hosts.items():
         params[host] = {"ros__parameters": {"devices": members,
@@ -222,7 +225,7 @@ def ros_environment(claim, discovery_range=None) -> dict:
 
 def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_s=None,
              process_per_device=False, device_timeout_s=1.0, out=sys.stdout, device_processes=None,
-             domain_id=None, discovery_range=None):
+             domain_id=None, discovery_range=None, on_record_failure="stop"):
     """Run a scenario live; returns (exit status, the grid's summary line). device_processes:
     K park processes (default: default_device_processes); process_per_device: one turbine
     process per device instead. domain_id: the ROS domain (default: ROS_DOMAIN_ID if set, else
@@ -237,7 +240,8 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         hosts = device_hosts(names, device_processes or default_device_processes(len(names)))
     ready = ["/recorder/ready"] if record_dir else []
     params = params_for(scenario, real_time_factor, duration, device_timeout_s, ready,
-                        {} if process_per_device else hosts)
+                        {} if process_per_device else hosts, "/recorder/progress" if record_dir else "",
+                        on_record_failure)
     if record_dir:
         topics = recorded_topics(scenario, hosts)
         params["recorder"] = {"ros__parameters": {
@@ -270,14 +274,17 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         warned = set()
         while grid.poll() is None:
             for c in live.children:
-                if c.name == "grid_bus" or c.proc.poll() in (None, 0) or c.name in warned:
+                ended_ok = c.proc.poll() == 0 and c.name != "recorder"   # a recorder ends after the grid
+                if c.name == "grid_bus" or c.proc.poll() is None or ended_ok or c.name in warned:
                     continue
                 if c.name in hosts and not process_per_device:   # a park process failed
                     say(f"error: {c.name} exited with status {c.proc.returncode}; see {c.log}")
                     live.stop()
                     return 1, f"{c.name} failed"
                 warned.add(c.name)                # a lost device (the grid trips it) or the recorder
-                say(f"warning: {c.name} exited with status {c.proc.returncode} (see {c.log}); the run goes on")
+                say(f"warning: {c.name} exited with status {c.proc.returncode} (see {c.log})")
+                if c.name == "recorder":          # the grid stops the run, or goes on (on_record_failure)
+                    os.kill(grid.pid, RECORDER_ENDED_SIGNAL)
             time.sleep(0.1)
         code = grid.returncode
     except KeyboardInterrupt:

@@ -84,6 +84,8 @@ class McapFileWriter:
         self.channel_message_counts: dict[int, int] = {}
         self._start_ns = 0
         self._end_ns = 0
+        #: called with no argument after each chunk is in the file (e.g. to note what is durable)
+        self.on_chunk_written = None
         self._write(MAGIC + _encode(Header(profile=profile, library=LIBRARY)))
 
     def _write(self, data: bytes) -> None:
@@ -234,6 +236,8 @@ class McapFileWriter:
             self._end_ns = max(self._end_ns, self._chunk_end_ns)
         self._chunk = bytearray()
         self._chunk_index = {}
+        if self.on_chunk_written is not None:
+            self.on_chunk_written()
 
     def finish(self) -> None:
         """Write the last chunk, the summary section and the footer, and close the file."""

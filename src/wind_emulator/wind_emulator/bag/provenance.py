@@ -266,14 +266,21 @@ def scenario_with_events(scenario_yaml: str, events: list, duration_s: float | N
 
 
 def end_record(scenario_yaml: str, events: list, state: str, last_step: int, h: float,
-               message: str = "") -> dict:
+               message: str = "", steps_recorded: dict | None = None, failure: str | None = None) -> dict:
     """The string mapping of the END_RECORD a recorder writes when a run ends.
 
     duration_s of the stored scenario is last_step x h: the simulated time the run reached.
+    steps_recorded: topic -> stage-0 steps the recorder wrote (of last_step + 1), stored as
+    ``steps_recorded_yaml``; failure: why recording stopped early (``recording_failure``).
     """
-    return {"scenario_yaml": scenario_with_events(scenario_yaml, events, last_step * h),
-            "state": state, "message": message, "last_step": str(last_step), "step_s": repr(h),
-            "injected_events_yaml": yaml.safe_dump(events, sort_keys=False)}
+    record = {"scenario_yaml": scenario_with_events(scenario_yaml, events, last_step * h),
+              "state": state, "message": message, "last_step": str(last_step), "step_s": repr(h),
+              "injected_events_yaml": yaml.safe_dump(events, sort_keys=False)}
+    if steps_recorded is not None:
+        record["steps_recorded_yaml"] = yaml.safe_dump(dict(steps_recorded), sort_keys=False)
+    if failure:
+        record["recording_failure"] = failure
+    return record
 
 
 def add_record(writer, name: str, record: dict) -> None:

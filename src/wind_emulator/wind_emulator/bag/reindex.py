@@ -7,6 +7,11 @@ rewritten with a summary section, in place (temporary file + rename), because re
 start from the summary (rosbags, ``mcap`` SeekingReader) cannot open it otherwise. The rewrite
 keeps every schema, channel and metadata record and every message of the complete chunks; its
 ``rosbag2`` record is replaced by one that matches the rebuilt metadata.yaml.
+
+That rewrite needs room for a second copy of the file. On a full disk it is not started: the
+error says how much is needed and how much is free, and ``output`` writes the repaired bag to
+another directory (another disk) instead, leaving the original untouched. The 4 MiB a killed
+recorder held back (writer.RESERVE_FILE) is given back first.
 """
 import os
 from dataclasses import dataclass
@@ -34,8 +39,13 @@ class ReindexResult:
     dropped_bytes: int  # bytes after the last complete record, left out by the rewrite
 
 
-def _survey(path: Path) -> tuple[McapScanner, dict]:
-    """Scan ``path``; returns the scanner (for its end state) and the bag information."""
+#: room a rewrite needs beyond a copy of the records it keeps (summary, metadata.yaml) [bytes]
+REWRITE_MARGIN_BYTES = 1 << 20
+
+
+def _survey(path: Path, file_name: str | None = None) -> tuple[McapScanner, dict]:
+    """Scan ``path``; returns the scanner (for its end state) and the bag information (of a
+    file named file_name, default path's name)."""
     scanner = McapScanner(path)
     schemas: dict[int, str] = {}
     channels: dict[int, Channel] = {}
@@ -63,13 +73,13 @@ def _survey(path: Path) -> tuple[McapScanner, dict]:
                     channel.topic, schemas.get(channel.schema_id, ""), channel.metadata)
             except BagError as err:
                 raise BagError(f"{path}: {err}") from None
-    information = bag_information(path.name, list(topics.values()), counts, start_ns, end_ns)
+    information = bag_information(file_name or path.name, list(topics.values()), counts, start_ns, end_ns)
     return scanner, information
 
 
-def _rewrite(path: Path, information: dict) -> None:
-    """Rewrite ``path`` with everything it holds and a summary section."""
-    temporary = path.with_name(f".{path.name}.reindex.tmp")
+def _rewrite(path: Path, information: dict, target: Path | None = None) -> None:
+    """Rewrite ``path`` (or write ``target``) with everything it holds and a summary section."""
+    temporary = (target or path).with_name(f".{(target or path).name}.reindex.tmp")
     writer = McapFileWriter(temporary, DEFAULT_CHUNK_SIZE)
     try:
         schema_ids: dict[int, int] = {}
@@ -90,22 +100,47 @@ def _rewrite(path: Path, information: dict) -> None:
         writer.add_metadata(ROSBAG2_RECORD, {
             "serialized_metadata": dump_information(information), "ROS_DISTRO": ROS_DISTRO})
         writer.finish()
-        os.replace(temporary, path)
+        os.replace(temporary, target or path)
     except BaseException:
         writer.close()
         temporary.unlink(missing_ok=True)
         raise
 
 
-def reindex(bag_dir) -> ReindexResult:
-    """Rebuild ``bag_dir/metadata.yaml`` exactly from the MCAP file (repairing it if cut short).
+def _check_room(path: Path, needed: int, bag_dir: Path) -> None:
+    st = os.statvfs(path.parent)
+    free = st.f_bavail * st.f_frsize
+    if free < needed:
+        raise BagError(f"{path}: repairing it needs about {needed / 2**20:.1f} MiB free on its file system "
+                       f"(a rewritten copy), and {free / 2**20:.1f} MiB are; free some space there, or write the "
+                       f"repaired bag to another disk with `wind-emulator reindex {bag_dir} --output DIR`")
+
+
+def reindex(bag_dir, output=None) -> ReindexResult:
+    """Rebuild ``bag_dir/metadata.yaml`` exactly from the MCAP file (repairing it if cut short);
+    output: write the repaired bag (MCAP file and metadata.yaml) into this new directory instead.
     """
+    from .writer import RESERVE_FILE
     bag_dir = Path(bag_dir)
     path = find_mcap_file(bag_dir)
-    scanner, information = _survey(path)
-    dropped = 0
+    (bag_dir / RESERVE_FILE).unlink(missing_ok=True)      # a killed recorder's reserve: room to repair
+    target = None
+    if output is not None:
+        output = Path(output)
+        if output.exists() and (not output.is_dir() or any(output.iterdir())):
+            raise BagError(f"--output {output}: exists and is not an empty directory; a bag is never overwritten")
+        output.mkdir(parents=True, exist_ok=True)
+        target = output / f"{output.resolve().name}_0.mcap"
+    scanner, information = _survey(path, target.name if target else None)
+    dropped = path.stat().st_size - scanner.end_offset if not scanner.complete else 0
+    if target is not None:
+        _check_room(target, scanner.end_offset + REWRITE_MARGIN_BYTES, bag_dir)
+        _rewrite(path, information, target)
+        write_metadata(output, information)
+        return ReindexResult(mcap_path=target, information=information, repaired=True,
+                             stop_reason=scanner.stop_reason, dropped_bytes=dropped)
     if not scanner.complete:
-        dropped = path.stat().st_size - scanner.end_offset
+        _check_room(path, scanner.end_offset + REWRITE_MARGIN_BYTES, bag_dir)
         _rewrite(path, information)
     write_metadata(bag_dir, information)
     return ReindexResult(mcap_path=path, information=information,

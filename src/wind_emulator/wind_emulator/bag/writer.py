@@ -126,6 +126,20 @@ class BagWriter:
         self._mcap.add_metadata(ROSBAG2_RECORD, self._rosbag2_record())
         write_metadata(self.bag_dir, self._information())
 
+    @property
+    def message_count(self) -> int:
+        """Messages in the bag (written or in the chunk in progress; those a write failure dropped not counted)."""
+        return self._mcap.message_count
+
+    @property
+    def on_chunk_written(self):
+        """Called with no argument after each chunk is in the file (McapFileWriter.on_chunk_written)."""
+        return self._mcap.on_chunk_written
+
+    @on_chunk_written.setter
+    def on_chunk_written(self, callback):
+        self._mcap.on_chunk_written = callback
+
     def _take_reserve(self, size: int) -> None:
         if size <= 0:
             return

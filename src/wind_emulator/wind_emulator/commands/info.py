@@ -11,6 +11,7 @@ from pathlib import Path
 from wind_emulator.bag.coverage import step_coverage
 from wind_emulator.bag.errors import BagError
 from wind_emulator.bag.metadata import read_metadata
+from wind_emulator.bag.provenance import END_RECORD, metadata_records
 from wind_emulator.bag.reader import BagReader, has_footer
 
 _LABEL_WIDTH = 19
@@ -80,6 +81,9 @@ def describe(bag_dir: Path) -> str:
     if lossy:
         lines.append(f"Warning: steps are missing on {', '.join(lossy)} (lost in the recording, or not yet "
                      f"written if it was cut short)")
+    failure = metadata_records(bag_dir).get(END_RECORD, {}).get("recording_failure")
+    if failure:
+        lines.append(f"Warning: recording failed during the run: {failure}")
     if not has_footer(reader.mcap_path):
         lines.append(f"Warning: {reader.mcap_path} has no summary (the recording was cut "
                      f"short?); metadata.yaml may be up to a second behind it; "

@@ -11,6 +11,8 @@ from wind_emulator.domain import DISCOVERY_RANGES, requested_domain
 #: exit status of `run` -> meaning (printed by --help)
 EXIT_STATUS = {0: "the run finished", 1: "the run failed or went unstable (the grid's message says why)",
                2: "bad arguments or scenario", 3: "the run finished, but devices were declared lost",
+               4: "recording failed (recorder gone or stalled, disk full): the run stopped, or went on unrecorded "
+                  "with --on-record-failure continue; the bag holds what was written before",
                130: "stopped by Ctrl-C (SIGINT)", 129: "stopped by SIGHUP", 143: "stopped by SIGTERM"}
 #: (option, attribute, low, high): ranges of the grid node's parameters
 RANGES = (("--real-time-factor", "real_time_factor", 0.0, 1000.0), ("--device-timeout", "device_timeout", 0.01, 600.0),
@@ -36,6 +38,9 @@ def add_arguments(p):
     p.add_argument("--discovery-range", choices=sorted(DISCOVERY_RANGES), default=None,
                    help="where DDS looks for peers (ROS_AUTOMATIC_DISCOVERY_RANGE; default: the variable if set, "
                         "else localhost, this host only; see docs/security.md)")
+    p.add_argument("--on-record-failure", choices=("stop", "continue"), default="stop",
+                   help="when recording fails (the recorder ends or writes nothing for 10 s, the disk is full): stop "
+                        "the run (default) or go on without recording; the exit status is 4 either way")
     p.add_argument("--run-dir", type=pathlib.Path, default=None, help="where params and logs go (default: a temporary directory)")
     p.epilog = "exit status: " + "; ".join(f"{code} {text}" for code, text in sorted(EXIT_STATUS.items()))
 
@@ -82,7 +87,8 @@ def run(args) -> int:
     try:
         code, line = run_live(sc, run_dir, args.record, args.real_time_factor, args.duration,
                               args.process_per_device, args.device_timeout, device_processes=args.device_processes,
-                              domain_id=args.domain_id, discovery_range=args.discovery_range)
+                              domain_id=args.domain_id, discovery_range=args.discovery_range,
+                              on_record_failure=args.on_record_failure)
     except DomainInUse as err:
         print(f"wind-emulator run: {err}; pass --domain-id N (or unset ROS_DOMAIN_ID to let run choose a free one)",
               file=sys.stderr)

@@ -42,20 +42,23 @@ from std_msgs.msg import String
 
 from grid_bus import qos
 from grid_bus.supervision import supervisor_gone
-from wind_emulator.bag import provenance
+from wind_emulator.bag import coverage, provenance
 from wind_emulator.bag.errors import BagError
 from wind_emulator.bag.writer import BagWriter
-from wind_emulator_interfaces.msg import DeviceStates, GridEvent, GridStatus
+from wind_emulator_interfaces.msg import DeviceStates, GridEvent, GridStatus, RecorderProgress
 
 NODE_NAME = "recorder"
 READY_TOPIC = "/recorder/ready"
-IGNORED = ("/rosout", "/parameter_events", READY_TOPIC)
+PROGRESS_TOPIC = "/recorder/progress"
+PROGRESS_PERIOD_S = 0.02   #: RecorderProgress at most this often while steps arrive [s]
+IGNORED = ("/rosout", "/parameter_events", READY_TOPIC, PROGRESS_TOPIC)
 SETTLE_S = 0.5        #: after every expected topic is subscribed, wait this long for matching [s]
 FINAL_STATES = ("finished", "unstable", "failed")
 END_GRACE_S = 0.5     #: after a final /grid/status, wait this long for late events [s]
 DRAIN_IDLE_S = 0.3    #: on stop, write what arrives until nothing has for this long [s]
 DRAIN_MAX_S = 5.0     #: ... but no longer than this [s]
 LATCHED_DEPTH = 1000  #: reader depth of transient-local topics (every event of a run)
+FAILED_EXIT = 4       #: exit status when writing failed (as `wind-emulator run`'s for a failed recording)
 DEVICE_STATE = "wind_emulator_interfaces/msg/DeviceState"
 DEVICE_STATES = "wind_emulator_interfaces/msg/DeviceStates"
 BUS_VOLTAGES = "wind_emulator_interfaces/msg/BusVoltages"
@@ -76,6 +79,21 @@ def subscription_qos(profiles, queue_depth: int) -> QoSProfile:
         history=HistoryPolicy.KEEP_LAST, depth=depth,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+
+
+class TopicProgress:
+    """The steps one recorded topic has delivered: the largest (any stage; a writer delivers in
+    order, so every earlier message came) and how many distinct stage-0 steps."""
+    __slots__ = ("last_step", "stage0")
+
+    def __init__(self):
+        self.last_step, self.stage0 = -1, 0
+
+    def add(self, step: int, stage: int):
+        if stage == 0 and step > self.last_step:
+            self.stage0 += 1
+        if step > self.last_step:
+            self.last_step = step
 
 
 class RecorderNode(Node):
@@ -135,9 +153,16 @@ class RecorderNode(Node):
         if isinstance(params, dict) and "step_s" in params:
             self.h = float(params["step_s"])
         self.bag = BagWriter(g("bag_dir"), self.scenario_yaml, params or {})
+        self.bag.on_chunk_written = self._chunk_written
         self.subs = {}
         self.skipped = set()
         self.ready_pub = self.create_publisher(String, READY_TOPIC, qos.LATCHED_INFO)
+        self.progress_pub = self.create_publisher(RecorderProgress, PROGRESS_TOPIC, qos.PROGRESS)
+        self.steps = {}               # topic -> TopicProgress, for the topics whose messages carry a step
+        self.written = {}             # topic -> stage-0 steps in the chunks written to the file
+        self.reported = None
+        self.failure = None           # why writing stopped (BagWriter.failure), else None
+        self.dropped = 0              # messages received after writing stopped
         self.ready_since = None
         self.ready_sent = False
         self.count = 0
@@ -153,6 +178,7 @@ class RecorderNode(Node):
         self.end_written = None       # (number of events, final) the end record was written with
         self.create_timer(float(g("discovery_period_s")), self.discover)
         self.create_timer(0.25, self.housekeeping)
+        self.create_timer(PROGRESS_PERIOD_S, self.report_progress)
 
     # ------------------------------------------------------------------ discovery
     def selected(self, name: str) -> bool:
@@ -195,21 +221,49 @@ class RecorderNode(Node):
                 self.get_logger().info(f"ready: {text}")
 
     def _callback(self, topic: str, type_name: str):
+        """The subscription callback of one topic: write the raw message, then note what the
+        progress reports and the end record need (steps, events, the final status)."""
         write = self.bag.write_raw
+        note = self._noter(topic, type_name)
+        step_of = self._step_reader(type_name)
+        steps = None
+        if step_of is not None:
+            steps = self.steps[topic] = TopicProgress()
 
-        def plain(raw: bytes):
-            write(topic, raw, time.time_ns())
+        def callback(raw: bytes):
+            if note is not None:
+                note(raw)                      # events and the final status count even when not written
+            if self.failure is not None:
+                self.dropped += 1
+                return
+            if steps is not None:
+                steps.add(*step_of(raw))       # before writing: a chunk written by this call includes it
+            try:
+                write(topic, raw, time.time_ns())
+            except BagError as err:
+                self.fail(str(err))
+                return
             self.count += 1
+        return callback
 
+    def _step_reader(self, type_name):
+        """raw -> (step, stage) for the types whose messages carry a step (the per-device
+        /<device>/state, a decimated copy, excepted: it is not a record of every step)."""
+        if type_name in coverage.STAMPED and type_name != DEVICE_STATE:
+            return lambda raw: provenance.stamp_step_stage(raw)[1:]
+        if type_name in coverage.HEADED:
+            return lambda raw: provenance.header_step_stage(raw)[1:]
+        if type_name == coverage.CLOCK and self.h:
+            return lambda raw: (round(provenance.stamp_ns(raw) * 1e-9 / self.h), 0)
+        return None
+
+    def _noter(self, topic, type_name):
         if type_name == DEVICE_STATE:
             device = topic.strip("/").rsplit("/", 1)[0].rsplit("/", 1)[-1]
 
             def state(raw: bytes):
-                write(topic, raw, time.time_ns())
-                self.count += 1
                 _, step, stage = provenance.stamp_step_stage(raw)
-                if step > self.last_step:
-                    self.last_step = step
+                self.last_step = max(self.last_step, step)
                 if stage == 0:
                     self.last_state[device] = step
             return state
@@ -217,39 +271,60 @@ class RecorderNode(Node):
             names = []
 
             def states(raw: bytes):
-                write(topic, raw, time.time_ns())
-                self.count += 1
                 if not names:                          # a host's device order is fixed: read it once
                     names.extend(deserialize_message(raw, DeviceStates).devices)
                 _, step, stage = provenance.header_step_stage(raw)
-                if step > self.last_step:
-                    self.last_step = step
+                self.last_step = max(self.last_step, step)
                 if stage == 0:
                     self.host_last_state[topic] = (names, step)
             return states
         if type_name == BUS_VOLTAGES:
             def bus(raw: bytes):
-                plain(raw)
-                step = provenance.stamp_step_stage(raw)[1]
-                if step > self.last_step:
-                    self.last_step = step
+                self.last_step = max(self.last_step, provenance.stamp_step_stage(raw)[1])
             return bus
         if topic == "/grid/events":
             def event(raw: bytes):
-                plain(raw)
                 m = deserialize_message(raw, GridEvent)
                 self.events.append(provenance.RecordedEvent(int(m.step), m.kind, m.target,
                                                             m.description, m.requester))
             return event
         if topic == "/grid/status":
             def status(raw: bytes):
-                plain(raw)
                 m = deserialize_message(raw, GridStatus)
                 if m.state in FINAL_STATES and self.final is None:
                     self.final = (m.state, int(m.step), m.message)
                     self.ended_at = time.monotonic()
             return status
-        return plain
+        return None
+
+    # ------------------------------------------------------------------ progress, failure
+    def fail(self, reason: str):
+        """Writing failed (a full disk): stop writing, say so once, and report it at once on
+        /recorder/progress (a grid holding for this recorder stops the run, or goes on)."""
+        self.failure = reason
+        self.dropped += 1
+        self.get_logger().error(f"recording failed: {reason}")
+        self.report_progress(force=True)
+
+    def _chunk_written(self):
+        self.written = {t: p.stage0 for t, p in self.steps.items()}
+
+    def recorded_steps(self) -> dict:
+        """topic -> stage-0 steps in the file: all received, unless a write failed (then those of
+        the chunks written before it)."""
+        return dict(self.written) if self.failure is not None else {t: p.stage0 for t, p in self.steps.items()}
+
+    def report_progress(self, force=False):
+        """Publish RecorderProgress when a topic's last step moved (or force)."""
+        marks = tuple(t.last_step for t in self.steps.values())
+        if not force and marks == self.reported:
+            return
+        self.reported = marks
+        msg = RecorderProgress(topics=list(self.steps), last_step=list(marks), messages=self.count,
+                               state="failed" if self.failure else "recording", message=self.failure or "")
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id = self.get_name()
+        self.progress_pub.publish(msg)
 
     # ------------------------------------------------------------------ end of the run
     def housekeeping(self):
@@ -286,16 +361,25 @@ class RecorderNode(Node):
             for names, k in self.host_last_state.values():
                 last_state.update(dict.fromkeys(names, k))
             events = provenance.injected_events(self.scenario_keys, self.events, self.h, last_state)
-            record = provenance.end_record(self.scenario_yaml, events, state, step, self.h, message)
+            record = provenance.end_record(self.scenario_yaml, events, state, step, self.h, message,
+                                           self.recorded_steps(), self.failure)
+            provenance.add_record(self.bag, provenance.END_RECORD, record)
+            self.bag.flush_metadata()
         except BagError as err:
             self.get_logger().error(f"end record not written: {err}")
             self.end_written = key
             return
-        provenance.add_record(self.bag, provenance.END_RECORD, record)
-        self.bag.flush_metadata()
         self.end_written = key
         self.get_logger().info(f"end record: run {state} at step {step}, {len(events)} injected "
                                f"event(s) appended to the scenario")
+
+    def steps_line(self) -> str:
+        """'steps recorded: 721 of 721 on every topic' (or per topic where they differ)."""
+        expected = (self.final[1] if self.final else self.last_step) + 1
+        counts = self.recorded_steps()
+        if counts and all(n == expected for n in counts.values()):
+            return f"steps recorded: {expected} of {expected} on every topic with steps"
+        return "steps recorded: " + (", ".join(f"{t} {n} of {expected}" for t, n in counts.items()) or "none")
 
     def drain(self, executor):
         """Spin until nothing has arrived for DRAIN_IDLE_S (at most DRAIN_MAX_S)."""
@@ -318,7 +402,8 @@ class RecorderNode(Node):
 
 
 def main(args=None):
-    """Record until SIGINT/SIGTERM (or the end of the run); exit status 2 on bad parameters."""
+    """Record until SIGINT/SIGTERM (or the end of the run); exit status 2 on bad parameters,
+    FAILED_EXIT when writing failed (a full disk)."""
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = {}
 
@@ -348,8 +433,12 @@ def main(args=None):
                 node.finish()
             finally:
                 why = stop.get("signal") or ("end of the run" if node.run_over else "shutdown")
-                print(f"{NODE_NAME}: wrote {node.count} messages on {len(node.subs)} topics to "
-                      f"{node.bag.bag_dir} (stopped by {why})", flush=True)
+                print(f"{NODE_NAME}: wrote {node.bag.message_count} messages on {len(node.subs)} topics to "
+                      f"{node.bag.bag_dir} (stopped by {why}); {node.steps_line()}", flush=True)
+                if node.failure is not None:
+                    print(f"{NODE_NAME}: error: recording failed: {node.failure}; {node.dropped} messages "
+                          f"received after it were not written", file=sys.stderr, flush=True)
+                    code = code or FAILED_EXIT
                 node.destroy_node()
         rclpy.try_shutdown()
         for s, handler in previous.items():
