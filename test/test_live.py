@@ -963,7 +963,7 @@ def test_a_killed_recorder_stops_the_run_with_status_4_and_a_readable_bag(tmp_pa
     assert stopped_after_s < 10.0, stopped_after_s          # told by `run` at once, not after a DDS lease
     reindex(bag)
     for c in step_coverage(bag).values():                    # a prefix of the run, nothing in between lost
-        assert c.steps.size > 0 and c.missing.min() == c.steps.max() + 1, c.describe()
+        assert c.steps.size > 0 and np.array_equal(c.steps, np.arange(c.steps.size)), c.describe()
 
 
 @pytest.mark.parametrize("policy", ["stop", "continue"])
