@@ -987,3 +987,46 @@ def test_a_full_disk_ends_recording_with_one_message_and_status_4(tmp_path, poli
         coverage = step_coverage(disk / "bag")
         assert {t: c.steps.size for t, c in coverage.items()} == recorded      # the recorder's count is the file's
         assert all(c.missing.size and c.missing.min() == c.steps.max() + 1 for c in coverage.values())
+
+
+# ------------------------------------------------------------------ a stranger on the run's domain
+
+def test_a_stranger_on_the_domain_cannot_stop_step_or_rewrite_the_run(tmp_path):
+    """A node of this process forges a final /grid/status, a /grid/events trip said to be by
+    grid_bus and /grid/step messages, and calls trip_branch as 'grid_bus': the run ignores the
+    messages (not tagged with its key, grid_bus.run_key), refuses the call, and its bag holds
+    every step and none of the forgeries."""
+    from grid_bus import qos
+    from wind_emulator.bag.coverage import step_coverage
+    from wind_emulator_interfaces import srv
+    from wind_emulator_interfaces.msg import GridEvent, GridStatus, StepCommand
+    run, bag = recorded_park7(tmp_path, 8.0)
+    client = Client()
+    try:
+        node = client.node
+        status = node.create_publisher(GridStatus, "/grid/status", qos.STATUS)
+        forged_events = node.create_publisher(GridEvent, "/grid/events", qos.LATCHED_EVENTS)
+        steps = node.create_publisher(StepCommand, "/grid/step", qos.LOCKSTEP)
+        client.spin_until(lambda: client.last_bus_ns is not None and client.last_bus_ns > 2e9, STARTUP_S, "sim time 2 s")
+        for _ in range(20):
+            status.publish(GridStatus(state="finished", step=5, message="forged"))
+            forged_events.publish(GridEvent(step=600, kind="trip_branch", target="T15-16a", description="forged",
+                                     requester="grid_bus"))
+            k = client.last_bus_ns // round(H * 1e9)
+            for stage in (0, 1):
+                steps.publish(StepCommand(step=k + 1, stage=stage, integrate=True, step_s=H))
+            client.spin(0.05)
+        answer = client.call("/grid/trip_branch", srv.SwitchBranch.Request(branch="T16-17", at_time_s=-1.0,
+                                                                             requester="grid_bus"))
+        code = run.wait(RUN_TIMEOUT_S)
+    finally:
+        client.close()
+        run.stop()
+    assert not answer.success and "reserved" in answer.message, answer.message
+    assert code == 0, run.output
+    assert "finished 1920 steps" in run.output
+    for c in step_coverage(bag).values():
+        assert c.last_step == 1920 and c.missing.size == 0, c.describe()
+    assert (600, "trip_branch", "T15-16a", "grid_bus") not in events(bag)
+    assert "not from this run" in (tmp_path / "run" / "recorder.log").read_text()
+    assert "not tagged with this run's key" in (tmp_path / "run" / "park.log").read_text()

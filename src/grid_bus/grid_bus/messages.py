@@ -7,6 +7,7 @@ import array
 
 from builtin_interfaces.msg import Time
 import numpy as np
+from grid_bus import run_key
 from wind_emulator_interfaces.msg import BranchFlows, BusVoltages, GridEvent, Machines
 
 from grid_bus.network.case import SYSTEM_MVA
@@ -43,9 +44,10 @@ def branch_flows(t_s, step, stage, branch_ids, from_bus, to_bus, s_from, s_to, c
                        closed=[bool(c) for c in closed])
 
 
-def grid_event(t_s, step, kind, target, description, requester) -> GridEvent:
+def grid_event(t_s, step, kind, target, description, requester, key=None) -> GridEvent:
+    """A GridEvent tagged with the run key (grid_bus.run_key; untagged without one)."""
     return GridEvent(stamp=stamp(t_s), step=int(step), kind=kind, target=target, description=description,
-                     requester=requester)
+                     requester=requester, run_tag=run_key.event_tag(key, step, kind, target, description, requester))
 
 
 def machines(t_s, step, stage, names, buses, out: dict) -> Machines:

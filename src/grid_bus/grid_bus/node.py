@@ -28,7 +28,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
 from grid_bus import messages as gm
-from grid_bus import qos
+from grid_bus import qos, run_key
 from grid_bus.grid_half import EventError, GridHalf
 from grid_bus.lockstep import DEVICE_EVENT_KINDS, DEVICE_HOSTS_TOPIC, LockstepDriver, TimedEvent, name_list
 from grid_bus.network.case import load_case
@@ -97,6 +97,7 @@ class GridBusNode(Node):
                         "'continue' without recording; either way the exit status is 4", read_only=True,
             additional_constraints="stop | continue"))
         g = lambda n: self.get_parameter(n).value
+        self.key = run_key.from_environment()     # tags this run's control messages (docs/security.md)
         if not g("network_file"):
             raise ValueError("grid_bus: parameter 'network_file' is empty")
         self.case = load_case(g("network_file"))
@@ -237,7 +238,7 @@ class GridBusNode(Node):
         return out
 
     def publish_event(self, step, kind, target, description, requester):
-        self.event_pub.publish(gm.grid_event(step * self.h, step, kind, target, description, requester))
+        self.event_pub.publish(gm.grid_event(step * self.h, step, kind, target, description, requester, self.key))
 
     def status(self, message=""):
         lat = np.array(self.latencies) * 1e3 if self.latencies else np.zeros(1)
@@ -246,7 +247,8 @@ class GridBusNode(Node):
             stamp=gm.stamp(self.k * self.h), step=self.k, state=self.state,
             real_time_factor=(self.k * self.h / wall) if wall > 0 else 0.0, overruns=self.overruns,
             latency_median_ms=float(np.median(lat)), latency_p99_ms=float(np.percentile(lat, 99)),
-            latency_max_ms=float(lat.max()), devices_lost=list(self.lost), message=message))
+            latency_max_ms=float(lat.max()), devices_lost=list(self.lost), message=message,
+            run_tag=run_key.status_tag(self.key, self.state, self.k, message)))
 
     # ------------------------------------------------------------------ start-up
     def covered(self):
@@ -369,12 +371,22 @@ class GridBusNode(Node):
                 closed = ev.kind == "close_branch"
         return closed
 
+    @staticmethod
+    def _refuse_requester(resp, kind, requester):
+        """Refuse a request naming a reserved requester (run_key.RESERVED_REQUESTERS); True if refused."""
+        why = run_key.requester_refusal(requester)
+        if why:
+            resp.success, resp.message = False, f"{kind}: {why}"
+        return bool(why)
+
     def _queue(self, resp, k, ev):
         self.events[k].append(ev)
         resp.success, resp.message, resp.applied_at_s = True, f"{ev.kind} {ev.target} at t = {k * self.h:.6g} s", k * self.h
         return resp
 
     def _srv_apply_fault(self, req, resp):
+        if self._refuse_requester(resp, "apply_fault", req.requester):
+            return resp
         k, err = self._target_step(req.at_time_s)
         checks = [(req.bus in self.case.bus_index(), f"bus {req.bus!r} is not a bus of network {self.case.name!r}"),
                   (math.isfinite(req.r_pu) and math.isfinite(req.x_pu), f"impedance r = {req.r_pu}, x = {req.x_pu} pu is not finite"),
@@ -403,6 +415,8 @@ class GridBusNode(Node):
         return resp
 
     def _srv_clear_fault(self, req, resp):
+        if self._refuse_requester(resp, "clear_fault", req.requester):
+            return resp
         k, err = self._target_step(req.at_time_s)
         if k is None:
             resp.success, resp.message = False, f"clear_fault: {err}"
@@ -417,6 +431,8 @@ class GridBusNode(Node):
         return self._queue(resp, k, TimedEvent(k, "clear_fault", req.bus, requester=req.requester or "unknown"))
 
     def _srv_switch(self, req, resp, kind):
+        if self._refuse_requester(resp, kind, req.requester):
+            return resp
         k, err = self._target_step(req.at_time_s)
         if k is None:
             resp.success, resp.message = False, f"{kind}: {err}"
@@ -459,7 +475,8 @@ class GridBusNode(Node):
                           step_s=self.h, v_re_pu=gm.f64(sol.v_dev.real), v_im_pu=gm.f64(sol.v_dev.imag),
                           vth_re_pu=gm.f64(sol.vth.real), vth_im_pu=gm.f64(sol.vth.imag),
                           zth_re_pu=gm.f64(sol.zth.real), zth_im_pu=gm.f64(sol.zth.imag),
-                          dvth_re_pu_per_s=gm.f64(sol.dvth.real), dvth_im_pu_per_s=gm.f64(sol.dvth.imag))
+                          dvth_re_pu_per_s=gm.f64(sol.dvth.real), dvth_im_pu_per_s=gm.f64(sol.dvth.imag),
+                          run_tag=run_key.step_tag(self.key, ex.step, ex.stage, ex.integrate))
         self.awaiting = (ex.step, ex.stage)
         self.waiting = {h.name for h in self.hosts if not h.lost}     # _on_sources crosses off each reply
         t_send = time.monotonic()

@@ -19,6 +19,8 @@ import time
 import yaml
 from ament_index_python.packages import get_package_prefix
 
+from grid_bus import run_key
+from grid_bus.run_key import RUN_KEY_ENV
 from grid_bus.supervision import RECORDER_ENDED_SIGNAL, SUPERVISOR_ENV
 from wind_emulator import domain
 from wind_emulator.domain import DISCOVERY_RANGES
@@ -216,11 +218,13 @@ def _take_signals():
 
 
 def ros_environment(claim, discovery_range=None) -> dict:
-    """What a run's processes need on top of the environment: the claimed domain and the
-    discovery range (default: ROS_AUTOMATIC_DISCOVERY_RANGE if set, else this host only)."""
+    """What a run's processes need on top of the environment: the claimed domain, the discovery
+    range (default: ROS_AUTOMATIC_DISCOVERY_RANGE if set, else this host only) and a fresh run key
+    (grid_bus.run_key: its processes act only on control messages tagged with it)."""
     rng = DISCOVERY_RANGES[discovery_range] if discovery_range else \
         os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") or DISCOVERY_RANGES["localhost"]
-    return {"ROS_DOMAIN_ID": str(claim.domain_id), "ROS_AUTOMATIC_DISCOVERY_RANGE": rng}
+    return {"ROS_DOMAIN_ID": str(claim.domain_id), "ROS_AUTOMATIC_DISCOVERY_RANGE": rng,
+            RUN_KEY_ENV: run_key.new_key()}
 
 
 def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_s=None,

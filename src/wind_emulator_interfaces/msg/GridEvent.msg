@@ -6,3 +6,4 @@ string kind                     # apply_fault | clear_fault | trip_branch | clos
 string target                   # bus id, branch id or device name
 string description              # human-readable detail (impedance, duration, ...)
 string requester                # who asked: "scenario" or the service caller's free text
+uint8[] run_tag                 # HMAC-SHA256 (first 16 bytes) of the control fields with the run's key, docs/security.md (empty: no key)

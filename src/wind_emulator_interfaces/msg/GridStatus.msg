@@ -10,3 +10,4 @@ float64 latency_p99_ms          # step latency 99th percentile [ms]
 float64 latency_max_ms          # step latency maximum [ms]
 string[] devices_lost           # devices declared lost and tripped
 string message                  # detail (why unstable or failed)
+uint8[] run_tag                 # HMAC-SHA256 (first 16 bytes) of the control fields with the run's key, docs/security.md (empty: no key)

@@ -22,7 +22,7 @@ import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
-from grid_bus import qos
+from grid_bus import qos, run_key
 from grid_bus.lockstep import DEVICE_HOSTS_TOPIC
 from wind_emulator import messages as dm
 from wind_emulator.coupling.device_half import DeviceHalf, StepInput
@@ -139,6 +139,8 @@ class DeviceHost:
         self.last_step = None         # the run's last step (set at commit): later device events are refused
         self._last = None             # (step, stage, reply bytes) of the last exchange answered
         self._out_of_step = False
+        self.key = run_key.from_environment()   # act only on this run's grid's steps (docs/security.md)
+        self.refused_steps = 0
         self.sources_pub = host_node.create_publisher(DeviceSources, f"/{self.name}/sources", qos.LOCKSTEP)
         self.states_pub = host_node.create_publisher(DeviceStates, f"/{self.name}/states", qos.OUTPUT)
         self.reply = dm.Preserialized(dm.device_sources(n))
@@ -232,6 +234,8 @@ class DeviceHost:
         step at or after at_time_s; log it on /grid/events."""
         if self.h is None:
             return _fail(resp, f"{kind} {node.device}: the run has not started (no step received yet)")
+        if self.half.step > 0 and run_key.requester_refusal(requester):   # the grid forwards scenario events at step 0
+            return _fail(resp, f"{kind} {node.device}: {run_key.requester_refusal(requester)}")
         k_next = self.half.step
         if not math.isfinite(at_time_s):
             return _fail(resp, f"{kind} {node.device}: at_time_s = {at_time_s} is not a number")
@@ -247,8 +251,10 @@ class DeviceHost:
                                f"{self.last_step * self.h:.6g} s")
         do(k)
         t = k * self.h
+        requester = requester or "unknown"
         self.event_pub.publish(GridEvent(stamp=dm.stamp(t), step=k, kind=kind, target=node.device,
-                                         description=description, requester=requester or "unknown"))
+                                         description=description, requester=requester,
+                                         run_tag=run_key.event_tag(self.key, k, kind, node.device, description, requester)))
         resp.success, resp.message, resp.applied_at_s = True, f"{description} at t = {t:.6g} s", t
         return resp
 
@@ -259,6 +265,13 @@ class DeviceHost:
             return
         if self.offset is None:
             return                                            # not committed: not part of this run
+        if not run_key.genuine(self.key, run_key.step_tag(self.key, msg.step, msg.stage, msg.integrate), msg.run_tag):
+            self.refused_steps += 1
+            if self.refused_steps in (1, 10, 100, 1000):
+                self.node.get_logger().warning(
+                    f"host {self.name}: ignored {self.refused_steps} /grid/step message(s) not tagged with this "
+                    f"run's key (step {msg.step}, stage {msg.stage}): not from this run's grid")
+            return
         if msg.step != self.half.step:
             if not self._out_of_step:
                 self._out_of_step = True

@@ -40,7 +40,7 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from std_msgs.msg import String
 
-from grid_bus import qos
+from grid_bus import qos, run_key
 from grid_bus.supervision import supervisor_gone
 from wind_emulator.bag import coverage, provenance
 from wind_emulator.bag.errors import BagError
@@ -163,6 +163,8 @@ class RecorderNode(Node):
         self.reported = None
         self.failure = None           # why writing stopped (BagWriter.failure), else None
         self.dropped = 0              # messages received after writing stopped
+        self.key = run_key.from_environment()   # record and act on this run's control messages only
+        self.refused = 0              # control messages refused (not tagged with the run key)
         self.ready_since = None
         self.ready_sent = False
         self.count = 0
@@ -231,9 +233,9 @@ class RecorderNode(Node):
             steps = self.steps[topic] = TopicProgress()
 
         def callback(raw: bytes):
-            if note is not None:
-                note(raw)                      # events and the final status count even when not written
-            if self.failure is not None:
+            if note is not None and note(raw) is False:
+                return                         # a forged control message: neither recorded nor acted on
+            if self.failure is not None:       # (events and the final status count even when not written)
                 self.dropped += 1
                 return
             if steps is not None:
@@ -285,17 +287,31 @@ class RecorderNode(Node):
         if topic == "/grid/events":
             def event(raw: bytes):
                 m = deserialize_message(raw, GridEvent)
+                tag = run_key.event_tag(self.key, m.step, m.kind, m.target, m.description, m.requester)
+                if not run_key.genuine(self.key, tag, m.run_tag):
+                    return self.refuse(topic, f"{m.kind} {m.target!r} at step {m.step}")
                 self.events.append(provenance.RecordedEvent(int(m.step), m.kind, m.target,
                                                             m.description, m.requester))
             return event
         if topic == "/grid/status":
             def status(raw: bytes):
                 m = deserialize_message(raw, GridStatus)
+                if not run_key.genuine(self.key, run_key.status_tag(self.key, m.state, m.step, m.message), m.run_tag):
+                    return self.refuse(topic, f"state {m.state!r} at step {m.step}")
                 if m.state in FINAL_STATES and self.final is None:
                     self.final = (m.state, int(m.step), m.message)
                     self.ended_at = time.monotonic()
             return status
         return None
+
+    def refuse(self, topic, what) -> bool:
+        """A control message not tagged with this run's key (grid_bus.run_key): not recorded, not
+        acted on, logged (the first few, then every hundredth). Returns False (the veto)."""
+        self.refused += 1
+        if self.refused <= 5 or self.refused % 100 == 0:
+            self.get_logger().warning(f"ignored a {topic} message not from this run ({what}); "
+                                      f"{self.refused} ignored so far")
+        return False
 
     # ------------------------------------------------------------------ progress, failure
     def fail(self, reason: str):

@@ -1,0 +1,75 @@
+"""The run key: which control messages come from the run's own processes (docs/security.md).
+
+DDS without SROS2 authenticates nobody: any participant on the domain may publish on /grid/step,
+/grid/status or /grid/events. `wind-emulator run` gives each run a random key, in the environment
+of its processes only (RUN_KEY_ENV: not a ROS parameter, which the parameter services would hand
+to anyone). The grid tags every StepCommand, GridStatus and GridEvent it publishes, and a device
+host every GridEvent, with the first TAG_BYTES of HMAC-SHA256 over the message's control fields;
+device hosts act only on tagged steps, and the recorder records and acts on tagged statuses and
+events only. A tag covers what a receiver acts on (a step's index, stage and integrate flag: a
+host computes each (step, stage) once and answers a repeat from its cache; a status's state, step
+and message; an event's every text field), not a step's voltage arrays, so tagging costs about
+2 us per message. Processes started without the variable neither tag nor check.
+"""
+import hashlib
+import hmac
+import os
+import secrets
+
+RUN_KEY_ENV = "WIND_EMULATOR_RUN_KEY"
+#: requester names of the run's own events, refused from service callers (a request's requester is
+#: the caller's own claim, which nothing on an unauthenticated domain can verify)
+RESERVED_REQUESTERS = ("grid_bus", "scenario")
+TAG_BYTES = 16
+KEY_BYTES = 32
+
+
+def new_key() -> str:
+    """A fresh run key, as the hex text RUN_KEY_ENV holds."""
+    return secrets.token_hex(KEY_BYTES)
+
+
+def from_environment(environ=os.environ) -> bytes | None:
+    """This process's run key, or None when it was started without one."""
+    text = environ.get(RUN_KEY_ENV, "").strip()
+    if not text:
+        return None
+    try:
+        key = bytes.fromhex(text)
+    except ValueError:
+        raise ValueError(f"{RUN_KEY_ENV} must be hexadecimal (as `wind-emulator run` sets it)") from None
+    if len(key) < TAG_BYTES:
+        raise ValueError(f"{RUN_KEY_ENV} holds {len(key)} bytes; at least {TAG_BYTES} are needed")
+    return key
+
+
+def _tag(key: bytes | None, kind: str, fields) -> bytes:
+    if key is None:
+        return b""
+    text = "\x1f".join([kind, *(str(f) for f in fields)]).encode()
+    return hmac.new(key, text, hashlib.sha256).digest()[:TAG_BYTES]
+
+
+def step_tag(key, step, stage, integrate) -> bytes:
+    return _tag(key, "step", (int(step), int(stage), bool(integrate)))
+
+
+def status_tag(key, state, step, message) -> bytes:
+    return _tag(key, "status", (state, int(step), message))
+
+
+def event_tag(key, step, kind, target, description, requester) -> bytes:
+    return _tag(key, "event", (int(step), kind, target, description, requester))
+
+
+def requester_refusal(requester: str) -> str:
+    """Why a service request's requester is refused ('' if it is not)."""
+    if requester.strip() in RESERVED_REQUESTERS:
+        return (f"requester {requester!r} is reserved for the run's own events ({', '.join(RESERVED_REQUESTERS)}); "
+                f"name the client instead (e.g. its node name)")
+    return ""
+
+
+def genuine(key: bytes | None, expected: bytes, got) -> bool:
+    """Whether a received tag is the expected one (always true for a process without a key)."""
+    return key is None or hmac.compare_digest(expected, bytes(got))
