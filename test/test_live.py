@@ -693,12 +693,14 @@ def test_killed_device_is_declared_lost_and_the_run_goes_on(tmp_path):
     log = grid_log(run_dir)
     assert code == 3, output + log                     # finished, but a device was lost (run --help)
     n_steps = round(KILL_RUN_S / H)
-    assert f"finished {n_steps} steps" in output and f"devices lost: {KILLED}" in output, output
-    # declared within the timeout (plus 1 s for a VM stall: counted, never hidden), by wall clock
+    assert f"finished {n_steps} steps" in output, output
+    assert re.search(rf"devices lost at t = [\d.]+ s: {KILLED} \(its process \(PID \d+\) has ended\)", output), output
     warn = re.search(rf"\[WARN\] \[(\d+\.\d+)\] \[grid_bus\]: device {KILLED} did not answer step (\d+)", log)
     assert warn, log
     t_lost, k_lost = float(warn.group(1)), int(warn.group(2))
-    assert DEVICE_TIMEOUT_S - 0.05 <= t_lost - t_kill <= DEVICE_TIMEOUT_S + 1.0, t_lost - t_kill
+    # declared at the first re-send (0.1 s) after the exchange it missed, not after the timeout: the
+    # grid sees the process has ended (plus 1 s for a VM stall)
+    assert 0.0 <= t_lost - t_kill <= min(DEVICE_TIMEOUT_S, 0.1 + 1.0), t_lost - t_kill
     ev = [e for e in events(tmp_path / "bag") if e[1] == "device_lost"]
     assert ev == [(k_lost, "device_lost", KILLED, "grid_bus")]
     status = [m.message for m in BagReader(tmp_path / "bag").messages(["/grid/status"])]

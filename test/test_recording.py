@@ -680,7 +680,7 @@ def test_a_run_that_lost_a_device_is_reproduced_with_a_trip_device_event(env, tm
         os.kill(run.child("/turbine", f"__node:={LOST}"), signal.SIGKILL)
         code = run.wait()
         output = run.output
-    assert code == 3 and f"devices lost: {LOST}" in output, output     # 3: finished, devices lost
+    assert code == 3 and f"s: {LOST} (its process (PID" in output, output     # 3: finished, devices lost
     lost = [e for e in bag_events(run.bag) if e[1] == "device_lost"]
     assert len(lost) == 1 and lost[0][2] == LOST, lost
     k = lost[0][0]

@@ -63,6 +63,8 @@ def plain(value):
         return {s: plain(getattr(value, s)) for s in slots}
     if isinstance(value, (list, tuple)):
         return [plain(v) for v in value]
+    if isinstance(value, bytes):          # uint8[] decodes to bytes here, to an array in rclpy
+        return list(value)
     return value
 
 

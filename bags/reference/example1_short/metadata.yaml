@@ -13,7 +13,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 100
+        depth: 500
         reliability: reliable
         durability: volatile
         deadline:
@@ -49,7 +49,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_e3b7f831f46f7c5cd949029d759ba8d90f02ec02fbd1477debbe54e60cb950b7
+      type_description_hash: RIHS01_d36c4259645e34e410027b4ddea630631beab09704a02e7a6487f0aaf74399aa
     message_count: 2
   - topic_metadata:
       name: /device_hosts
@@ -71,7 +71,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_6635e15e2e3d5668d70b7c129ed0cd9dcefbea1a5ba4e0d4326503d8db00b064
+      type_description_hash: RIHS01_6a0ec9be803ad8b25b0f424242c976c6312eee185cc96828685fdc27da5e1fde
     message_count: 1
   - topic_metadata:
       name: /park/states
@@ -79,7 +79,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 100
+        depth: 500
         reliability: reliable
         durability: volatile
         deadline:

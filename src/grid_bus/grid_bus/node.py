@@ -34,7 +34,7 @@ from grid_bus.lockstep import DEVICE_EVENT_KINDS, DEVICE_HOSTS_TOPIC, LockstepDr
 from grid_bus.network.case import load_case
 from grid_bus.network.power_flow import SolveError
 from grid_bus.schema import ConfigError, from_dict
-from grid_bus.supervision import recorder_ended, supervisor_gone, watch_for_recorder_end
+from grid_bus.supervision import recorder_ended, silent_process_cause, supervisor_gone, watch_for_recorder_end
 from wind_emulator_interfaces.msg import (BusVoltages, BranchFlows, DeviceGroup, DeviceSources, GridEvent,
                                           GridStatus, Machines, RecorderProgress, StepCommand)
 from wind_emulator_interfaces.srv import ApplyFault, BrakePulse, ClearFault, InitialiseDevices, SetWind, SwitchBranch
@@ -56,6 +56,7 @@ class Host:
 
     def __init__(self, group: DeviceGroup, offset: int):
         self.name, self.devices, self.buses = group.host, list(group.devices), list(group.buses)
+        self.machine, self.pid = group.machine, group.pid
         self.offset = offset
         self.stop = offset + len(self.devices)
         self.lost = False
@@ -153,6 +154,7 @@ class GridBusNode(Node):
         self.k = 0                     # the step being exchanged; requests act from k + 1 on
         self.grid = None
         self.lost = []
+        self.lost_hosts = []           # (Host, step, cause) of each host declared lost
         self.latencies = []
         self.overruns = 0
         self.state = "starting"
@@ -491,12 +493,17 @@ class GridBusNode(Node):
             if now - t_send > timeout_s:
                 for h in self.hosts:
                     if h.name in self.waiting:
-                        self.declare_lost(h, ex.step)
+                        self.declare_lost(h, ex.step, f"no reply within {timeout_s:g} s: {self.silence_cause(h)}")
                 self.waiting.clear()
                 break
             if now - last_send > (RESEND_S if ex.step == 0 else RESEND_LATE_S):
                 if supervisor_gone():
                     raise RunFailed("the wind-emulator run that started this process is gone")
+                for h in [h for h in self.hosts if h.name in self.waiting]:
+                    ended, why = silent_process_cause(h.machine, h.pid)
+                    if ended:                           # no need to wait out the timeout
+                        self.declare_lost(h, ex.step, why)
+                        self.waiting.discard(h.name)
                 self.step_pub.publish(msg)              # discovery, or a dropped sample: send it again
                 last_send = now
             executor.spin_once(timeout_sec=0.02)
@@ -505,14 +512,23 @@ class GridBusNode(Node):
         self.last_reply = time.monotonic()
         return self.source_i
 
-    def declare_lost(self, host, step):
+    def silence_cause(self, host) -> str:
+        """Why a host is silent, as far as this process can tell."""
+        why = silent_process_cause(host.machine, host.pid)[1]
+        if why:
+            return why
+        if host.name not in self.get_node_names():
+            return f"its node /{host.name} has left the ROS graph (the process ended, or its machine is unreachable)"
+        return f"its node /{host.name} is still on the ROS graph (a stalled or overloaded process, or a lossy network)"
+
+    def declare_lost(self, host, step, cause):
         host.lost = True
-        wait = self.startup_s if step == 0 else self.timeout_s
+        self.lost_hosts.append((host, step, cause))
         for name in host.devices:
             self.grid.apply("trip_device", name)
             self.lost.append(name)
-            text = (f"device {name} did not answer step {step} within {wait:g} s (its host {host.name} "
-                    f"did not reply): declared lost and tripped")
+            text = (f"device {name} did not answer step {step} (t = {step * self.h:.4f} s; host {host.name}): "
+                    f"{cause}; declared lost and tripped")
             self.get_logger().warning(text)
             self.publish_event(step, "device_lost", name, text, "grid_bus")
 
@@ -574,7 +590,8 @@ class GridBusNode(Node):
                 next_status += 1.0
         self.state = "finished"
         return (f"finished {self.n_steps} steps ({self.n_steps * self.h:g} s)" +
-                (f"; devices lost: {name_list(self.lost)}" if self.lost else ""))
+                "".join(f"; devices lost at t = {k * self.h:.4f} s: {name_list(h.devices)} ({cause})"
+                        for h, k, cause in self.lost_hosts))
 
     def summary(self, message):
         lat = np.array(self.latencies) * 1e3 if self.latencies else np.zeros(1)

@@ -12,11 +12,32 @@ notices a killed participant only when its lease runs out (20 s by default), so 
 the grid would find out only when its hold for the recorder times out.
 """
 import os
+import pathlib
 import signal
+import socket
 
 SUPERVISOR_ENV = "WIND_EMULATOR_SUPERVISOR_PID"
 RECORDER_ENDED_SIGNAL = signal.SIGUSR1
 _recorder_ended = []
+
+
+#: /proc/<pid>/stat state letter -> what it says about a process that did not answer
+_STATES = {"T": "is stopped (SIGSTOP, or a debugger)", "t": "is stopped by a debugger",
+           "Z": "has ended (not yet reaped)", "X": "has ended", "D": "is blocked in the kernel (disk or network I/O)"}
+
+
+def silent_process_cause(machine: str, pid: int) -> tuple[bool, str]:
+    """(ended, why) of a process that did not answer, when it runs on this machine (`machine` is
+    its hostname); (False, '') when it is elsewhere or unknown (pid 0)."""
+    if pid <= 0 or machine != socket.gethostname():
+        return False, ""
+    try:
+        state = pathlib.Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return True, f"its process (PID {pid}) has ended"
+    if state in ("Z", "X"):
+        return True, f"its process (PID {pid}) {_STATES[state]}"
+    return False, f"its process (PID {pid}) {_STATES.get(state, 'is running but did not answer in time (an overloaded or paused machine?)')}"
 
 
 def watch_for_recorder_end() -> None:

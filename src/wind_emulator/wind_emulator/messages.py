@@ -62,11 +62,12 @@ class Preserialized:
         return self.buffer.tobytes()
 
 
-def device_group(host: str, params) -> DeviceGroup:
-    """The DeviceGroup of a host from its devices' WindGeneratorParams."""
+def device_group(host: str, params, machine: str = "", pid: int = 0) -> DeviceGroup:
+    """The DeviceGroup of a host from its devices' WindGeneratorParams (machine, pid: where its
+    process runs, '' and 0 for an offline bag)."""
     return DeviceGroup(host=host, devices=list(params.names), buses=list(params.buses), models=list(params.models),
                        n_turbines=[int(n) for n in params.n_turbines],
-                       rated_mva=[float(m) for m in params.rated_mva])
+                       rated_mva=[float(m) for m in params.rated_mva], machine=machine, pid=int(pid))
 
 
 def device_states(host: str, names, t_s=0.0, step=0, stage=0, out=None) -> DeviceStates:

@@ -9,3 +9,5 @@ string[] buses                  # bus id of each device's terminal
 string[] models                 # two_inertia | one_inertia, per device
 uint32[] n_turbines             # turbines each device stands for
 float64[] rated_mva             # rated apparent power of one turbine's generator, per device [MVA]
+string machine                  # hostname of the machine the host's process runs on ('' in offline bags)
+int32 pid                       # its process id there (0 in offline bags): the grid names why a silent host is silent

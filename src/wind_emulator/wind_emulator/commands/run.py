@@ -112,4 +112,6 @@ def recording_report(bag_dir) -> str:
     if lossy:
         return "\n".join(lossy)
     last = max((c.last_step for c in coverage.values()), default=-1)
+    if last < 0:
+        return "warning: the bag holds no step (the run never stepped, or nothing was recorded)"
     return f"recorded: every step (0 ... {last}) on every output topic ({len(coverage)} topics)"

@@ -17,6 +17,8 @@ exchange go out as one `/<host>/states` message (what a recording keeps). Array 
 published as CDR bytes filled with numpy (wind_emulator.messages.Preserialized).
 """
 import math
+import os
+import socket
 
 import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -159,7 +161,7 @@ class DeviceHost:
         for j, d in enumerate(devices):
             d.attach(self, j)
         self.group_pub = host_node.create_publisher(DeviceGroup, DEVICE_HOSTS_TOPIC, qos.LATCHED_HOSTS)
-        self.group_pub.publish(dm.device_group(self.name, self.params))
+        self.group_pub.publish(dm.device_group(self.name, self.params, socket.gethostname(), os.getpid()))
 
     # ------------------------------------------------------------ initialise services
     def _steady_state(self, v):

@@ -1,0 +1,171 @@
+"""Soak: a long live park run at real time, recorded, with a fault from a ROS 2 client every 30 s.
+
+Runs `wind-emulator run config/scenarios/park7_fig7.yaml --real-time-factor 1 --duration S
+--record BAG` (grid, park process, recorder) and, in this process, an rclpy client on the run's
+domain that calls /grid/apply_fault (bolted, 5 cycles) at the next step boundary every
+--interval seconds of sim time, alternating buses 17 and 16. Every --sample seconds it reads the
+resident set size (VmRSS, /proc) of each process of the run. At the end it prints:
+- the grid's summary line (real-time factor, overruns, step latency) and `run`'s exit status;
+- faults asked / answered with success / found on /grid/events in the bag;
+- the steps each output topic of the bag holds of the run's (bag/coverage.py): "no loss" means
+  every step 0 ... N on every topic;
+- RSS of each process at the first sample after stepping started and at the last one, and the
+  growth [MiB] (a leak shows as growth that keeps climbing; the table lists every sample).
+Not part of CI (10 minutes by default).
+
+    .venv/bin/python bench/soak.py [--minutes 10] [--interval 30] [--sample 30] [--keep DIR]
+"""
+import argparse
+import os
+import pathlib
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+WIND_EMULATOR = ROOT / ".venv" / "bin" / "wind-emulator"
+PARK7 = ROOT / "config" / "scenarios" / "park7_fig7.yaml"
+H = 1.0 / 240.0
+DOMAIN = 140 + os.getpid() % 60       # away from the test sessions' 1-100 and the free domains run picks
+FAULT_BUSES = ("17", "16")
+
+
+def rss_mib(pid: int) -> float:
+    try:
+        for line in pathlib.Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return float("nan")
+
+
+def run_processes(params_file: str) -> dict:
+    """role -> pid of the run's grid, park and recorder processes."""
+    from wind_emulator.live import processes_with_argument
+    roles = {}
+    for pid, argv in processes_with_argument(params_file):
+        for role in ("grid_bus", "park", "recorder"):
+            if any(a.endswith(f"/{role}") for a in argv[:2]):
+                roles[role] = pid
+    return roles
+
+
+class FaultClient:
+    def __init__(self):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from grid_bus import qos
+        from wind_emulator_interfaces.msg import BusVoltages
+        from wind_emulator_interfaces.srv import ApplyFault
+        self.rclpy, self.ApplyFault = rclpy, ApplyFault
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=DOMAIN)
+        self.node = rclpy.create_node("soak_client", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.t_sim = None
+        self.node.create_subscription(BusVoltages, "/grid/bus_voltages", self._on_bus, qos.OUTPUT)
+        self.client = self.node.create_client(ApplyFault, "/grid/apply_fault", qos_profile=qos.SERVICES)
+        self.pending, self.answers = [], []
+
+    def _on_bus(self, m):
+        self.t_sim = m.stamp.sec + 1e-9 * m.stamp.nanosec
+
+    def spin(self, timeout_s):
+        self.executor.spin_once(timeout_sec=timeout_s)
+        for f in [f for f in self.pending if f.done()]:
+            self.answers.append(f.result())
+            self.pending.remove(f)
+
+    def fault(self, bus):
+        req = self.ApplyFault.Request(bus=bus, r_pu=0.0, x_pu=0.0, duration_s=5.0 / 60.0, at_time_s=-1.0,
+                                      requester="soak")
+        self.pending.append(self.client.call_async(req))
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.rclpy.try_shutdown(context=self.context)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--minutes", type=float, default=10.0)
+    ap.add_argument("--interval", type=float, default=30.0, help="sim seconds between faults")
+    ap.add_argument("--sample", type=float, default=30.0, help="wall seconds between RSS samples")
+    ap.add_argument("--keep", type=pathlib.Path, default=None, help="keep the bag and logs here")
+    args = ap.parse_args()
+    from wind_emulator.bag.coverage import step_coverage
+    from wind_emulator.bag.reader import BagReader
+    work = pathlib.Path(tempfile.mkdtemp(prefix="soak-"))
+    bag, run_dir = work / "bag", work / "run"
+    duration = args.minutes * 60.0
+    cmd = [str(WIND_EMULATOR), "run", str(PARK7), "--real-time-factor", "1", "--duration", f"{duration:g}",
+           "--record", str(bag), "--run-dir", str(run_dir), "--domain-id", str(DOMAIN)]
+    print("$ " + " ".join(cmd) + " &", flush=True)
+    env = dict(os.environ)
+    env.pop("_ROS_WHEELS_BOOTSTRAP_COMPLETE", None)
+    out = open(work / "run.out", "w")
+    proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=env, start_new_session=True)
+    client = FaultClient()
+    samples = []                     # (wall s since start, sim s, {role: RSS MiB})
+    asked = 0
+    try:
+        t0 = time.monotonic()
+        next_sample = 0.0
+        while proc.poll() is None:
+            client.spin(0.05)
+            if client.t_sim is None or not client.client.service_is_ready():
+                continue
+            if client.t_sim >= (asked + 1) * args.interval and client.t_sim < duration - 1.0:
+                client.fault(FAULT_BUSES[asked % 2])
+                asked += 1
+            now = time.monotonic() - t0
+            if now >= next_sample:
+                samples.append((now, client.t_sim, {r: rss_mib(p) for r, p in run_processes(str(run_dir / "params.yaml")).items()}))
+                print(f"  wall {now:6.0f} s  sim {client.t_sim:6.1f} s  RSS [MiB] " +
+                      "  ".join(f"{r} {v:.1f}" for r, v in sorted(samples[-1][2].items())), flush=True)
+                next_sample = now + args.sample
+        end = time.monotonic() + 5.0
+        while client.pending and time.monotonic() < end:
+            client.spin(0.05)
+    finally:
+        client.close()
+        if proc.poll() is None:
+            proc.kill()
+        proc.wait()
+        out.close()
+    text = (work / "run.out").read_text()
+    print(text.strip())
+    print(f"run exit status {proc.returncode}")
+    applied = [m for m in BagReader(bag).messages(["/grid/events"]) if m.message.requester == "soak"]
+    faults_in_bag = sum(m.message.kind == "apply_fault" for m in applied)
+    print(f"faults asked {asked}, answered {len(client.answers)} (success {sum(a.success for a in client.answers)}), "
+          f"apply_fault events from the client in the bag {faults_in_bag}")
+    coverage = step_coverage(bag)
+    lossy = {t: c.describe() for t, c in coverage.items() if c.missing.size}
+    n = round(duration / H) + 1
+    print("steps: " + ("no loss: every step 0 ... %d on each of %d topics" % (n - 1, len(coverage)) if not lossy
+                       and all(c.last_step == n - 1 for c in coverage.values()) else f"LOSS: {lossy}"))
+    first = next((s for s in samples if s[1] and s[1] > 1.0), samples[0] if samples else None)
+    if first and samples:
+        last = samples[-1]
+        for role in sorted(first[2]):
+            a, b = first[2][role], last[2].get(role, float("nan"))
+            print(f"RSS {role}: {a:.1f} MiB at sim {first[1]:.0f} s -> {b:.1f} MiB at sim {last[1]:.0f} s "
+                  f"(growth {b - a:+.1f} MiB)")
+    m = re.search(r"real-time factor ([0-9.]+), overruns (\d+)", text)
+    if m:
+        print(f"real-time factor {m.group(1)}, overruns {m.group(2)} of {n} steps ({100 * int(m.group(2)) / n:.2f} %)")
+    if args.keep:
+        shutil.copytree(work, args.keep, dirs_exist_ok=True)
+    shutil.rmtree(work, ignore_errors=True)
+    return 0 if proc.returncode == 0 and not lossy else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
