@@ -1032,3 +1032,35 @@ def test_a_stranger_on_the_domain_cannot_stop_step_or_rewrite_the_run(tmp_path):
     assert (600, "trip_branch", "T15-16a", "grid_bus") not in events(bag)
     assert "not from this run" in (tmp_path / "run" / "recorder.log").read_text()
     assert "not tagged with this run's key" in (tmp_path / "run" / "park.log").read_text()
+
+
+# ------------------------------------------------------------------ stalls
+
+def run_child_pid(run_dir, executable):
+    found = [pid for pid, argv in processes_with_argument(params_file(run_dir))
+             if any(a.endswith(executable) for a in argv[:2])]
+    assert len(found) == 1, found
+    return found[0]
+
+
+@pytest.mark.parametrize("stopped", ["grid", "park"])
+def test_a_3_s_stall_is_the_stalled_process_s_not_the_others(tmp_path, stopped):
+    """SIGSTOP for 3 s. Of the grid (as a VM stall stops every process): its own pause is not
+    counted against the devices, nothing is lost, exit 0. Of the park process: its devices are
+    declared lost after the 1 s timeout, with the cause, and the run finishes with status 3."""
+    run, bag = recorded_park7(tmp_path, 10.0)
+    try:
+        time.sleep(2.0)
+        pid = run_child_pid(tmp_path / "run", "/grid_bus/grid_bus" if stopped == "grid" else "/wind_emulator/park")
+        os.kill(pid, signal.SIGSTOP)
+        time.sleep(3.0)
+        os.kill(pid, signal.SIGCONT)
+        code = run.wait(RUN_TIMEOUT_S)
+    finally:
+        run.stop()
+    if stopped == "grid":
+        assert code == 0 and "finished 2400 steps" in run.output and "lost" not in run.output, run.output
+    else:
+        assert code == 3, run.output
+        assert re.search(r"devices lost at t = [\d.]+ s: wt01, .*wt07 \(no reply within 1 s: its process "
+                         r"\(PID \d+\) is stopped \(SIGSTOP", run.output), run.output

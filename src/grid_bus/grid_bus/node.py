@@ -46,6 +46,10 @@ RESEND_S = 0.5                   #: the first exchange is re-sent this often unt
 #: sample the shared-memory transport dropped is otherwise recovered only at the writer's next
 #: heartbeat, seconds later, and a large park was declared lost that way (measured: 1,000 devices)
 RESEND_LATE_S = 0.1
+#: longest gap between two looks at the replies that counts as the hosts' silence [s]: the loop looks
+#: every 20 ms; a longer gap means this process was not running (a VM or scheduler stall), and the
+#: replies that came meanwhile are waiting to be read, so the excess does not count against the hosts
+LISTEN_GAP_S = 0.1
 #: default bound of a hold for a recorder that writes nothing [s] (record_timeout_s)
 RECORD_TIMEOUT_S = 10.0
 
@@ -188,7 +192,8 @@ class GridBusNode(Node):
         for record_timeout_s fails the recording (record_failed)."""
         if self.progress_sub is None or self.recording_failed or (self.progress is None and k < self.window):
             return
-        t0 = time.monotonic()
+        t0 = before = time.monotonic()
+        quiet_s = 0.0                     # time the recorder had to report, while this process could listen
         held = False
         while True:
             p = self.progress
@@ -197,9 +202,11 @@ class GridBusNode(Node):
             if p is not None and self.recorded_step() >= k - self.window:
                 break
             now = time.monotonic()
+            quiet_s = 0.0 if self.progress_changed > before else quiet_s + min(now - before, LISTEN_GAP_S)
+            before = now
             if recorder_ended() or (p is not None and self.progress_sub.get_publisher_count() == 0):
                 return self.record_failed(k, "the recorder process ended (its log says why)")
-            if now - max(self.progress_changed, t0) > self.record_timeout_s:
+            if quiet_s > self.record_timeout_s:
                 return self.record_failed(k, f"the recorder wrote nothing for {self.record_timeout_s:g} s "
                                              f"(stalled at step {self.recorded_step() if p else -1})")
             if supervisor_gone():
@@ -487,10 +494,13 @@ class GridBusNode(Node):
         timeout_s = self.startup_s if ex.step == 0 else self.timeout_s
         self.step_pub.publish(msg)
         self.publish_solution(ex)                       # needs only the solution: overlaps the devices' step
-        last_send = t_send
+        last_send = before = t_send
+        silent_s = 0.0                    # how long the hosts had to answer, while this process could listen
         while self.waiting:
             now = time.monotonic()
-            if now - t_send > timeout_s:
+            silent_s += min(now - before, LISTEN_GAP_S)   # a pause of this process itself (a VM stall) is not theirs
+            before = now
+            if silent_s > timeout_s:
                 for h in self.hosts:
                     if h.name in self.waiting:
                         self.declare_lost(h, ex.step, f"no reply within {timeout_s:g} s: {self.silence_cause(h)}")

@@ -31,7 +31,10 @@ def add_arguments(p):
                         "per core after the grid's: 1 on a 2-core machine)")
     p.add_argument("--process-per-device", action="store_true", help="one OS process per device (default: park processes)")
     p.add_argument("--device-timeout", type=float, default=1.0, metavar="S",
-                   help="wall time in [0.01, 600] s after which a silent device process is declared lost (default 1 s)")
+                   help="wall time in [0.01, 600] s after which a silent device process is declared lost (default 1 s: "
+                        "28x the longest silence measured under 4 CPU hogs and a disk writer on a 2-core VM, 36 ms, "
+                        "bench/stall_sizes.py; a pause of the grid process itself, e.g. a VM stall, does not count, "
+                        "and a process that has ended is declared lost at once)")
     p.add_argument("--domain-id", type=int, default=None, metavar="N",
                    help="ROS domain of the run, in [0, 232] (default: ROS_DOMAIN_ID if set, else the lowest domain "
                         "no other run on this host holds); a domain another run holds is refused")
