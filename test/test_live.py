@@ -909,11 +909,16 @@ def test_a_domain_held_by_another_run_is_refused_before_anything_starts(tmp_path
 
 # ------------------------------------------------------------------ a recorder that stalls, dies, or fills the disk
 
-def recorder_pid(run_dir):
+def run_child_pid(run_dir, executable):
+    """PID of the one process of a run whose executable path ends with `executable`."""
     found = [pid for pid, argv in processes_with_argument(params_file(run_dir))
-             if any(a.endswith("/wind_emulator/recorder") for a in argv[:2])]
+             if any(a.endswith(executable) for a in argv[:2])]
     assert len(found) == 1, found
     return found[0]
+
+
+def recorder_pid(run_dir):
+    return run_child_pid(run_dir, "/wind_emulator/recorder")
 
 
 def recorded_park7(tmp_path, duration_s, *extra, bag=None):
@@ -1035,13 +1040,6 @@ def test_a_stranger_on_the_domain_cannot_stop_step_or_rewrite_the_run(tmp_path):
 
 
 # ------------------------------------------------------------------ stalls
-
-def run_child_pid(run_dir, executable):
-    found = [pid for pid, argv in processes_with_argument(params_file(run_dir))
-             if any(a.endswith(executable) for a in argv[:2])]
-    assert len(found) == 1, found
-    return found[0]
-
 
 @pytest.mark.parametrize("stopped", ["grid", "park"])
 def test_a_3_s_stall_is_the_stalled_process_s_not_the_others(tmp_path, stopped):
