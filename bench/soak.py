@@ -1,9 +1,18 @@
 """Soak: a long live park run at real time, recorded, with a fault from a ROS 2 client every 30 s.
 
-Runs `wind-emulator run config/scenarios/park7_fig7.yaml --real-time-factor 1 --duration S
---record BAG` (grid, park process, recorder) and, in this process, an rclpy client on the run's
-domain that calls /grid/apply_fault (bolted, 5 cycles) at the next step boundary every
---interval seconds of sim time, alternating buses 17 and 16. Every --sample seconds it reads the
+Runs `wind-emulator run SCENARIO --real-time-factor 1 --duration S --record BAG` (grid, park
+process, recorder) and, in this process, an rclpy client on the run's domain that calls
+/grid/apply_fault (bolted, 5 cycles) at bus 17, the park's bus, at the next step boundary every
+--interval seconds of sim time.
+
+SCENARIO is config/scenarios/park7_fig7.yaml without its own events, on a copy of its network
+whose four machines have the damping torque coefficient D = --machine-damping (default 5 pu;
+the data files have D = 0). The Fig. 7 system is the two-area system without PSS, whose
+inter-area mode is unstable at the park7 operating point (`wind-emulator eig`: 0.641 Hz,
+zeta = -0.010, growing as e^(0.040 t)): with D = 0 every fault's swing grows until G4 leaves
+synchronism (measured: 135 s into a run with faults every 30 s, live and offline alike, 134.98
+and 134.93 s), so no 10-minute run of it can stay in step. D = 3 gives zeta = +0.019, D = 5
++0.039. The soak tests the emulator (loss, memory), not that network. Every --sample seconds it reads the
 resident set size (VmRSS, /proc) of each process of the run. At the end it prints:
 - the grid's summary line (real-time factor, overruns, step latency) and `run`'s exit status;
 - faults asked / answered with success / found on /grid/events in the bag;
@@ -13,7 +22,7 @@ resident set size (VmRSS, /proc) of each process of the run. At the end it print
   growth [MiB] (a leak shows as growth that keeps climbing; the table lists every sample).
 Not part of CI (10 minutes by default).
 
-    .venv/bin/python bench/soak.py [--minutes 10] [--interval 30] [--sample 30] [--keep DIR]
+    .venv/bin/python bench/soak.py [--minutes 10] [--interval 30] [--sample 30] [--machine-damping 5] [--keep DIR]
 """
 import argparse
 import os
@@ -30,7 +39,35 @@ WIND_EMULATOR = ROOT / ".venv" / "bin" / "wind-emulator"
 PARK7 = ROOT / "config" / "scenarios" / "park7_fig7.yaml"
 H = 1.0 / 240.0
 DOMAIN = 140 + os.getpid() % 60       # away from the test sessions' 1-100 and the free domains run picks
-FAULT_BUSES = ("17", "16")
+FAULT_BUS = "17"
+
+
+def damped_network(work: pathlib.Path, damping: float) -> pathlib.Path:
+    """Copies of fig7_park7.yaml and the two files it builds on, the machines' d_pu set to damping."""
+    import re as _re
+    nets = ROOT / "config" / "networks"
+    out = work / "networks"
+    out.mkdir()
+    for name in ("fig7_park7.yaml", "fig7.yaml"):
+        (out / name).write_text((nets / name).read_text())
+    book = (nets / "two_area_book.yaml").read_text()
+    book, n = _re.subn(r"(?m)^  d_pu: 0\.0$", f"  d_pu: {damping!r}", book)
+    assert n == 1, "two_area_book.yaml: expected one 'd_pu: 0.0' in its machine definition"
+    (out / "two_area_book.yaml").write_text(book)
+    return out / "fig7_park7.yaml"
+
+
+def quiet_copy(base: pathlib.Path, path: pathlib.Path, network: pathlib.Path) -> pathlib.Path:
+    """`base` without its events, on `network`, its data paths made absolute, written to `path`."""
+    import yaml
+    doc = yaml.safe_load(base.read_text())
+    sc = doc["scenario"]
+    sc["network"] = str(network)
+    for d in sc["devices"]:
+        d["turbine"], d["generator"] = (str((base.parent / d[k]).resolve()) for k in ("turbine", "generator"))
+    sc["events"], sc["name"] = [], "park7_soak"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return path
 
 
 def rss_mib(pid: int) -> float:
@@ -97,6 +134,7 @@ def main():
     ap.add_argument("--minutes", type=float, default=10.0)
     ap.add_argument("--interval", type=float, default=30.0, help="sim seconds between faults")
     ap.add_argument("--sample", type=float, default=30.0, help="wall seconds between RSS samples")
+    ap.add_argument("--machine-damping", type=float, default=5.0, help="machines' D [pu] (see above)")
     ap.add_argument("--keep", type=pathlib.Path, default=None, help="keep the bag and logs here")
     args = ap.parse_args()
     from wind_emulator.bag.coverage import step_coverage
@@ -104,7 +142,8 @@ def main():
     work = pathlib.Path(tempfile.mkdtemp(prefix="soak-"))
     bag, run_dir = work / "bag", work / "run"
     duration = args.minutes * 60.0
-    cmd = [str(WIND_EMULATOR), "run", str(PARK7), "--real-time-factor", "1", "--duration", f"{duration:g}",
+    scenario = quiet_copy(PARK7, work / "park7_soak.yaml", damped_network(work, args.machine_damping))
+    cmd = [str(WIND_EMULATOR), "run", str(scenario), "--real-time-factor", "1", "--duration", f"{duration:g}",
            "--record", str(bag), "--run-dir", str(run_dir), "--domain-id", str(DOMAIN)]
     print("$ " + " ".join(cmd) + " &", flush=True)
     env = dict(os.environ)
@@ -122,7 +161,7 @@ def main():
             if client.t_sim is None or not client.client.service_is_ready():
                 continue
             if client.t_sim >= (asked + 1) * args.interval and client.t_sim < duration - 1.0:
-                client.fault(FAULT_BUSES[asked % 2])
+                client.fault(FAULT_BUS)
                 asked += 1
             now = time.monotonic() - t0
             if now >= next_sample:
@@ -149,8 +188,12 @@ def main():
     coverage = step_coverage(bag)
     lossy = {t: c.describe() for t, c in coverage.items() if c.missing.size}
     n = round(duration / H) + 1
-    print("steps: " + ("no loss: every step 0 ... %d on each of %d topics" % (n - 1, len(coverage)) if not lossy
-                       and all(c.last_step == n - 1 for c in coverage.values()) else f"LOSS: {lossy}"))
+    last = max((c.last_step for c in coverage.values()), default=-1)
+    if lossy:
+        print(f"steps: LOSS: {lossy}")
+    else:
+        print(f"steps: no loss: every step 0 ... {last} on each of {len(coverage)} topics"
+              + ("" if last == n - 1 else f" (the run ended at step {last} of {n - 1})"))
     first = next((s for s in samples if s[1] and s[1] > 1.0), samples[0] if samples else None)
     if first and samples:
         last = samples[-1]
@@ -164,7 +207,7 @@ def main():
     if args.keep:
         shutil.copytree(work, args.keep, dirs_exist_ok=True)
     shutil.rmtree(work, ignore_errors=True)
-    return 0 if proc.returncode == 0 and not lossy else 1
+    return 0 if proc.returncode == 0 and not lossy and last == n - 1 else 1
 
 
 if __name__ == "__main__":
