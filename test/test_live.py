@@ -950,7 +950,7 @@ def test_a_recorder_stalled_for_3_s_loses_no_step(tmp_path):
     assert set(coverage) == {"/clock", "/grid/branch_flows", "/grid/bus_voltages", "/grid/machines", "/park/states"}
     for c in coverage.values():
         assert c.last_step == 2400 and c.missing.size == 0, c.describe()
-    assert "recorded: every step (0 ... 2400) on every output topic" in run.output
+    assert "recorded: 2401 of 2401 steps (0 ... 2400) on every output topic" in run.output
 
 
 def test_a_killed_recorder_stops_the_run_with_status_4_and_a_readable_bag(tmp_path):

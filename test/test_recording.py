@@ -327,7 +327,7 @@ def test_live_bag_opens_in_rosbags_and_mcap_ros2_with_the_counts_of_metadata(env
     from wind_emulator.bag.reader import has_footer
     code, output, bag = run_to_end(EXAMPLE1_SHORT, tmp_path, env, "--real-time-factor", "0")
     assert code == 0, output
-    assert "recorded: every step (0 ... 480) on every output topic (3 topics)" in output, output
+    assert "recorded: 481 of 481 steps (0 ... 480) on every output topic (3 topics)" in output, output
     assert has_footer(mcap_path(bag))
     counts = metadata_counts(bag)
     by_rosbags, by_mcap = rosbags_messages(bag), mcap_ros2_messages(bag)

@@ -117,4 +117,4 @@ def recording_report(bag_dir) -> str:
     last = max((c.last_step for c in coverage.values()), default=-1)
     if last < 0:
         return "warning: the bag holds no step (the run never stepped, or nothing was recorded)"
-    return f"recorded: every step (0 ... {last}) on every output topic ({len(coverage)} topics)"
+    return f"recorded: {last + 1} of {last + 1} steps (0 ... {last}) on every output topic ({len(coverage)} topics)"
