@@ -30,6 +30,7 @@ from std_msgs.msg import String
 from grid_bus import messages as gm
 from grid_bus import qos, run_key
 from grid_bus.grid_half import EventError, GridHalf
+from grid_bus.latency import LatencyStats
 from grid_bus.lockstep import DEVICE_EVENT_KINDS, DEVICE_HOSTS_TOPIC, LockstepDriver, TimedEvent, name_list
 from grid_bus.network.case import load_case
 from grid_bus.network.power_flow import SolveError
@@ -159,7 +160,7 @@ class GridBusNode(Node):
         self.grid = None
         self.lost = []
         self.lost_hosts = []           # (Host, step, cause) of each host declared lost
-        self.latencies = []
+        self.latencies = LatencyStats()
         self.overruns = 0
         self.state = "starting"
 
@@ -250,13 +251,13 @@ class GridBusNode(Node):
         self.event_pub.publish(gm.grid_event(step * self.h, step, kind, target, description, requester, self.key))
 
     def status(self, message=""):
-        lat = np.array(self.latencies) * 1e3 if self.latencies else np.zeros(1)
+        lat = self.latencies
         wall = time.monotonic() - self.t_start if hasattr(self, "t_start") else 0.0
         self.status_pub.publish(GridStatus(
             stamp=gm.stamp(self.k * self.h), step=self.k, state=self.state,
             real_time_factor=(self.k * self.h / wall) if wall > 0 else 0.0, overruns=self.overruns,
-            latency_median_ms=float(np.median(lat)), latency_p99_ms=float(np.percentile(lat, 99)),
-            latency_max_ms=float(lat.max()), devices_lost=list(self.lost), message=message,
+            latency_median_ms=lat.percentile_s(50) * 1e3, latency_p99_ms=lat.percentile_s(99) * 1e3,
+            latency_max_ms=lat.max_s * 1e3, devices_lost=list(self.lost), message=message,
             run_tag=run_key.status_tag(self.key, self.state, self.k, message)))
 
     # ------------------------------------------------------------------ start-up
@@ -576,7 +577,7 @@ class GridBusNode(Node):
                 return f"failed at t = {k * self.h:.4f} s: {err}"
             # step latency (architecture 3): first exchange sent -> last reply received
             latency = self.last_reply - self.first_send
-            self.latencies.append(latency)
+            self.latencies.add(latency)
             if latency > budget:
                 self.overruns += 1
             self.clock_pub.publish(Clock(clock=gm.stamp(k * self.h)))
@@ -604,12 +605,13 @@ class GridBusNode(Node):
                         for h, k, cause in self.lost_hosts))
 
     def summary(self, message):
-        lat = np.array(self.latencies) * 1e3 if self.latencies else np.zeros(1)
+        lat = self.latencies
         wall = time.monotonic() - getattr(self, "t_start", time.monotonic())
         held = f"; held {self.holds} times for the recorder (longest {self.held_s:.3f} s)" if self.holds else ""
         failed = f"; {self.recording_failed}" if self.recording_failed and self.recording_failed not in message else ""
         return (f"{message}; real-time factor {self.k * self.h / wall if wall > 0 else 0:.3g}, overruns {self.overruns}, "
-                f"step latency median {np.median(lat):.3f} ms, p99 {np.percentile(lat, 99):.3f} ms, max {lat.max():.3f} ms"
+                f"step latency median {lat.percentile_s(50) * 1e3:.3f} ms, p99 {lat.percentile_s(99) * 1e3:.3f} ms, "
+                f"max {lat.max_s * 1e3:.3f} ms"
                 f"{held}{failed}")
 
 
