@@ -1015,6 +1015,9 @@ def test_a_stranger_on_the_domain_cannot_stop_step_or_rewrite_the_run(tmp_path):
         forged_events = node.create_publisher(GridEvent, "/grid/events", qos.LATCHED_EVENTS)
         steps = node.create_publisher(StepCommand, "/grid/step", qos.LOCKSTEP)
         client.spin_until(lambda: client.last_bus_ns is not None and client.last_bus_ns > 2e9, STARTUP_S, "sim time 2 s")
+        # /grid/step is volatile: a sample published before the park matches this publisher never reaches it
+        client.spin_until(lambda: steps.get_subscription_count() >= 1 and status.get_subscription_count() >= 1,
+                          STARTUP_S, "the park and the recorder to match the forged publishers")
         for _ in range(20):
             status.publish(GridStatus(state="finished", step=5, message="forged"))
             forged_events.publish(GridEvent(step=600, kind="trip_branch", target="T15-16a", description="forged",

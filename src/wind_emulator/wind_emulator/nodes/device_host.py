@@ -262,11 +262,6 @@ class DeviceHost:
 
     # ------------------------------------------------------------ the exchange
     def _on_step(self, msg: StepCommand):
-        if self._last is not None and self._last[:2] == (msg.step, msg.stage):
-            self.sources_pub.publish(self._last[2])           # a re-sent exchange: answer it again
-            return
-        if self.offset is None:
-            return                                            # not committed: not part of this run
         if not run_key.genuine(self.key, run_key.step_tag(self.key, msg.step, msg.stage, msg.integrate), msg.run_tag):
             self.refused_steps += 1
             if self.refused_steps in (1, 10, 100, 1000):
@@ -274,6 +269,11 @@ class DeviceHost:
                     f"host {self.name}: ignored {self.refused_steps} /grid/step message(s) not tagged with this "
                     f"run's key (step {msg.step}, stage {msg.stage}): not from this run's grid")
             return
+        if self._last is not None and self._last[:2] == (msg.step, msg.stage):
+            self.sources_pub.publish(self._last[2])           # a re-sent exchange: answer it again
+            return
+        if self.offset is None:
+            return                                            # not committed: not part of this run
         if msg.step != self.half.step:
             if not self._out_of_step:
                 self._out_of_step = True
