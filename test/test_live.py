@@ -917,8 +917,13 @@ def run_child_pid(run_dir, executable):
     return found[0]
 
 
-def recorder_pid(run_dir):
-    return run_child_pid(run_dir, "/wind_emulator/recorder")
+def stall_3_s(run_dir, executable):
+    """SIGSTOP, 3 s, SIGCONT of the run's process `executable`, 2 s into the run."""
+    time.sleep(2.0)
+    pid = run_child_pid(run_dir, executable)
+    os.kill(pid, signal.SIGSTOP)
+    time.sleep(3.0)
+    os.kill(pid, signal.SIGCONT)
 
 
 def recorded_park7(tmp_path, duration_s, *extra, bag=None):
@@ -936,11 +941,7 @@ def test_a_recorder_stalled_for_3_s_loses_no_step(tmp_path):
     from wind_emulator.bag.coverage import step_coverage
     run, bag = recorded_park7(tmp_path, 10.0)
     try:
-        time.sleep(2.0)
-        pid = recorder_pid(tmp_path / "run")
-        os.kill(pid, signal.SIGSTOP)
-        time.sleep(3.0)
-        os.kill(pid, signal.SIGCONT)
+        stall_3_s(tmp_path / "run", "/wind_emulator/recorder")
         code = run.wait(RUN_TIMEOUT_S)
     finally:
         run.stop()
@@ -959,7 +960,7 @@ def test_a_killed_recorder_stops_the_run_with_status_4_and_a_readable_bag(tmp_pa
     run, bag = recorded_park7(tmp_path, 60.0)
     try:
         time.sleep(2.0)
-        os.kill(recorder_pid(tmp_path / "run"), signal.SIGKILL)
+        os.kill(run_child_pid(tmp_path / "run", "/wind_emulator/recorder"), signal.SIGKILL)
         t_kill = time.monotonic()
         code = run.wait(RUN_TIMEOUT_S)
         stopped_after_s = time.monotonic() - t_kill
@@ -1051,11 +1052,7 @@ def test_a_3_s_stall_is_the_stalled_process_s_not_the_others(tmp_path, stopped):
     declared lost after the 1 s timeout, with the cause, and the run finishes with status 3."""
     run, bag = recorded_park7(tmp_path, 10.0)
     try:
-        time.sleep(2.0)
-        pid = run_child_pid(tmp_path / "run", "/grid_bus/grid_bus" if stopped == "grid" else "/wind_emulator/park")
-        os.kill(pid, signal.SIGSTOP)
-        time.sleep(3.0)
-        os.kill(pid, signal.SIGCONT)
+        stall_3_s(tmp_path / "run", "/grid_bus/grid_bus" if stopped == "grid" else "/wind_emulator/park")
         code = run.wait(RUN_TIMEOUT_S)
     finally:
         run.stop()

@@ -120,6 +120,7 @@ class GridBusNode(Node):
         if self.on_record_failure not in ("stop", "continue"):
             raise ValueError(f"grid_bus: parameter on_record_failure = {self.on_record_failure!r}; allowed: stop, continue")
         self.progress = None              # the last RecorderProgress
+        self.recorded = -1                # recorded_step() of it (kept with it: the per-step check reads this)
         self.progress_changed = 0.0       # monotonic time its steps last moved
         self.recording_failed = None      # why, once recording failed
         self.holds, self.held_s = 0, 0.0  # steps held for the recorder, longest hold [s]
@@ -158,7 +159,6 @@ class GridBusNode(Node):
             self.create_service(kind, name, handler, qos_profile=qos.SERVICES)
         self.k = 0                     # the step being exchanged; requests act from k + 1 on
         self.grid = None
-        self.lost = []
         self.lost_hosts = []           # (Host, step, cause) of each host declared lost
         self.latencies = LatencyStats()
         self.overruns = 0
@@ -180,10 +180,18 @@ class GridBusNode(Node):
         if self.progress is None or list(msg.last_step) != list(self.progress.last_step):
             self.progress_changed = time.monotonic()
         self.progress = msg
+        self.recorded = self.recorded_step()
+
+    @property
+    def lost(self) -> list:
+        """Devices declared lost, in the order they were."""
+        return [d for h, _, _ in self.lost_hosts for d in h.devices]
 
     # ------------------------------------------------------------------ the recorder
     def recorded_step(self) -> int:
         """The step every recorded topic has reached (the states of hosts declared lost left out)."""
+        if self.progress is None:
+            return -1
         lost = {f"/{h.name}/states" for h in self.hosts if h.lost}
         return min((k for t, k in zip(self.progress.topics, self.progress.last_step) if t not in lost), default=-1)
 
@@ -191,8 +199,10 @@ class GridBusNode(Node):
         """Back-pressure: before step k, wait until the recorder has written step k - window
         (grid_bus.qos: then no history overflows); a recorder that fails, ends or writes nothing
         for record_timeout_s fails the recording (record_failed)."""
-        if self.progress_sub is None or self.recording_failed or (self.progress is None and k < self.window):
+        if self.progress_sub is None or self.recording_failed:
             return
+        if k - self.window <= self.recorded and (self.progress is None or self.progress.state != "failed"):
+            return                                    # the common case: two comparisons a step
         t0 = before = time.monotonic()
         quiet_s = 0.0                     # time the recorder had to report, while this process could listen
         held = False
@@ -200,7 +210,7 @@ class GridBusNode(Node):
             p = self.progress
             if p is not None and p.state == "failed":
                 return self.record_failed(k, f"the recorder could not write: {p.message}")
-            if p is not None and self.recorded_step() >= k - self.window:
+            if p is not None and self.recorded >= k - self.window:
                 break
             now = time.monotonic()
             quiet_s = 0.0 if self.progress_changed > before else quiet_s + min(now - before, LISTEN_GAP_S)
@@ -209,7 +219,7 @@ class GridBusNode(Node):
                 return self.record_failed(k, "the recorder process ended (its log says why)")
             if quiet_s > self.record_timeout_s:
                 return self.record_failed(k, f"the recorder wrote nothing for {self.record_timeout_s:g} s "
-                                             f"(stalled at step {self.recorded_step() if p else -1})")
+                                             f"(stalled at step {self.recorded})")
             if supervisor_gone():
                 raise RunFailed("the wind-emulator run that started this process is gone")
             held = True
@@ -535,9 +545,9 @@ class GridBusNode(Node):
     def declare_lost(self, host, step, cause):
         host.lost = True
         self.lost_hosts.append((host, step, cause))
+        self.recorded = self.recorded_step()          # its states are no longer waited for
         for name in host.devices:
             self.grid.apply("trip_device", name)
-            self.lost.append(name)
             text = (f"device {name} did not answer step {step} (t = {step * self.h:.4f} s; host {host.name}): "
                     f"{cause}; declared lost and tripped")
             self.get_logger().warning(text)

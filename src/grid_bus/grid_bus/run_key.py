@@ -8,8 +8,9 @@ host every GridEvent, with the first TAG_BYTES of HMAC-SHA256 over the message's
 device hosts act only on tagged steps, and the recorder records and acts on tagged statuses and
 events only. A tag covers what a receiver acts on (a step's index, stage and integrate flag: a
 host computes each (step, stage) once and answers a repeat from its cache; a status's state, step
-and message; an event's every text field), not a step's voltage arrays, so tagging costs about
-2 us per message. Processes started without the variable neither tag nor check.
+and message; an event's every text field), not a step's voltage arrays, so a tag costs a few
+microseconds (measured: 3.4 us for a step, 4.6 us for an event; one tag and one check per
+exchange is under 0.2 % of h = 1/240 s). Processes started without the variable neither tag nor check.
 """
 import hashlib
 import hmac

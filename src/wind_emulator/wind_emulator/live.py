@@ -20,10 +20,8 @@ import yaml
 from ament_index_python.packages import get_package_prefix
 
 from grid_bus import run_key
-from grid_bus.run_key import RUN_KEY_ENV
 from grid_bus.supervision import RECORDER_ENDED_SIGNAL, SUPERVISOR_ENV
 from wind_emulator import domain
-from wind_emulator.domain import DISCOVERY_RANGES
 from wind_emulator.events import expand_events
 from wind_emulator.run_bag import resolved_parameters
 
@@ -221,10 +219,10 @@ def ros_environment(claim, discovery_range=None) -> dict:
     """What a run's processes need on top of the environment: the claimed domain, the discovery
     range (default: ROS_AUTOMATIC_DISCOVERY_RANGE if set, else this host only) and a fresh run key
     (grid_bus.run_key: its processes act only on control messages tagged with it)."""
-    rng = DISCOVERY_RANGES[discovery_range] if discovery_range else \
-        os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") or DISCOVERY_RANGES["localhost"]
+    rng = domain.DISCOVERY_RANGES[discovery_range] if discovery_range else \
+        os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") or domain.DISCOVERY_RANGES["localhost"]
     return {"ROS_DOMAIN_ID": str(claim.domain_id), "ROS_AUTOMATIC_DISCOVERY_RANGE": rng,
-            RUN_KEY_ENV: run_key.new_key()}
+            run_key.RUN_KEY_ENV: run_key.new_key()}
 
 
 def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_s=None,

@@ -26,6 +26,7 @@ from .metadata import (
     write_metadata,
 )
 from .reader import McapScanner, find_mcap_file
+from .writer import RESERVE_FILE
 
 
 @dataclass(frozen=True)
@@ -43,9 +44,9 @@ class ReindexResult:
 REWRITE_MARGIN_BYTES = 1 << 20
 
 
-def _survey(path: Path, file_name: str | None = None) -> tuple[McapScanner, dict]:
+def _survey(path: Path, file_name: str) -> tuple[McapScanner, dict]:
     """Scan ``path``; returns the scanner (for its end state) and the bag information (of a
-    file named file_name, default path's name)."""
+    file named file_name)."""
     scanner = McapScanner(path)
     schemas: dict[int, str] = {}
     channels: dict[int, Channel] = {}
@@ -73,13 +74,13 @@ def _survey(path: Path, file_name: str | None = None) -> tuple[McapScanner, dict
                     channel.topic, schemas.get(channel.schema_id, ""), channel.metadata)
             except BagError as err:
                 raise BagError(f"{path}: {err}") from None
-    information = bag_information(file_name or path.name, list(topics.values()), counts, start_ns, end_ns)
+    information = bag_information(file_name, list(topics.values()), counts, start_ns, end_ns)
     return scanner, information
 
 
-def _rewrite(path: Path, information: dict, target: Path | None = None) -> None:
-    """Rewrite ``path`` (or write ``target``) with everything it holds and a summary section."""
-    temporary = (target or path).with_name(f".{(target or path).name}.reindex.tmp")
+def _rewrite(path: Path, information: dict, target: Path) -> None:
+    """Write ``target`` (``path`` itself, or a new file) with everything ``path`` holds and a summary section."""
+    temporary = target.with_name(f".{target.name}.reindex.tmp")
     writer = McapFileWriter(temporary, DEFAULT_CHUNK_SIZE)
     try:
         schema_ids: dict[int, int] = {}
@@ -100,7 +101,7 @@ def _rewrite(path: Path, information: dict, target: Path | None = None) -> None:
         writer.add_metadata(ROSBAG2_RECORD, {
             "serialized_metadata": dump_information(information), "ROS_DISTRO": ROS_DISTRO})
         writer.finish()
-        os.replace(temporary, target or path)
+        os.replace(temporary, target)
     except BaseException:
         writer.close()
         temporary.unlink(missing_ok=True)
@@ -120,29 +121,22 @@ def reindex(bag_dir, output=None) -> ReindexResult:
     """Rebuild ``bag_dir/metadata.yaml`` exactly from the MCAP file (repairing it if cut short);
     output: write the repaired bag (MCAP file and metadata.yaml) into this new directory instead.
     """
-    from .writer import RESERVE_FILE
     bag_dir = Path(bag_dir)
     path = find_mcap_file(bag_dir)
     (bag_dir / RESERVE_FILE).unlink(missing_ok=True)      # a killed recorder's reserve: room to repair
-    target = None
+    dest_dir, target = bag_dir, path
     if output is not None:
-        output = Path(output)
-        if output.exists() and (not output.is_dir() or any(output.iterdir())):
-            raise BagError(f"--output {output}: exists and is not an empty directory; a bag is never overwritten")
-        output.mkdir(parents=True, exist_ok=True)
-        target = output / f"{output.resolve().name}_0.mcap"
-    scanner, information = _survey(path, target.name if target else None)
+        dest_dir = Path(output)
+        if dest_dir.exists() and (not dest_dir.is_dir() or any(dest_dir.iterdir())):
+            raise BagError(f"--output {dest_dir}: exists and is not an empty directory; a bag is never overwritten")
+        dest_dir.mkdir(parents=True, exist_ok=True)
+        target = dest_dir / f"{dest_dir.resolve().name}_0.mcap"
+    scanner, information = _survey(path, target.name)
     dropped = path.stat().st_size - scanner.end_offset if not scanner.complete else 0
-    if target is not None:
+    rewrite = output is not None or not scanner.complete
+    if rewrite:
         _check_room(target, scanner.end_offset + REWRITE_MARGIN_BYTES, bag_dir)
         _rewrite(path, information, target)
-        write_metadata(output, information)
-        return ReindexResult(mcap_path=target, information=information, repaired=True,
-                             stop_reason=scanner.stop_reason, dropped_bytes=dropped)
-    if not scanner.complete:
-        _check_room(path, scanner.end_offset + REWRITE_MARGIN_BYTES, bag_dir)
-        _rewrite(path, information)
-    write_metadata(bag_dir, information)
-    return ReindexResult(mcap_path=path, information=information,
-                         repaired=not scanner.complete, stop_reason=scanner.stop_reason,
-                         dropped_bytes=dropped)
+    write_metadata(dest_dir, information)
+    return ReindexResult(mcap_path=target, information=information, repaired=rewrite,
+                         stop_reason=scanner.stop_reason, dropped_bytes=dropped)

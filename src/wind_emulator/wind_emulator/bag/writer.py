@@ -154,9 +154,10 @@ class BagWriter:
             raise BagError(f"{self.bag_dir}: no room for the {size} bytes held back to close the bag "
                            f"on a full disk ({err.strerror})") from None
 
-    def _write_failed(self, reason: str):
+    def _write_failed(self, err: Exception):
         """A write found no room (or failed): drop the chunk in progress, give the reserve back,
         write metadata.yaml of what the file holds, and raise BagError saying so."""
+        reason = getattr(err, "strerror", None) or str(err)
         if self.failure is None:
             dropped = self._mcap.discard_chunk()
             self.lost_messages += dropped
@@ -227,7 +228,7 @@ class BagWriter:
             self._mcap.add_message(channel_id, log_time_ns, cdr,
                                    log_time_ns if publish_time_ns is None else publish_time_ns)
         except OSError as err:
-            self._write_failed(err.strerror or str(err))
+            self._write_failed(err)
         if time.monotonic() >= self._next_metadata_s:
             self.flush_metadata()
 
@@ -298,7 +299,7 @@ class BagWriter:
                 self._mcap.add_records(block[a:b].tobytes(), ids, log_ns[a:b], offsets, starts)
             except OSError as err:
                 self.lost_messages += (n - b) * len(ids)
-                self._write_failed(err.strerror or str(err))
+                self._write_failed(err)
         if time.monotonic() >= self._next_metadata_s:
             self.flush_metadata()
 
@@ -341,10 +342,8 @@ class BagWriter:
             try:
                 self._mcap.flush_chunk()
                 write_metadata(self.bag_dir, self._information())
-            except OSError as err:
-                self._write_failed(err.strerror or str(err))
-            except BagError as err:
-                self._write_failed(str(err))
+            except (OSError, BagError) as err:
+                self._write_failed(err)
         # describing a bag costs a fraction of a millisecond per topic: past TOPICS_PER_INTERVAL topics the period
         # grows with their number, so that rewriting metadata.yaml stays a small part of the time
         stretch = max(1.0, len(self._topics) / TOPICS_PER_INTERVAL)

@@ -26,6 +26,7 @@ from rclpy.node import Node
 
 from grid_bus import qos, run_key
 from grid_bus.lockstep import DEVICE_HOSTS_TOPIC
+from grid_bus.messages import grid_event
 from wind_emulator import messages as dm
 from wind_emulator.coupling.device_half import DeviceHalf, StepInput
 from wind_emulator.model import wind_generator as wg
@@ -236,8 +237,9 @@ class DeviceHost:
         step at or after at_time_s; log it on /grid/events."""
         if self.h is None:
             return _fail(resp, f"{kind} {node.device}: the run has not started (no step received yet)")
-        if self.half.step > 0 and run_key.requester_refusal(requester):   # the grid forwards scenario events at step 0
-            return _fail(resp, f"{kind} {node.device}: {run_key.requester_refusal(requester)}")
+        refusal = run_key.requester_refusal(requester)
+        if refusal and self.half.step > 0:                  # the grid forwards scenario events at step 0
+            return _fail(resp, f"{kind} {node.device}: {refusal}")
         k_next = self.half.step
         if not math.isfinite(at_time_s):
             return _fail(resp, f"{kind} {node.device}: at_time_s = {at_time_s} is not a number")
@@ -253,10 +255,7 @@ class DeviceHost:
                                f"{self.last_step * self.h:.6g} s")
         do(k)
         t = k * self.h
-        requester = requester or "unknown"
-        self.event_pub.publish(GridEvent(stamp=dm.stamp(t), step=k, kind=kind, target=node.device,
-                                         description=description, requester=requester,
-                                         run_tag=run_key.event_tag(self.key, k, kind, node.device, description, requester)))
+        self.event_pub.publish(grid_event(t, k, kind, node.device, description, requester or "unknown", self.key))
         resp.success, resp.message, resp.applied_at_s = True, f"{description} at t = {t:.6g} s", t
         return resp
 

@@ -61,7 +61,6 @@ LATCHED_DEPTH = 1000  #: reader depth of transient-local topics (every event of 
 FAILED_EXIT = 4       #: exit status when writing failed (as `wind-emulator run`'s for a failed recording)
 DEVICE_STATE = "wind_emulator_interfaces/msg/DeviceState"
 DEVICE_STATES = "wind_emulator_interfaces/msg/DeviceStates"
-BUS_VOLTAGES = "wind_emulator_interfaces/msg/BusVoltages"
 
 
 def _message_class(type_name):
@@ -161,7 +160,6 @@ class RecorderNode(Node):
         self.steps = {}               # topic -> TopicProgress, for the topics whose messages carry a step
         self.written = {}             # topic -> stage-0 steps in the chunks written to the file
         self.reported = None
-        self.failure = None           # why writing stopped (BagWriter.failure), else None
         self.dropped = 0              # messages received after writing stopped
         self.key = run_key.from_environment()   # record and act on this run's control messages only
         self.refused = 0              # control messages refused (not tagged with the run key)
@@ -174,7 +172,6 @@ class RecorderNode(Node):
         self.events = []              # RecordedEvent, in the order received
         self.last_state = {}          # device -> step of its last stage-0 DeviceState
         self.host_last_state = {}     # /<host>/states -> (its devices, step of its last stage-0 message)
-        self.last_step = -1           # largest step of any DeviceState or BusVoltages
         self.final = None             # (state, step, message) of a final /grid/status
         self.ended_at = None          # monotonic time of the final status
         self.end_written = None       # (number of events, final) the end record was written with
@@ -223,23 +220,24 @@ class RecorderNode(Node):
                 self.get_logger().info(f"ready: {text}")
 
     def _callback(self, topic: str, type_name: str):
-        """The subscription callback of one topic: write the raw message, then note what the
-        progress reports and the end record need (steps, events, the final status)."""
+        """The subscription callback of one topic: read its step once, note what the progress
+        reports and the end record need (steps, events, the final status), write the raw message."""
         write = self.bag.write_raw
         note = self._noter(topic, type_name)
         step_of = self._step_reader(type_name)
         steps = None
-        if step_of is not None:
+        if step_of is not None and type_name != DEVICE_STATE:   # /<device>/state: a decimated copy, not every step
             steps = self.steps[topic] = TopicProgress()
 
         def callback(raw: bytes):
-            if note is not None and note(raw) is False:
+            step, stage = step_of(raw) if step_of is not None else (-1, 0)
+            if note is not None and note(raw, step, stage) is False:
                 return                         # a forged control message: neither recorded nor acted on
-            if self.failure is not None:       # (events and the final status count even when not written)
-                self.dropped += 1
-                return
             if steps is not None:
-                steps.add(*step_of(raw))       # before writing: a chunk written by this call includes it
+                steps.add(step, stage)         # before writing: a chunk written by this call includes it
+            if self.failure is not None:       # (what arrives still counts for the end record, but only
+                self.dropped += 1              # the chunks written before the failure are in the file)
+                return
             try:
                 write(topic, raw, time.time_ns())
             except BagError as err:
@@ -249,9 +247,8 @@ class RecorderNode(Node):
         return callback
 
     def _step_reader(self, type_name):
-        """raw -> (step, stage) for the types whose messages carry a step (the per-device
-        /<device>/state, a decimated copy, excepted: it is not a record of every step)."""
-        if type_name in coverage.STAMPED and type_name != DEVICE_STATE:
+        """raw -> (step, stage) for the types whose messages carry a step."""
+        if type_name in coverage.STAMPED:
             return lambda raw: provenance.stamp_step_stage(raw)[1:]
         if type_name in coverage.HEADED:
             return lambda raw: provenance.header_step_stage(raw)[1:]
@@ -259,33 +256,32 @@ class RecorderNode(Node):
             return lambda raw: (round(provenance.stamp_ns(raw) * 1e-9 / self.h), 0)
         return None
 
+    @property
+    def last_step(self) -> int:
+        """The largest step received on any topic (-1: none)."""
+        return max([p.last_step for p in self.steps.values()] + list(self.last_state.values()), default=-1)
+
     def _noter(self, topic, type_name):
+        """A function (raw, step, stage) noting what the end record needs from this topic (None:
+        nothing); it returns False for a control message not from this run (not recorded)."""
         if type_name == DEVICE_STATE:
             device = topic.strip("/").rsplit("/", 1)[0].rsplit("/", 1)[-1]
 
-            def state(raw: bytes):
-                _, step, stage = provenance.stamp_step_stage(raw)
-                self.last_step = max(self.last_step, step)
+            def state(raw, step, stage):
                 if stage == 0:
                     self.last_state[device] = step
             return state
         if type_name == DEVICE_STATES:
             names = []
 
-            def states(raw: bytes):
+            def states(raw, step, stage):
                 if not names:                          # a host's device order is fixed: read it once
                     names.extend(deserialize_message(raw, DeviceStates).devices)
-                _, step, stage = provenance.header_step_stage(raw)
-                self.last_step = max(self.last_step, step)
                 if stage == 0:
                     self.host_last_state[topic] = (names, step)
             return states
-        if type_name == BUS_VOLTAGES:
-            def bus(raw: bytes):
-                self.last_step = max(self.last_step, provenance.stamp_step_stage(raw)[1])
-            return bus
         if topic == "/grid/events":
-            def event(raw: bytes):
+            def event(raw, _step, _stage):
                 m = deserialize_message(raw, GridEvent)
                 tag = run_key.event_tag(self.key, m.step, m.kind, m.target, m.description, m.requester)
                 if not run_key.genuine(self.key, tag, m.run_tag):
@@ -294,7 +290,7 @@ class RecorderNode(Node):
                                                             m.description, m.requester))
             return event
         if topic == "/grid/status":
-            def status(raw: bytes):
+            def status(raw, _step, _stage):
                 m = deserialize_message(raw, GridStatus)
                 if not run_key.genuine(self.key, run_key.status_tag(self.key, m.state, m.step, m.message), m.run_tag):
                     return self.refuse(topic, f"state {m.state!r} at step {m.step}")
@@ -303,6 +299,11 @@ class RecorderNode(Node):
                     self.ended_at = time.monotonic()
             return status
         return None
+
+    @property
+    def failure(self):
+        """Why writing stopped (BagWriter.failure), else None."""
+        return self.bag.failure
 
     def refuse(self, topic, what) -> bool:
         """A control message not tagged with this run's key (grid_bus.run_key): not recorded, not
@@ -317,7 +318,6 @@ class RecorderNode(Node):
     def fail(self, reason: str):
         """Writing failed (a full disk): stop writing, say so once, and report it at once on
         /recorder/progress (a grid holding for this recorder stops the run, or goes on)."""
-        self.failure = reason
         self.dropped += 1
         self.get_logger().error(f"recording failed: {reason}")
         self.report_progress(force=True)
