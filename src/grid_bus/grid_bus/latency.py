@@ -1,5 +1,5 @@
 """Step-latency statistics in constant memory: a run of any length keeps a fixed histogram, not
-one number per step (a list of floats grew the grid process by about 0.5 MiB a minute at
+one number per step (a list of floats grew the grid process by about 0.9 MiB a minute at
 h = 1/240 s, measured with bench/soak.py).
 
 Bins are logarithmic, BINS_PER_DECADE per decade from 1 us to 1000 s, so a median or a 99th
