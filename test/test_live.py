@@ -640,8 +640,10 @@ def test_use_sim_time_node_follows_clock(service_run):
 
 def test_clear_after_the_automatic_clearing_is_refused_and_the_run_goes_on(tmp_path):
     from wind_emulator_interfaces import srv
+    # the client may discover the services only a few seconds into the run on a loaded machine
+    # (a CI run first heard the grid at t = 2.1 s), so the run leaves room for t + 1 s after that
     scenario = derived_scenario(EXAMPLE1, tmp_path / "example1_quiet.yaml", name="example1_quiet",
-                                duration_s=3.0, events=[])
+                                duration_s=8.0, events=[])
     run = Background([WIND_EMULATOR, "run", scenario, "--real-time-factor", "1", "--run-dir", tmp_path / "run"],
                      tmp_path / "run")
     client = Client()
