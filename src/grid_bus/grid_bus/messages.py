@@ -12,6 +12,10 @@ from wind_emulator_interfaces.msg import BranchFlows, BusVoltages, GridEvent, Ma
 
 from grid_bus.network.case import SYSTEM_MVA
 
+#: GridStatus states that end a run (a recorder closes its bag, device hosts end their process);
+#: "stopped": the grid was interrupted (Ctrl-C, SIGTERM from `wind-emulator run`)
+FINAL_STATES = ("finished", "unstable", "failed", "stopped")
+
 
 def f64(values) -> array.array:
     """A float64[] field value from an ndarray: array('d') is what rclpy stores and assigns

@@ -22,6 +22,7 @@ import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.signals import SignalHandlerOptions
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -626,7 +627,9 @@ class GridBusNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
+    # Ctrl-C raises KeyboardInterrupt here instead of shutting rclpy down (its default handler), so
+    # that the grid can still tell the run's other processes, on any host, that the run is over
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node, code = None, 0
     try:
         node = GridBusNode()
@@ -636,6 +639,8 @@ def main(args=None):
             message = node.run(executor)
         except RunFailed as err:
             node.state, message = "failed", f"failed: {err}"
+        except KeyboardInterrupt:
+            node.state, message = "stopped", f"stopped by Ctrl-C (SIGINT) at t = {node.k * node.h:.4f} s"
         node.status(message)
         text = node.summary(message)
         (node.get_logger().info if node.state == "finished" else node.get_logger().error)(text)
@@ -643,8 +648,8 @@ def main(args=None):
         t_end = time.monotonic() + 0.5                  # let the last status and events go out
         while time.monotonic() < t_end:
             executor.spin_once(timeout_sec=0.05)
-        # 4: recording failed; 3: finished without some devices (live.EXIT_STATUS)
-        code = 4 if node.recording_failed else (3 if node.lost else 0) if node.state == "finished" else 1
+        # 4: recording failed; 3: finished without some devices; 130: Ctrl-C (as `wind-emulator run`'s statuses)
+        code = 4 if node.recording_failed else {"finished": 3 if node.lost else 0, "stopped": 130}.get(node.state, 1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ValueError, ConfigError) as err:

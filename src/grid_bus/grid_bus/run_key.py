@@ -15,6 +15,7 @@ exchange is under 0.2 % of h = 1/240 s). Processes started without the variable 
 import hashlib
 import hmac
 import os
+import pathlib
 import secrets
 
 RUN_KEY_ENV = "WIND_EMULATOR_RUN_KEY"
@@ -42,6 +43,27 @@ def from_environment(environ=os.environ) -> bytes | None:
     if len(key) < TAG_BYTES:
         raise ValueError(f"{RUN_KEY_ENV} holds {len(key)} bytes; at least {TAG_BYTES} are needed")
     return key
+
+
+def key_file(path, create: bool) -> str:
+    """The run key (hex) kept in a file that every host of a run spread over hosts reads
+    (`wind-emulator run --run-key-file`); create: make the file with a fresh key (mode 0600)
+    when it does not exist. Raises ValueError naming the file when it is missing or malformed."""
+    path = pathlib.Path(path)
+    if create and not path.exists():
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        with os.fdopen(fd, "w") as f:
+            f.write(new_key() + "\n")
+    try:
+        text = path.read_text().strip()
+    except OSError as err:
+        raise ValueError(f"run key file {path}: {err.strerror}") from None
+    try:
+        from_environment({RUN_KEY_ENV: text})
+    except ValueError as err:
+        raise ValueError(f"run key file {path}: {err} (a file written by `wind-emulator run --role grid "
+                         f"--run-key-file` holds {KEY_BYTES} bytes as hex)".replace(RUN_KEY_ENV, "the key")) from None
+    return text
 
 
 def _tag(key: bytes | None, kind: str, fields) -> bytes:

@@ -20,6 +20,7 @@ import yaml
 from ament_index_python.packages import get_package_prefix
 
 from grid_bus import run_key
+from grid_bus.lockstep import name_list
 from grid_bus.supervision import RECORDER_ENDED_SIGNAL, SUPERVISOR_ENV
 from wind_emulator import domain
 from wind_emulator.events import expand_events
@@ -42,11 +43,39 @@ def default_device_processes(n_devices: int, cpus: int | None = None) -> int:
     return max(1, min(math.ceil(n_devices / DEVICES_PER_PROCESS), cpus - 1, n_devices))
 
 
-def startup_timeout_s(n_devices: int) -> float:
+def startup_timeout_s(n_devices: int, spread: bool = False) -> float:
     """Bound of each start-up wait of the grid: 30 s (discovery, a loaded VM), plus the time a park
     process takes to create its device nodes, which grows with their number (about 40 s for
-    1,000 in one process on this project's 2-core VM: 0.1 s a device is a 2x margin)."""
-    return 30.0 + 0.1 * n_devices
+    1,000 in one process on this project's 2-core VM: 0.1 s a device is a 2x margin). A run
+    spread over hosts (spread) waits 120 s instead of 30: someone starts the other hosts' parts."""
+    return (120.0 if spread else 30.0) + 0.1 * n_devices
+
+
+#: what `run --role` starts on this host: every process, the grid (and the recorder), or device processes
+ROLES = ("all", "grid", "devices")
+#: `run --transport` -> the Fast DDS transports it sets (FASTDDS_BUILTIN_TRANSPORTS; docs/deploy.md)
+TRANSPORTS = {"default": None, "udp": "UDPv4"}
+
+
+@dataclass(frozen=True)
+class Placement:
+    """Where this host's part of a run sits among the hosts that run it (`run --role`).
+
+    role: ROLES; parts: the park processes (1-based, of the run's K) a devices host starts (empty:
+    all); run_key: the key every host of the run shares (hex; None: a fresh one, one host only);
+    peers: addresses of the other hosts for unicast discovery (ROS_STATIC_PEERS); transport:
+    TRANSPORTS; startup_timeout_s: the grid's start-up bound (None: startup_timeout_s())."""
+    role: str = "all"
+    parts: tuple = ()
+    run_key: str | None = None
+    peers: tuple = ()
+    transport: str = "default"
+    startup_timeout_s: float | None = None
+
+    @property
+    def spread(self) -> bool:
+        """Whether the run's processes are on more than this host."""
+        return self.role != "all"
 
 
 def device_hosts(names, k: int) -> dict:
@@ -87,27 +116,31 @@ def grid_events_yaml(scenario) -> str:
 
 
 def params_for(scenario, real_time_factor, duration_s, device_timeout_s, wait_for_ready=(), hosts=None,
-               recorder_progress_topic="", on_record_failure="stop"):
+               recorder_progress_topic="", on_record_failure="stop", startup_s=None):
     """The params-file mapping (node name -> ros__parameters) of a scenario's run; hosts: park
     process node name -> devices (default: one `park`); recorder_progress_topic: the recorder's
-    RecorderProgress topic the grid holds for ('' = not recording)."""
+    RecorderProgress topic the grid holds for ('' = not recording); startup_s: the grid's start-up
+    bound (default startup_timeout_s()). A device process ends when the grid has been silent for
+    twice that bound (its start-up is several waits, each bounded by it)."""
     sc = scenario
     names = [d.name for d in sc.data.devices]
     hosts = device_hosts(names, 1) if hosts is None else hosts
+    startup_s = startup_timeout_s(len(names)) if startup_s is None else startup_s
     params = {
         "grid_bus": {"ros__parameters": {
             "network_file": str((sc.path.parent / sc.data.network).resolve()),
             "devices": names or [""], "step_s": sc.h, "duration_s": float(duration_s),
             "real_time_factor": float(real_time_factor), "device_timeout_s": float(device_timeout_s),
             "events_yaml": grid_events_yaml(sc), "wait_for_ready": list(wait_for_ready) or [""],
-            "startup_timeout_s": startup_timeout_s(len(names)),
+            "startup_timeout_s": float(startup_s),
             "recorder_progress_topic": recorder_progress_topic, "on_record_failure": on_record_failure}},
     }
     for host, members in hosts.items():
-        params[host] = {"ros__parameters": {"devices": members,
+        params[host] = {"ros__parameters": {"devices": members, "grid_timeout_s": 2.0 * startup_s,
                                             "device_parameter_services": len(names) <= LARGE_PARK}}
     for d in sc.data.devices:
-        params[d.name] = {"ros__parameters": {
+        own = {"grid_timeout_s": 2.0 * startup_s} if not hosts else {}       # a turbine process is its own host
+        params[d.name] = {"ros__parameters": {**own,
             "bus": d.bus, "model": d.model, "n_turbines": d.n_turbines,
             "turbine_file": str((sc.path.parent / d.turbine).resolve()),
             "generator_file": str((sc.path.parent / d.generator).resolve()), "wind_mps": float(d.wind_mps)}}
@@ -215,23 +248,45 @@ def _take_signals():
 
 
 
-def ros_environment(claim, discovery_range=None) -> dict:
+def ros_environment(claim, discovery_range=None, placement=Placement()) -> dict:
     """What a run's processes need on top of the environment: the claimed domain, the discovery
-    range (default: ROS_AUTOMATIC_DISCOVERY_RANGE if set, else this host only) and a fresh run key
-    (grid_bus.run_key: its processes act only on control messages tagged with it)."""
-    rng = domain.DISCOVERY_RANGES[discovery_range] if discovery_range else \
-        os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") or domain.DISCOVERY_RANGES["localhost"]
-    return {"ROS_DOMAIN_ID": str(claim.domain_id), "ROS_AUTOMATIC_DISCOVERY_RANGE": rng,
-            run_key.RUN_KEY_ENV: run_key.new_key()}
+    range, the run key (grid_bus.run_key: its processes act only on control messages tagged with
+    it; a fresh one unless the placement shares one between hosts), the static peers and the
+    transport. The range defaults to ROS_AUTOMATIC_DISCOVERY_RANGE if set, else this host only
+    for a run on one host or one whose peers are listed, else the subnet (multicast)."""
+    if discovery_range:
+        rng = domain.DISCOVERY_RANGES[discovery_range]
+    else:
+        alone = not placement.spread or placement.peers
+        rng = os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") or \
+            domain.DISCOVERY_RANGES["localhost" if alone else "subnet"]
+    env = {"ROS_DOMAIN_ID": str(claim.domain_id), "ROS_AUTOMATIC_DISCOVERY_RANGE": rng,
+           run_key.RUN_KEY_ENV: placement.run_key or run_key.new_key()}
+    if placement.peers:
+        env["ROS_STATIC_PEERS"] = ";".join(placement.peers)
+    if TRANSPORTS[placement.transport]:
+        env["FASTDDS_BUILTIN_TRANSPORTS"] = TRANSPORTS[placement.transport]
+    return env
+
+
+def last_line(log: pathlib.Path, prefix: str) -> str:
+    """The last line of a child's log that starts with `prefix` (its summary), without it ('' if none)."""
+    try:
+        lines = [ln for ln in log.read_text(errors="replace").splitlines() if ln.startswith(prefix)]
+    except OSError:
+        return ""
+    return lines[-1][len(prefix):] if lines else ""
 
 
 def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_s=None,
              process_per_device=False, device_timeout_s=1.0, out=sys.stdout, device_processes=None,
-             domain_id=None, discovery_range=None, on_record_failure="stop"):
-    """Run a scenario live; returns (exit status, the grid's summary line). device_processes:
-    K park processes (default: default_device_processes); process_per_device: one turbine
-    process per device instead. domain_id: the ROS domain (default: ROS_DOMAIN_ID if set, else
-    the lowest free one); it must be free of other runs (domain.claim: raises DomainInUse)."""
+             domain_id=None, discovery_range=None, on_record_failure="stop", placement=Placement()):
+    """Run a scenario live, or this host's part of it (placement); returns (exit status, the
+    summary line: the grid's, or on a devices host the line its device processes ended with).
+    device_processes: K park processes (default: default_device_processes); process_per_device:
+    one turbine process per device instead. domain_id: the ROS domain (default: ROS_DOMAIN_ID if
+    set, else the lowest free one); it must be free of other runs on this host (domain.claim:
+    raises DomainInUse)."""
     run_dir = pathlib.Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     duration = scenario.data.duration_s if duration_s is None else duration_s
@@ -240,10 +295,12 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         hosts = {n: [n] for n in names}
     else:
         hosts = device_hosts(names, device_processes or default_device_processes(len(names)))
+    here = [h for i, h in enumerate(hosts, 1) if not placement.parts or i in placement.parts]
+    startup_s = placement.startup_timeout_s or startup_timeout_s(len(names), placement.spread)
     ready = ["/recorder/ready"] if record_dir else []
     params = params_for(scenario, real_time_factor, duration, device_timeout_s, ready,
                         {} if process_per_device else hosts, "/recorder/progress" if record_dir else "",
-                        on_record_failure)
+                        on_record_failure, startup_s)
     if record_dir:
         topics = recorded_topics(scenario, hosts)
         params["recorder"] = {"ros__parameters": {
@@ -255,40 +312,42 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
     params_file.write_text(yaml.dump(params, Dumper=_NoAliasDumper, sort_keys=False))
     ros = ["--ros-args", "--params-file", str(params_file)]
     _take_signals()
-    claim = domain.claim(f"wind-emulator run {scenario.data.name}", domain.requested_domain(domain_id))
-    live = LiveRun(run_dir, environment=ros_environment(claim, discovery_range))
+    role = placement.role
+    claim = domain.claim(f"wind-emulator run {scenario.data.name} ({role})", domain.requested_domain(domain_id))
+    live = LiveRun(run_dir, environment=ros_environment(claim, discovery_range, placement))
     say = lambda text: print(text, file=out, flush=True)
-    say(f"ROS domain {claim.domain_id}, discovery {live.environment['ROS_AUTOMATIC_DISCOVERY_RANGE'].lower()} "
-        f"(join it with ROS_DOMAIN_ID={claim.domain_id})")
+    env = live.environment
+    say(f"ROS domain {claim.domain_id}, discovery {env['ROS_AUTOMATIC_DISCOVERY_RANGE'].lower()}"
+        + (f", static peers {', '.join(placement.peers)}" if placement.peers else "")
+        + (f", transport {placement.transport}" if placement.transport != "default" else "")
+        + f" (join it with ROS_DOMAIN_ID={claim.domain_id})")
     try:
         if record_dir:
             live.start("recorder", [executable("wind_emulator", "recorder"), *ros])
-        if process_per_device:
-            for n in names:
-                live.start(n, [executable("wind_emulator", "turbine"), *ros, "-r", f"__node:={n}"])
-        else:
-            for host in hosts:
-                rename = [] if host == "park" else ["-r", f"park:__node:={host}"]   # only the park node, not its devices
-                live.start(host, [executable("wind_emulator", "park"), *ros, *rename])
+        if role != "grid":
+            if process_per_device:
+                for n in here:
+                    live.start(n, [executable("wind_emulator", "turbine"), *ros, "-r", f"__node:={n}"])
+            else:
+                for host in here:
+                    rename = [] if host == "park" else ["-r", f"park:__node:={host}"]   # only the park node, not its devices
+                    live.start(host, [executable("wind_emulator", "park"), *ros, *rename])
+        if role == "devices":
+            say(f"devices of {scenario.data.name} on this host: " + "; ".join(
+                f"{h} ({name_list(hosts[h])})" for h in here) + f"; the grid must run on another host; logs in {run_dir}")
+            return _supervise_devices(live, here, say)
         grid = live.start("grid_bus", [executable("grid_bus", "grid_bus"), *ros])
-        say(f"live run of {scenario.data.name}: {len(names)} devices in {len(hosts)} device process(es), grid, "
+        where = "in" if role == "all" else "expected from other hosts, in"
+        say(f"live run of {scenario.data.name}: {len(names)} devices {where} {len(hosts)} device process(es), grid, "
             f"{'recorder -> ' + str(record_dir) if record_dir else 'no recording'}; logs in {run_dir}")
-        warned = set()
-        while grid.poll() is None:
-            for c in live.children:
-                ended_ok = c.proc.poll() == 0 and c.name != "recorder"   # a recorder ends after the grid
-                if c.name == "grid_bus" or c.proc.poll() is None or ended_ok or c.name in warned:
-                    continue
-                if c.name in hosts and not process_per_device:   # a park process failed
-                    say(f"error: {c.name} exited with status {c.proc.returncode}; see {c.log}")
-                    live.stop()
-                    return 1, f"{c.name} failed"
-                warned.add(c.name)                # a lost device (the grid trips it) or the recorder
-                say(f"warning: {c.name} exited with status {c.proc.returncode} (see {c.log})")
-                if c.name == "recorder":          # the grid stops the run, or goes on (on_record_failure)
-                    os.kill(grid.pid, RECORDER_ENDED_SIGNAL)
-            time.sleep(0.1)
-        code = grid.returncode
+        if role == "grid":
+            for i, h in enumerate(hosts, 1):
+                say(f"  device process {i}: {h} ({name_list(hosts[h])})")
+            say(f"  start them within {startup_s:g} s with: wind-emulator run {scenario.path.name} --role devices "
+                f"--parts LIST and the same --device-processes, --domain-id and --run-key-file")
+        code = _supervise_grid(live, grid, hosts if role == "all" and not process_per_device else {}, say)
+        if isinstance(code, tuple):
+            return code
     except KeyboardInterrupt:
         say("interrupted: stopping every process")
         live.stop()
@@ -300,6 +359,48 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
     finally:
         live.stop()
         claim.release()
-    summary = [ln for ln in (run_dir / "grid_bus.log").read_text().splitlines() if ln.startswith("grid_bus: ")]
-    line = summary[-1][len("grid_bus: "):] if summary else f"grid_bus exited with status {code} (see {run_dir / 'grid_bus.log'})"
-    return code, line
+    line = last_line(run_dir / "grid_bus.log", "grid_bus: ")
+    return code, line or f"grid_bus exited with status {code} (see {run_dir / 'grid_bus.log'})"
+
+
+#: after a park process ends while the grid runs, how long `run` waits for the grid to end too (it
+#: ends its device processes with its final status, 0.5 s before it exits itself) [s]
+GRID_END_WAIT_S = 3.0
+
+
+def _supervise_grid(live, grid, parks, say):
+    """Watch the processes of this host until the grid ends; its exit status, or (status, line)
+    when a park process (parks: those whose failure fails the run) failed first."""
+    warned = set()
+    while grid.poll() is None:
+        for c in live.children:
+            ended_ok = c.proc.poll() == 0 and c.name != "recorder"   # a recorder ends after the grid
+            if c.name == "grid_bus" or c.proc.poll() is None or ended_ok or c.name in warned:
+                continue
+            if c.name in parks:
+                try:                              # ended by the grid's final status: the grid's line tells
+                    return grid.wait(timeout=GRID_END_WAIT_S)
+                except subprocess.TimeoutExpired:
+                    say(f"error: {c.name} exited with status {c.proc.returncode}; see {c.log}")
+                    live.stop()
+                    return 1, f"{c.name} failed"
+            warned.add(c.name)                    # a lost device (the grid trips it) or the recorder
+            say(f"warning: {c.name} exited with status {c.proc.returncode} (see {c.log})")
+            if c.name == "recorder":              # the grid stops the run, or goes on (on_record_failure)
+                os.kill(grid.pid, RECORDER_ENDED_SIGNAL)
+        time.sleep(0.1)
+    return grid.returncode
+
+
+def _supervise_devices(live, here, say):
+    """A devices host: wait until every device process here has ended (each ends with the grid's
+    final status, or when the grid is silent too long); the first failure's status and line,
+    else the line they ended with."""
+    while any(c.proc.poll() is None for c in live.children):
+        time.sleep(0.1)
+    ends = [(c.proc.returncode, c.name, last_line(c.log, f"{c.name}: ")) for c in live.children]
+    for code, name, line in ends:
+        if code != 0:
+            log = live.run_dir / f"{name}.log"
+            return code, f"{name}: {line or f'exited with status {code} (see {log})'}"
+    return 0, f"{len(here)} device process(es) ended: {ends[0][2]}"

@@ -1,5 +1,6 @@
 """`wind-emulator run SCENARIO.yaml [--record DIR] [--real-time-factor X] [--duration S]
-[--device-processes K | --process-per-device]`: a live emulation over ROS 2 (architecture section 5)."""
+[--device-processes K | --process-per-device] [--role grid|devices ...]`: a live emulation over
+ROS 2 (architecture section 5), on this host or spread over several (docs/deploy.md)."""
 import math
 import pathlib
 import sys
@@ -7,6 +8,7 @@ import tempfile
 
 from wind_emulator.commands import load_scenario_or_report
 from wind_emulator.domain import DISCOVERY_RANGES, requested_domain
+from wind_emulator.live import ROLES, TRANSPORTS
 
 #: exit status of `run` -> meaning (printed by --help)
 EXIT_STATUS = {0: "the run finished", 1: "the run failed or went unstable (the grid's message says why)",
@@ -16,7 +18,7 @@ EXIT_STATUS = {0: "the run finished", 1: "the run failed or went unstable (the g
                130: "stopped by Ctrl-C (SIGINT)", 129: "stopped by SIGHUP", 143: "stopped by SIGTERM"}
 #: (option, attribute, low, high): ranges of the grid node's parameters
 RANGES = (("--real-time-factor", "real_time_factor", 0.0, 1000.0), ("--device-timeout", "device_timeout", 0.01, 600.0),
-          ("--duration", "duration", 0.0, 1e6))
+          ("--duration", "duration", 0.0, 1e6), ("--startup-timeout", "startup_timeout", 1.0, 3600.0))
 
 
 def add_arguments(p):
@@ -44,6 +46,28 @@ def add_arguments(p):
     p.add_argument("--on-record-failure", choices=("stop", "continue"), default="stop",
                    help="when recording fails (the recorder ends or writes nothing for 10 s, the disk is full): stop "
                         "the run (default) or go on without recording; the exit status is 4 either way")
+    spread = p.add_argument_group("a run spread over hosts (docs/deploy.md)")
+    spread.add_argument("--role", choices=ROLES, default="all",
+                        help="what this host starts: every process (all, the default); the grid, and the recorder "
+                             "with --record (grid); or device processes (devices). Every host is given the same "
+                             "scenario, --device-processes, --domain-id and --run-key-file")
+    spread.add_argument("--parts", default=None, metavar="LIST",
+                        help="with --role devices: which of the K device processes this host starts, as 1-based "
+                             "numbers (e.g. 1,2; default: all of them)")
+    spread.add_argument("--run-key-file", type=pathlib.Path, default=None, metavar="FILE",
+                        help="the key that the run's processes on every host share (required with --role): --role "
+                             "grid creates the file (mode 0600) if it does not exist; copy it to the other hosts")
+    spread.add_argument("--peers", default=None, metavar="ADDR[,ADDR]",
+                        help="addresses of the run's other hosts, for unicast discovery (ROS_STATIC_PEERS); with "
+                             "them the default discovery range is localhost, without them subnet (multicast)")
+    spread.add_argument("--transport", choices=sorted(TRANSPORTS), default="default",
+                        help="Fast DDS transports: default (shared memory on this host, UDP to others) or udp "
+                             "(UDPv4 only, FASTDDS_BUILTIN_TRANSPORTS=UDPv4)")
+    spread.add_argument("--startup-timeout", type=float, default=None, metavar="S",
+                        help="how long, in [1, 3600] s, the grid waits for each start-up step (device processes "
+                             "announced, initialised, the recorder ready; default 30 s + 0.1 s per device, 120 s + "
+                             "0.1 s per device with --role); a device process ends after twice that without a word "
+                             "from the grid")
     p.add_argument("--run-dir", type=pathlib.Path, default=None, help="where params and logs go (default: a temporary directory)")
     p.epilog = "exit status: " + "; ".join(f"{code} {text}" for code, text in sorted(EXIT_STATUS.items()))
 
@@ -73,7 +97,47 @@ def check_arguments(args, sc) -> str:
         return str(err).replace("ROS domain", "--domain-id", 1)
     if args.record is not None and args.record.exists() and any(args.record.iterdir()):
         return f"--record {args.record} exists and is not empty; a bag is never overwritten"
+    return check_placement(args, n)
+
+
+def check_placement(args, n_devices) -> str:
+    """The first bad option of a run spread over hosts ('' if none)."""
+    if args.role == "all":
+        for option in ("parts", "run_key_file"):
+            if getattr(args, option) is not None:
+                return f"--{option.replace('_', '-')} needs --role grid or --role devices (this host runs every process)"
+        return ""
+    if args.domain_id is None and requested_domain(None) is None:
+        return (f"--role {args.role} needs --domain-id N (or ROS_DOMAIN_ID): every host of the run must use the "
+                f"same domain, in [0, 232]")
+    if args.run_key_file is None:
+        return f"--role {args.role} needs --run-key-file FILE: every host of the run must share its key"
+    if args.role == "devices" and args.record is not None:
+        return "--record goes with --role grid (the recorder runs beside the grid), not --role devices"
+    if args.parts is not None:
+        if args.role != "devices":
+            return "--parts goes with --role devices"
+        k = args.process_per_device and n_devices or args.device_processes or 1
+        try:
+            parts = [int(x) for x in args.parts.split(",")]
+        except ValueError:
+            return f"--parts {args.parts!r} is not a list of numbers in [1, {k}] (e.g. 1,2)"
+        bad = [x for x in parts if not 1 <= x <= k]
+        if bad:
+            return f"--parts {bad[0]} is outside [1, {k}] (the run's device processes: --device-processes {k})"
     return ""
+
+
+def placement_of(args, n_devices):
+    """The Placement the options describe (after check_arguments); raises ValueError for a bad key file."""
+    from grid_bus.run_key import key_file
+    from wind_emulator.live import Placement
+    if args.role == "all":
+        return Placement(peers=tuple(args.peers.split(",")) if args.peers else (), transport=args.transport,
+                         startup_timeout_s=args.startup_timeout)
+    key = key_file(args.run_key_file, create=args.role == "grid")
+    return Placement(args.role, tuple(int(x) for x in args.parts.split(",")) if args.parts else (), key,
+                     tuple(args.peers.split(",")) if args.peers else (), args.transport, args.startup_timeout)
 
 
 def run(args) -> int:
@@ -86,12 +150,17 @@ def run(args) -> int:
         print(f"wind-emulator run: {error}", file=sys.stderr)
         return 2
     from wind_emulator.domain import DomainInUse
+    try:
+        placement = placement_of(args, len(sc.data.devices))
+    except ValueError as err:
+        print(f"wind-emulator run: --run-key-file: {err}", file=sys.stderr)
+        return 2
     run_dir = args.run_dir or pathlib.Path(tempfile.mkdtemp(prefix=f"wind-emulator-{sc.data.name}-"))
     try:
         code, line = run_live(sc, run_dir, args.record, args.real_time_factor, args.duration,
                               args.process_per_device, args.device_timeout, device_processes=args.device_processes,
                               domain_id=args.domain_id, discovery_range=args.discovery_range,
-                              on_record_failure=args.on_record_failure)
+                              on_record_failure=args.on_record_failure, placement=placement)
     except DomainInUse as err:
         print(f"wind-emulator run: {err}; pass --domain-id N (or unset ROS_DOMAIN_ID to let run choose a free one)",
               file=sys.stderr)

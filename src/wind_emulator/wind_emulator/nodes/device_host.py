@@ -19,6 +19,7 @@ published as CDR bytes filled with numpy (wind_emulator.messages.Preserialized).
 import math
 import os
 import socket
+import time
 
 import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -26,13 +27,14 @@ from rclpy.node import Node
 
 from grid_bus import qos, run_key
 from grid_bus.lockstep import DEVICE_HOSTS_TOPIC
-from grid_bus.messages import grid_event
+from grid_bus.messages import FINAL_STATES, grid_event
 from wind_emulator import messages as dm
 from wind_emulator.coupling.device_half import DeviceHalf, StepInput
 from wind_emulator.model import wind_generator as wg
 from wind_emulator.model.per_unit import SYSTEM_MVA
 from wind_emulator.model.turbine import load_generator, load_turbine
-from wind_emulator_interfaces.msg import DeviceGroup, DeviceSources, DeviceState, DeviceStates, GridEvent, StepCommand
+from wind_emulator_interfaces.msg import (DeviceGroup, DeviceSources, DeviceState, DeviceStates, GridEvent, GridStatus,
+                                          StepCommand)
 from wind_emulator_interfaces.srv import BrakePulse, Initialise, InitialiseDevices, SetWind
 
 STATE_STAGES = (0, 2)
@@ -159,6 +161,15 @@ class DeviceHost:
         host_node.create_service(InitialiseDevices, f"/{self.name}/initialise_devices", self.initialise_all,
                                  qos_profile=qos.SERVICES)
         host_node.create_subscription(StepCommand, "/grid/step", self._on_step, qos.LOCKSTEP)
+        host_node.create_subscription(GridStatus, "/grid/status", self._on_status, qos.STATUS)
+        host_node.declare_parameter("grid_timeout_s", 0.0, _descriptor(
+            "end this process when nothing has come from the run's grid (a step, a status, a start-up call) for "
+            "this long [s], also before the grid's first message; 0 = wait for it forever. wind-emulator run sets "
+            "it to the grid's start-up bound, so that the devices on a host whose grid is gone do not run on",
+            fp_range=(0.0, 86400.0)))
+        self.grid_timeout_s = float(host_node.get_parameter("grid_timeout_s").value)
+        self.heard = time.monotonic()  # when the grid was last heard from (start: this process's start)
+        self.ended = None             # (state, message) of the grid's final status
         for j, d in enumerate(devices):
             d.attach(self, j)
         self.group_pub = host_node.create_publisher(DeviceGroup, DEVICE_HOSTS_TOPIC, qos.LATCHED_HOSTS)
@@ -185,6 +196,7 @@ class DeviceHost:
 
     def initialise_all(self, req, resp):
         """/<host>/initialise_devices: every device's steady state at the offered voltages."""
+        self.heard = time.monotonic()
         n = self.params.n
         if len(req.v_re_pu) != n or len(req.v_im_pu) != n:
             return _fail(resp, f"initialise_devices {self.name}: v_re_pu, v_im_pu have {len(req.v_re_pu)}, "
@@ -259,6 +271,29 @@ class DeviceHost:
         resp.success, resp.message, resp.applied_at_s = True, f"{description} at t = {t:.6g} s", t
         return resp
 
+    # ------------------------------------------------------------ the end of the run
+    def _on_status(self, msg: GridStatus):
+        if not run_key.genuine(self.key, run_key.status_tag(self.key, msg.state, msg.step, msg.message), msg.run_tag):
+            return
+        self.heard = time.monotonic()
+        if msg.state in FINAL_STATES and self.ended is None:
+            self.ended = (msg.state, msg.message, bool(msg.devices_lost))
+
+    def end_of_run(self, now) -> tuple[int, str] | None:
+        """(exit status, why) once this process should end: the grid reported the end of the run
+        (the status `wind-emulator run` gives that end: 0 finished, 3 finished with devices lost,
+        1 failed or unstable, 130 stopped), or it has been silent for grid_timeout_s (1); None
+        while the run goes on."""
+        if self.ended is not None:
+            state, message, lost = self.ended
+            code = {"finished": 3 if lost else 0, "stopped": 130}.get(state, 1)
+            return code, f"the grid ended the run ({state}): {message}"
+        if self.grid_timeout_s > 0 and now - self.heard > self.grid_timeout_s:
+            what = "since its last message" if self.offset is not None else "since this process started"
+            return 1, (f"nothing from the run's grid for {self.grid_timeout_s:g} s {what} (grid_timeout_s): its "
+                       f"process ended or its host is unreachable; stopping")
+        return None
+
     # ------------------------------------------------------------ the exchange
     def _on_step(self, msg: StepCommand):
         if not run_key.genuine(self.key, run_key.step_tag(self.key, msg.step, msg.stage, msg.integrate), msg.run_tag):
@@ -268,6 +303,7 @@ class DeviceHost:
                     f"host {self.name}: ignored {self.refused_steps} /grid/step message(s) not tagged with this "
                     f"run's key (step {msg.step}, stage {msg.stage}): not from this run's grid")
             return
+        self.heard = time.monotonic()
         if self._last is not None and self._last[:2] == (msg.step, msg.stage):
             self.sources_pub.publish(self._last[2])           # a re-sent exchange: answer it again
             return

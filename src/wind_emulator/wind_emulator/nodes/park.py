@@ -42,9 +42,9 @@ def main(args=None):
         park = ParkNode()
         options = {} if park.device_parameter_services else dict(start_parameter_services=False)
         devices = [DeviceNode(name, enable_rosout=False, **options) for name in park.devices]   # the park node logs
-        DeviceHost(park, devices)
+        host = DeviceHost(park, devices)
         park.get_logger().info(f"{park.get_name()}: {len(devices)} devices ready: {name_list(park.devices)}")
-        return [park, *devices]
+        return [park, *devices], host
     return run_nodes(build, args)
 
 

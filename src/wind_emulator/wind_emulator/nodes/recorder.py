@@ -13,7 +13,7 @@ When every topic of `expect_topics` has a publisher and a subscription, it publi
 std_msgs/String on /recorder/ready (transient local), so that a grid node told to wait for it
 starts stepping only when nothing will be missed.
 
-End of a run: when /grid/status reports finished, unstable or failed, and again when the
+End of a run: when /grid/status reports a final state (grid_bus.messages.FINAL_STATES), and again when the
 recorder stops, it writes the `wind_emulator.end` record (bag/provenance.py): the scenario with
 the events injected during the run (service calls, lost devices, from /grid/events) appended
 and the simulated duration the run reached, so that `wind-emulator scenario` and `simulate`
@@ -41,6 +41,7 @@ from rclpy.task import Future
 from std_msgs.msg import String
 
 from grid_bus import qos, run_key
+from grid_bus.messages import FINAL_STATES
 from grid_bus.supervision import supervisor_gone
 from wind_emulator.bag import coverage, provenance
 from wind_emulator.bag.errors import BagError
@@ -53,7 +54,6 @@ PROGRESS_TOPIC = "/recorder/progress"
 PROGRESS_PERIOD_S = 0.02   #: RecorderProgress at most this often while steps arrive [s]
 IGNORED = ("/rosout", "/parameter_events", READY_TOPIC, PROGRESS_TOPIC)
 SETTLE_S = 0.5        #: after every expected topic is subscribed, wait this long for matching [s]
-FINAL_STATES = ("finished", "unstable", "failed")
 END_GRACE_S = 0.5     #: after a final /grid/status, wait this long for late events [s]
 DRAIN_IDLE_S = 0.3    #: on stop, write what arrives until nothing has for this long [s]
 DRAIN_MAX_S = 5.0     #: ... but no longer than this [s]

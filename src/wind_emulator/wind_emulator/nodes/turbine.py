@@ -15,10 +15,10 @@ DEFAULT_NAME = "turbine"
 def main(args=None):
     def build():
         node = DeviceNode(DEFAULT_NAME)            # named by -r __node:=NAME
-        DeviceHost(node, [node])
+        host = DeviceHost(node, [node])
         node.get_logger().info(f"device {node.device} at bus {node.spec.bus} ({node.spec.model}, "
                                f"{node.spec.n_turbines} turbine(s)) ready")
-        return [node]
+        return [node], host
     return run_nodes(build, args)
 
 
