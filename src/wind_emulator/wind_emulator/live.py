@@ -55,6 +55,9 @@ def startup_timeout_s(n_devices: int, spread: bool = False) -> float:
 ROLES = ("all", "grid", "devices")
 #: `run --transport` -> the Fast DDS transports it sets (FASTDDS_BUILTIN_TRANSPORTS; docs/deploy.md)
 TRANSPORTS = {"default": None, "udp": "UDPv4"}
+#: the Fast DDS profile of a run spread over hosts (fast repair of samples lost on the network: see the file)
+DDS_PROFILE = pathlib.Path(__file__).parent / "dds" / "fastdds_lockstep.xml"
+DDS_PROFILE_ENV = "FASTRTPS_DEFAULT_PROFILES_FILE"
 
 
 @dataclass(frozen=True)
@@ -71,6 +74,8 @@ class Placement:
     peers: tuple = ()
     transport: str = "default"
     startup_timeout_s: float | None = None
+    #: Fast DDS XML profile (None: DDS_PROFILE for a spread run, none for a run on one host)
+    dds_profile: str | None = None
 
     @property
     def spread(self) -> bool:
@@ -266,6 +271,9 @@ def ros_environment(claim, discovery_range=None, placement=Placement()) -> dict:
         env["ROS_STATIC_PEERS"] = ";".join(placement.peers)
     if TRANSPORTS[placement.transport]:
         env["FASTDDS_BUILTIN_TRANSPORTS"] = TRANSPORTS[placement.transport]
+    profile = placement.dds_profile or (str(DDS_PROFILE) if placement.spread else None)
+    if profile and not os.environ.get(DDS_PROFILE_ENV):      # a profile of the user's own comes first
+        env[DDS_PROFILE_ENV] = profile
     return env
 
 
@@ -320,6 +328,7 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
     say(f"ROS domain {claim.domain_id}, discovery {env['ROS_AUTOMATIC_DISCOVERY_RANGE'].lower()}"
         + (f", static peers {', '.join(placement.peers)}" if placement.peers else "")
         + (f", transport {placement.transport}" if placement.transport != "default" else "")
+        + (f", DDS profile {env[DDS_PROFILE_ENV]}" if DDS_PROFILE_ENV in env else "")
         + f" (join it with ROS_DOMAIN_ID={claim.domain_id})")
     try:
         if record_dir:

@@ -63,6 +63,10 @@ def add_arguments(p):
     spread.add_argument("--transport", choices=sorted(TRANSPORTS), default="default",
                         help="Fast DDS transports: default (shared memory on this host, UDP to others) or udp "
                              "(UDPv4 only, FASTDDS_BUILTIN_TRANSPORTS=UDPv4)")
+    spread.add_argument("--dds-profile", type=pathlib.Path, default=None, metavar="FILE",
+                        help="Fast DDS XML profile for the run's processes (FASTRTPS_DEFAULT_PROFILES_FILE; default "
+                             "with --role: the package's dds/fastdds_lockstep.xml, which repairs samples lost on the "
+                             "network within milliseconds; a FASTRTPS_DEFAULT_PROFILES_FILE already set wins)")
     spread.add_argument("--startup-timeout", type=float, default=None, metavar="S",
                         help="how long, in [1, 3600] s, the grid waits for each start-up step (device processes "
                              "announced, initialised, the recorder ready; default 30 s + 0.1 s per device, 120 s + "
@@ -102,6 +106,8 @@ def check_arguments(args, sc) -> str:
 
 def check_placement(args, n_devices) -> str:
     """The first bad option of a run spread over hosts ('' if none)."""
+    if args.dds_profile is not None and not args.dds_profile.is_file():
+        return f"--dds-profile {args.dds_profile}: no such file"
     if args.role == "all":
         for option in ("parts", "run_key_file"):
             if getattr(args, option) is not None:
@@ -132,12 +138,14 @@ def placement_of(args, n_devices):
     """The Placement the options describe (after check_arguments); raises ValueError for a bad key file."""
     from grid_bus.run_key import key_file
     from wind_emulator.live import Placement
+    profile = str(args.dds_profile.resolve()) if args.dds_profile else None
+    peers = tuple(args.peers.split(",")) if args.peers else ()
     if args.role == "all":
-        return Placement(peers=tuple(args.peers.split(",")) if args.peers else (), transport=args.transport,
-                         startup_timeout_s=args.startup_timeout)
+        return Placement(peers=peers, transport=args.transport, startup_timeout_s=args.startup_timeout,
+                         dds_profile=profile)
     key = key_file(args.run_key_file, create=args.role == "grid")
     return Placement(args.role, tuple(int(x) for x in args.parts.split(",")) if args.parts else (), key,
-                     tuple(args.peers.split(",")) if args.peers else (), args.transport, args.startup_timeout)
+                     peers, args.transport, args.startup_timeout, profile)
 
 
 def run(args) -> int:
