@@ -114,8 +114,8 @@ def parse(code, out):
     res = dict(ok=ok, rtf=rtf, overruns=overruns, median_ms=med, p99_ms=p99, max_ms=mx)
     if not ok:
         line = next((ln for ln in out.splitlines() if SUMMARY.search(ln)), out.strip().splitlines()[-1])
-        res["text"] = (f"failed: {line.split('; devices lost: ')[1].split(';')[0]} lost" if "devices lost" in line
-                       else line)
+        lost = re.search(r"devices lost at t = ([0-9.]+) s: ([^(;]+)", line)
+        res["text"] = f"failed: {lost.group(2).strip()} lost at t = {lost.group(1)} s" if lost else line
     return res
 
 

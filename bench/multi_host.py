@@ -16,7 +16,11 @@ Cases: config/scenarios/example4_detailed.yaml (21 two-inertia turbines) and 100
   2 hosts, link    through the user-space link with no delay and no loss (its own cost);
   1 ms             the link with 1 ms one-way delay each way (2 ms round trip);
   1 ms, 1 %        1 ms and 1 % of the packets dropped each way;
-  1 ms, 1 %, Fast DDS defaults   the same without the project's Fast DDS profile (heartbeat 3 s).
+  1 ms, 1 %, Fast DDS defaults   the same without the project's Fast DDS profile (heartbeat 3 s);
+  1 ms, 1 %, kernel IP reassembly defaults   without the hosts' IP reassembly settings
+                   (docs/deploy.md: net.ipv4.ipfrag_time=3, ipfrag_high_thresh=128 MiB).
+And 1,000 turbines (write_park(1000)), local and 2 hosts only: what one device host carries
+(here the hosts share this machine's cores, so it is a lower bound for a host of its own).
 Network cost = median step latency minus the local run's, as a fraction of h. Holds real time
 (as bench/live_lockstep.py): RTF >= 0.99, p99 < h, overruns < 1 % of the steps. "No data lost":
 every output topic of the bag holds every step (the recording report of `run`).
@@ -45,11 +49,12 @@ import netns_hosts  # noqa: E402
 RECORDED = re.compile(r"recorded: (\d+) of (\d+) steps")
 #: a Fast DDS profiles file without profiles: the library's defaults (heartbeat every 3 s)
 NO_PROFILE = '<?xml version="1.0"?>\n<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"><profiles/></dds>\n'
-#: (label, where, delay ms, loss, Fast DDS defaults)
-CONDITIONS = [("local", "local", None, None, False), ("local udp", "local udp", None, None, False),
-              ("2 hosts", "hosts", None, None, False), ("2 hosts, link", "hosts", 0.0, 0.0, False),
-              ("1 ms", "hosts", 1.0, 0.0, False), ("1 ms, 1 %", "hosts", 1.0, 0.01, False),
-              ("1 ms, 1 %, Fast DDS defaults", "hosts", 1.0, 0.01, True)]
+#: (label, where, delay ms, loss, Fast DDS defaults, kernel defaults)
+CONDITIONS = [("local", "local", None, None, False, False), ("local udp", "local udp", None, None, False, False),
+              ("2 hosts", "hosts", None, None, False, False), ("2 hosts, link", "hosts", 0.0, 0.0, False, False),
+              ("1 ms", "hosts", 1.0, 0.0, False, False), ("1 ms, 1 %", "hosts", 1.0, 0.01, False, False),
+              ("1 ms, 1 %, Fast DDS defaults", "hosts", 1.0, 0.01, True, False),
+              ("1 ms, 1 %, kernel IP reassembly defaults", "hosts", 1.0, 0.01, False, True)]
 
 
 def wait_all(procs, timeout_s):
@@ -97,7 +102,7 @@ def run_hosts(sc, duration_s, tmp, bed, defaults):
     return grid.returncode, outs[0].read_text(), outs[1].read_text()
 
 
-def measure(label, sc, duration_s, where, delay_ms, loss, defaults, work):
+def measure(label, sc, duration_s, where, delay_ms, loss, defaults, kernel_defaults, work):
     tmp = work / re.sub(r"[^A-Za-z0-9]+", "_", label)
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
@@ -106,7 +111,7 @@ def measure(label, sc, duration_s, where, delay_ms, loss, defaults, work):
         code, out = run_local(sc, duration_s, tmp, "udp" if where == "local udp" else "default")
         dev_out = ""
     else:
-        bed = netns_hosts.Testbed(2, prefix=f"wb{os.getpid() % 10000}").up()
+        bed = netns_hosts.Testbed(2, prefix=f"wb{os.getpid() % 10000}", tune_fragments=not kernel_defaults).up()
         try:
             if delay_ms is not None:
                 log = open(tmp / "link.out", "w")
@@ -130,7 +135,8 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--quick", action="store_true", help="10 s runs instead of 30 s")
     p.add_argument("--duration", type=float, default=None, help="simulated seconds of each run")
-    p.add_argument("--cases", nargs="+", choices=("example4", "park100"), default=["example4", "park100"])
+    p.add_argument("--cases", nargs="+", choices=("example4", "park100", "park1000"),
+                   default=["example4", "park100", "park1000"])
     a = p.parse_args(argv)
     if os.geteuid() != 0:
         print("bench/multi_host.py needs root (ip netns)", file=sys.stderr)
@@ -144,12 +150,15 @@ def main(argv=None):
     rows = []
     with tempfile.TemporaryDirectory(prefix="multi_host_") as work:
         work = pathlib.Path(work)
-        scenarios = {"example4": EXAMPLE4, "park100": write_park(100, work / "park100")}
+        scenarios = {"example4": EXAMPLE4, "park100": write_park(100, work / "park100"),
+                     "park1000": write_park(1000, work / "park1000")}
         for case in a.cases:
-            for label, where, delay_ms, loss, defaults in CONDITIONS:
+            for label, where, delay_ms, loss, defaults, kernel_defaults in CONDITIONS:
+                if case == "park1000" and label not in ("local", "2 hosts"):
+                    continue
                 print(f"\n## {case}: {label}", flush=True)
                 rows.append((case, label, measure(f"{case} {label}", scenarios[case], duration_s, where, delay_ms,
-                                                  loss, defaults, work)))
+                                                  loss, defaults, kernel_defaults, work)))
     h_ms = H240 * 1e3
     print("\n| case | network | RTF | median ms | p99 ms | max ms | overruns | holds real time | network cost "
           "(median - local) | steps recorded |")

@@ -8,7 +8,8 @@ that DDS between them goes over a network (UDP) as between real machines (docs/d
 
 Layout: host i is namespace `<prefix>-h<i>` with address 10.231.<i>.2/24 on its interface `eth0`,
 whose peer `h<i>` in namespace `<prefix>-r` (the router, 10.231.<i>.1) forwards between the hosts.
-Multicast does not cross the router: runs use unicast discovery (`run --peers`).
+Multicast does not cross the router: runs use unicast discovery (`run --peers`). Each host gets
+the IP reassembly settings docs/deploy.md asks for (FRAGMENT_SYSCTLS; `--kernel-defaults` not).
 
 Delay and loss: this machine's kernel has no netem qdisc (CONFIG_NET_SCH_NETEM is not set), so the
 router can send every forwarded packet through a TUN device to a user-space link (`link` below)
@@ -30,6 +31,11 @@ import sys
 import time
 
 SUBNET = "10.231"
+#: the kernel's IP reassembly settings a host of a spread run needs (docs/deploy.md): large UDP
+#: samples arrive as IP fragments, and with the defaults (30 s, 4 MiB) the fragments of datagrams
+#: that lost one fill the reassembly memory within seconds on a lossy link, after which every
+#: large sample is dropped
+FRAGMENT_SYSCTLS = ("net.ipv4.ipfrag_time=3", "net.ipv4.ipfrag_high_thresh=134217728")
 TUN = "wetun"
 IMPAIR_TABLE = "100"
 
@@ -46,8 +52,8 @@ def address(i: int) -> str:
 class Testbed:
     """n hosts in namespaces `<prefix>-h1 .. -hn` behind the router `<prefix>-r`."""
 
-    def __init__(self, n_hosts: int, prefix: str = "we"):
-        self.n, self.prefix = n_hosts, prefix
+    def __init__(self, n_hosts: int, prefix: str = "we", tune_fragments: bool = True):
+        self.n, self.prefix, self.tune_fragments = n_hosts, prefix, tune_fragments
         self.router = f"{prefix}-r"
         self.link = None
 
@@ -74,6 +80,8 @@ class Testbed:
             sh("ip", "-n", ns, "link", "set", "eth0", "up")
             sh(*r, "link", "set", f"h{i}", "up")
             sh("ip", "-n", ns, "route", "add", "default", "via", f"{SUBNET}.{i}.1")
+            if self.tune_fragments:            # as docs/deploy.md asks of every host (per namespace)
+                sh("ip", "netns", "exec", ns, "sysctl", "-qw", *FRAGMENT_SYSCTLS)
         return self
 
     def down(self):
@@ -160,6 +168,7 @@ def main():
     up.add_argument("--hosts", type=int, default=2)
     up.add_argument("--delay-ms", type=float, default=0.0)
     up.add_argument("--loss", type=float, default=0.0, help="probability in [0, 1) that a packet is dropped")
+    up.add_argument("--kernel-defaults", action="store_true", help="leave the hosts' IP reassembly settings as they are")
     down = sub.add_parser("down", help="remove them")
     down.add_argument("--hosts", type=int, default=8)
     ln = sub.add_parser("link", help="(internal) the user-space link, in the router namespace")
@@ -168,7 +177,7 @@ def main():
     a = p.parse_args()
     if a.what == "link":
         return link(a.delay_ms, a.loss)
-    bed = Testbed(a.hosts)
+    bed = Testbed(a.hosts, tune_fragments=not getattr(a, "kernel_defaults", False))
     if a.what == "down":
         return bed.down()
     bed.up()

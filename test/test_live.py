@@ -780,6 +780,7 @@ def test_devices_are_spread_over_k_park_processes_in_scenario_order():
     assert default_device_processes(1000, cpus=8) == 4     # one per 250 devices
     assert default_device_processes(3000, cpus=8) == 7     # at most one per core after the grid's
     assert default_device_processes(1, cpus=64) == 1
+    assert default_device_processes(3000, cpus=2, spread=True) == 12   # the same K on every host of a spread run
 
 
 # ------------------------------------------------------------------ SIGTERM, and a killed `run`

@@ -6,7 +6,8 @@ is unicast (`--peers`). Grid and recorder run on host 1, device processes on the
 1. example 1 and park7 (two device hosts): the bag equals the offline run to 1e-9, every step
    recorded, and the lockstep went over the network (bytes counted on the hosts' interfaces);
 2. every process of one device host killed mid-run: its devices are declared lost within the
-   device timeout, the run finishes (status 3), and the bag's events and last status say so;
+   device timeout, the run finishes (status 3), and the bag's events and last status say so; a
+   device host never started is named by its devices, and the hosts that came end too;
 3. Ctrl-C on the grid host ends the device hosts too (status 130, the grid's message);
 4. a device host whose grid never comes ends after its bound, saying so; bad options are refused.
 Needs root (ip netns); skipped otherwise.
@@ -173,6 +174,17 @@ def test_killed_device_host_is_declared_lost_and_the_run_finishes(hosts, tmp_pat
     assert net.wait(2) == 3 and "the grid ended the run (finished)" in net.output(2), net.output(2)
 
 
+def test_a_device_host_never_started_is_named_and_every_host_ends(hosts, tmp_path):
+    scenario = derived_scenario(PARK7, tmp_path / "park7.yaml", duration_s=2.0, events=[])
+    net = hosts(3, 2)
+    net.start(1, scenario, "--role", "grid", "--startup-timeout", "5")
+    net.start(2, scenario, "--role", "devices", "--parts", "1")          # part 2 (wt05-wt07) never comes
+    assert net.wait(1, 60) == 1, net.output(1)
+    assert "timed out after 5 s waiting for a device host (on /device_hosts) for device(s) wt05, wt06, wt07" in \
+        net.output(1), net.output(1)
+    assert net.wait(2, 30) == 1 and "the grid ended the run (failed): failed: timed out" in net.output(2), net.output(2)
+
+
 def test_ctrl_c_on_the_grid_host_ends_the_device_hosts(hosts, tmp_path):
     scenario = derived_scenario(EXAMPLE1, tmp_path / "example1.yaml", duration_s=120.0, events=[])
     net = hosts(2, 1)
@@ -222,3 +234,17 @@ def test_bad_placement_options_are_refused(tmp_path, options, message):
     env = {k: v for k, v in live_env().items() if k != "ROS_DOMAIN_ID"}
     res = run_bounded([str(WIND_EMULATOR), "run", str(EXAMPLE1), *argv], timeout_s=60, env=env)
     assert res.returncode == 2 and message in res.stderr, res.stdout + res.stderr
+
+
+def test_a_spread_run_warns_of_ip_reassembly_settings_that_drop_large_samples(tmp_path):
+    from wind_emulator.live import fragment_warning
+    ipv4 = tmp_path / "net" / "ipv4"
+    ipv4.mkdir(parents=True)
+    (ipv4 / "ipfrag_time").write_text("30\n")                       # Linux's defaults
+    (ipv4 / "ipfrag_high_thresh").write_text("4194304\n")
+    text = fragment_warning(tmp_path)
+    assert "net.ipv4.ipfrag_time = 30" in text and "net.ipv4.ipfrag_high_thresh = 4194304" in text, text
+    assert "sysctl -w net.ipv4.ipfrag_time=3 net.ipv4.ipfrag_high_thresh=134217728" in text
+    (ipv4 / "ipfrag_time").write_text("3\n")
+    (ipv4 / "ipfrag_high_thresh").write_text("268435456\n")         # more than asked for is fine
+    assert fragment_warning(tmp_path) == ""

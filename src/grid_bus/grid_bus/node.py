@@ -610,6 +610,9 @@ class GridBusNode(Node):
                     return f"failed at t = {k * self.h:.4f} s: the wind-emulator run that started this process is gone"
                 self.status()
                 next_status += 1.0
+        # the run is over when its recording is: every step written (the device processes of a
+        # spread run end on the final status, and samples of theirs still in flight would be lost)
+        self.hold_for_recorder(executor, self.n_steps + self.window)
         self.state = "finished"
         return (f"finished {self.n_steps} steps ({self.n_steps * self.h:g} s)" +
                 "".join(f"; devices lost at t = {k * self.h:.4f} s: {name_list(h.devices)} ({cause})"

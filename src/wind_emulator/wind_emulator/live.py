@@ -36,11 +36,13 @@ LARGE_PARK = 100
 DEVICES_PER_PROCESS = 250
 
 
-def default_device_processes(n_devices: int, cpus: int | None = None) -> int:
+def default_device_processes(n_devices: int, cpus: int | None = None, spread: bool = False) -> int:
     """K park processes for n devices: one per DEVICES_PER_PROCESS devices, at most one per core
-    left after the grid's (and at least one)."""
+    left after the grid's (and at least one). A run spread over hosts (spread) is not capped by
+    this host's cores: every host must arrive at the same K."""
     cpus = cpus or len(os.sched_getaffinity(0))
-    return max(1, min(math.ceil(n_devices / DEVICES_PER_PROCESS), cpus - 1, n_devices))
+    k = math.ceil(n_devices / DEVICES_PER_PROCESS)
+    return max(1, min(k, n_devices) if spread else min(k, cpus - 1, n_devices))
 
 
 def startup_timeout_s(n_devices: int, spread: bool = False) -> float:
@@ -271,10 +273,37 @@ def ros_environment(claim, discovery_range=None, placement=Placement()) -> dict:
         env["ROS_STATIC_PEERS"] = ";".join(placement.peers)
     if TRANSPORTS[placement.transport]:
         env["FASTDDS_BUILTIN_TRANSPORTS"] = TRANSPORTS[placement.transport]
-    profile = placement.dds_profile or (str(DDS_PROFILE) if placement.spread else None)
-    if profile and not os.environ.get(DDS_PROFILE_ENV):      # a profile of the user's own comes first
-        env[DDS_PROFILE_ENV] = profile
+    if placement.dds_profile:
+        env[DDS_PROFILE_ENV] = placement.dds_profile
+    elif placement.spread and not os.environ.get(DDS_PROFILE_ENV):    # a profile set by the user comes first
+        env[DDS_PROFILE_ENV] = str(DDS_PROFILE)
     return env
+
+
+#: IP reassembly settings a host of a spread run should have (docs/deploy.md): sysctl name -> (value
+#: asked for, whether a larger value is the good side)
+FRAGMENT_SETTINGS = {"net.ipv4.ipfrag_time": (3, False), "net.ipv4.ipfrag_high_thresh": (134217728, True)}
+
+
+def fragment_warning(proc_sys=pathlib.Path("/proc/sys")) -> str:
+    """'' or a warning naming this host's IP reassembly settings that can stall a spread run on a
+    lossy network: samples larger than the MTU travel as IP fragments, and with Linux's defaults
+    (fragments kept 30 s, 4 MiB for them) those of datagrams that lost a fragment fill the
+    memory within seconds, after which every large sample is dropped (measured: 100 turbines over
+    1 % loss lost their host after 7 s; with these settings the run held real time)."""
+    bad = []
+    for name, (want, larger_is_better) in FRAGMENT_SETTINGS.items():
+        try:
+            value = int((proc_sys / name.replace(".", "/")).read_text())
+        except (OSError, ValueError):
+            continue
+        if (value < want) if larger_is_better else (value > want):
+            bad.append(f"{name} = {value}")
+    if not bad:
+        return ""
+    wanted = " ".join(f"{n}={v}" for n, (v, _) in FRAGMENT_SETTINGS.items())
+    return (f"warning: {', '.join(bad)}: on a lossy network the kernel's IP reassembly memory fills with "
+            f"fragments and large samples are dropped; on every host: sysctl -w {wanted} (docs/deploy.md)")
 
 
 def last_line(log: pathlib.Path, prefix: str) -> str:
@@ -302,7 +331,7 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
     if process_per_device:
         hosts = {n: [n] for n in names}
     else:
-        hosts = device_hosts(names, device_processes or default_device_processes(len(names)))
+        hosts = device_hosts(names, device_processes or default_device_processes(len(names), spread=placement.spread))
     here = [h for i, h in enumerate(hosts, 1) if not placement.parts or i in placement.parts]
     startup_s = placement.startup_timeout_s or startup_timeout_s(len(names), placement.spread)
     ready = ["/recorder/ready"] if record_dir else []
@@ -330,6 +359,8 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         + (f", transport {placement.transport}" if placement.transport != "default" else "")
         + (f", DDS profile {env[DDS_PROFILE_ENV]}" if DDS_PROFILE_ENV in env else "")
         + f" (join it with ROS_DOMAIN_ID={claim.domain_id})")
+    if placement.spread and fragment_warning():
+        say(fragment_warning())
     try:
         if record_dir:
             live.start("recorder", [executable("wind_emulator", "recorder"), *ros])

@@ -8,7 +8,7 @@ import tempfile
 
 from wind_emulator.commands import load_scenario_or_report
 from wind_emulator.domain import DISCOVERY_RANGES, requested_domain
-from wind_emulator.live import ROLES, TRANSPORTS
+from wind_emulator.live import ROLES, TRANSPORTS, default_device_processes
 
 #: exit status of `run` -> meaning (printed by --help)
 EXIT_STATUS = {0: "the run finished", 1: "the run failed or went unstable (the grid's message says why)",
@@ -123,7 +123,8 @@ def check_placement(args, n_devices) -> str:
     if args.parts is not None:
         if args.role != "devices":
             return "--parts goes with --role devices"
-        k = args.process_per_device and n_devices or args.device_processes or 1
+        k = n_devices if args.process_per_device else \
+            args.device_processes or default_device_processes(n_devices, spread=True)
         try:
             parts = [int(x) for x in args.parts.split(",")]
         except ValueError:
