@@ -19,8 +19,9 @@ Cases: config/scenarios/example4_detailed.yaml (21 two-inertia turbines) and 100
   1 ms, 1 %, Fast DDS defaults   the same without the project's Fast DDS profile (heartbeat 3 s);
   1 ms, 1 %, kernel IP reassembly defaults   without the hosts' IP reassembly settings
                    (docs/deploy.md: net.ipv4.ipfrag_time=3, ipfrag_high_thresh=128 MiB).
-And 1,000 turbines (write_park(1000)), local and 2 hosts only: what one device host carries
-(here the hosts share this machine's cores, so it is a lower bound for a host of its own).
+And 1,000 turbines (write_park(1000)) in one device process (`--device-processes 1`), local and
+2 hosts only: what one device host carries (here the hosts share this machine's two cores with
+the grid and the recorder, so it is a lower bound for a host of its own).
 Network cost = median step latency minus the local run's, as a fraction of h. Holds real time
 (as bench/live_lockstep.py): RTF >= 0.99, p99 < h, overruns < 1 % of the steps. "No data lost":
 every output topic of the bag holds every step (the recording report of `run`).
@@ -46,6 +47,9 @@ from large_park import write_park  # noqa: E402
 from live_lockstep import DOMAIN, EXAMPLE4, H240, WIND_EMULATOR, env, holds, load_average, parse, short, show  # noqa: E402
 import netns_hosts  # noqa: E402
 
+#: options of a case on every host: 1,000 turbines in one device process, as a local run on this
+#: 2-core machine has by default (a spread run's default is one per 250 devices, whatever the cores)
+EXTRA = {"park1000": ["--device-processes", "1"]}
 RECORDED = re.compile(r"recorded: (\d+) of (\d+) steps")
 #: a Fast DDS profiles file without profiles: the library's defaults (heartbeat every 3 s)
 NO_PROFILE = '<?xml version="1.0"?>\n<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"><profiles/></dds>\n'
@@ -67,20 +71,20 @@ def wait_all(procs, timeout_s):
             p.wait()
 
 
-def run_local(sc, duration_s, tmp, transport):
+def run_local(sc, duration_s, tmp, transport, extra):
     bag, run_dir = tmp / "bag", tmp / "run"
     cmd = [WIND_EMULATOR, "run", sc, "--real-time-factor", "1", "--duration", f"{duration_s:g}", "--record", bag,
-           "--run-dir", run_dir, "--transport", transport]
+           "--run-dir", run_dir, "--transport", transport, *extra]
     show(cmd)
     p = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, env=env(), timeout=300 + 5 * duration_s)
     return p.returncode, p.stdout + p.stderr
 
 
-def run_hosts(sc, duration_s, tmp, bed, defaults):
+def run_hosts(sc, duration_s, tmp, bed, defaults, extra):
     """Grid + recorder on host 1, devices on host 2; returns (grid's status, grid's output, devices' output)."""
     key = tmp / "run.key"
     common = ["--domain-id", DOMAIN, "--run-key-file", key, "--transport", "udp",
-              "--peers", f"{netns_hosts.address(1)},{netns_hosts.address(2)}"]
+              "--peers", f"{netns_hosts.address(1)},{netns_hosts.address(2)}", *extra]
     host_env = {}
     if defaults:
         (tmp / "no_profile.xml").write_text(NO_PROFILE)
@@ -102,13 +106,13 @@ def run_hosts(sc, duration_s, tmp, bed, defaults):
     return grid.returncode, outs[0].read_text(), outs[1].read_text()
 
 
-def measure(label, sc, duration_s, where, delay_ms, loss, defaults, kernel_defaults, work):
+def measure(label, sc, duration_s, where, delay_ms, loss, defaults, kernel_defaults, work, extra):
     tmp = work / re.sub(r"[^A-Za-z0-9]+", "_", label)
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
     link = ""
     if where.startswith("local"):
-        code, out = run_local(sc, duration_s, tmp, "udp" if where == "local udp" else "default")
+        code, out = run_local(sc, duration_s, tmp, "udp" if where == "local udp" else "default", extra)
         dev_out = ""
     else:
         bed = netns_hosts.Testbed(2, prefix=f"wb{os.getpid() % 10000}", tune_fragments=not kernel_defaults).up()
@@ -116,12 +120,13 @@ def measure(label, sc, duration_s, where, delay_ms, loss, defaults, kernel_defau
             if delay_ms is not None:
                 log = open(tmp / "link.out", "w")
                 bed.impair(delay_ms, loss, log=log)
-            code, out, dev_out = run_hosts(sc, duration_s, tmp, bed, defaults)
+            code, out, dev_out = run_hosts(sc, duration_s, tmp, bed, defaults, extra)
         finally:
             bed.down()
         if (tmp / "link.out").exists():
             link = (tmp / "link.out").read_text().strip()
     r = parse(code, out)
+    r["exit"] = code
     m = RECORDED.search(out)
     r["recorded"] = f"{m.group(1)} of {m.group(2)}" if m else "incomplete: " + short(
         next((ln for ln in out.splitlines() if "holds" in ln or "warning" in ln), "no report"), 100)
@@ -158,7 +163,7 @@ def main(argv=None):
                     continue
                 print(f"\n## {case}: {label}", flush=True)
                 rows.append((case, label, measure(f"{case} {label}", scenarios[case], duration_s, where, delay_ms,
-                                                  loss, defaults, kernel_defaults, work)))
+                                                  loss, defaults, kernel_defaults, work, EXTRA.get(case, []))))
     h_ms = H240 * 1e3
     print("\n| case | network | RTF | median ms | p99 ms | max ms | overruns | holds real time | network cost "
           "(median - local) | steps recorded |")

@@ -11,7 +11,8 @@ from wind_emulator.domain import DISCOVERY_RANGES, requested_domain
 from wind_emulator.live import ROLES, TRANSPORTS, default_device_processes
 
 #: exit status of `run` -> meaning (printed by --help)
-EXIT_STATUS = {0: "the run finished", 1: "the run failed or went unstable (the grid's message says why)",
+EXIT_STATUS = {0: "the run finished", 1: "the run failed or went unstable (the grid's message says why; with --role "
+                                         "devices also: the grid went silent)",
                2: "bad arguments or scenario", 3: "the run finished, but devices were declared lost",
                4: "recording failed (recorder gone or stalled, disk full): the run stopped, or went on unrecorded "
                   "with --on-record-failure continue; the bag holds what was written before",
@@ -73,7 +74,7 @@ def add_arguments(p):
                              "0.1 s per device with --role); a device process ends after twice that without a word "
                              "from the grid")
     p.add_argument("--run-dir", type=pathlib.Path, default=None, help="where params and logs go (default: a temporary directory)")
-    p.epilog = "exit status: " + "; ".join(f"{code} {text}" for code, text in sorted(EXIT_STATUS.items()))
+    p.epilog = "exit status (with --role devices: the status of the run the grid reports): " + "; ".join(f"{code} {text}" for code, text in sorted(EXIT_STATUS.items()))
 
 
 def check_arguments(args, sc) -> str:
