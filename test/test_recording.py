@@ -467,7 +467,7 @@ def test_ctrl_c_of_run_record_gives_a_complete_bag(env, tmp_path):
     by_rosbags = rosbags_messages(run.bag)
     assert {t: len(m) for t, m in by_rosbags.items()} == {t: c for t, c in counts.items() if c}
     end = metadata_records(run.bag)[END_RECORD]
-    assert end["state"] == "interrupted"
+    assert end["state"] == "stopped"          # the grid's final status, or the recorder's own stop before it
     last = max(m.step for t in ("/park/states", "/grid/bus_voltages") for m in by_rosbags[t])
     assert int(end["last_step"]) == last
     assert yaml.safe_load(end["scenario_yaml"])["scenario"]["duration_s"] == pytest.approx(last * H)

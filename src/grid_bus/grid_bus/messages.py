@@ -13,7 +13,7 @@ from wind_emulator_interfaces.msg import BranchFlows, BusVoltages, GridEvent, Ma
 from grid_bus.network.case import SYSTEM_MVA
 
 #: GridStatus states that end a run (a recorder closes its bag, device hosts end their process);
-#: "stopped": the grid was interrupted (Ctrl-C, SIGTERM from `wind-emulator run`)
+#: "stopped": the run was interrupted (SIGINT to the grid: Ctrl-C, or `wind-emulator run` being stopped)
 FINAL_STATES = ("finished", "unstable", "failed", "stopped")
 
 

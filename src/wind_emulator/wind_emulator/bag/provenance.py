@@ -85,7 +85,7 @@ class BagScenario:
     parameters : dict  the resolved parameters of the run record
     source : str  where it came from: the end record, the run record and the bag's events, or
         the run record alone
-    state : str  how the run ended (finished, unstable, failed, interrupted; '' if unknown)
+    state : str  how the run ended (grid_bus.messages.FINAL_STATES: finished, unstable, failed, stopped; '' if unknown)
     injected : list of dict  the appended scenario events
     run_record : dict  the whole run record (method, step_s, ... of offline bags)
     """

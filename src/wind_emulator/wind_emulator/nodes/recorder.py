@@ -370,7 +370,7 @@ class RecorderNode(Node):
             return
         if self.last_step < 0:
             return                                           # no step ran (or none was recorded)
-        state, step, message = self.final or ("interrupted", self.last_step, "the recorder was stopped")
+        state, step, message = self.final or ("stopped", self.last_step, "the recorder was stopped before the grid's final status")
         step = max(step, 1)
         try:
             last_state = dict(self.last_state)
