@@ -83,7 +83,8 @@ for pkg in grid_bus wind_emulator; do
 done
 ln -sfn "$venv/lib/wind_emulator/wind-emulator" "$venv/bin/wind-emulator"
 
-# The step kernels are compiled by numba on first use and cached in the packages' __pycache__:
+# The step kernels are compiled by numba on first use and cached in grid_bus/__pycache__/numba-<digest
+# of the sources> (grid_bus/jit.py):
 # compile them once here (about 20 s on a fresh clone, a second when cached) so that the
 # first run, and every test process, starts with them ready.
 say "compiling the numba step kernels (cached after the first time)"

@@ -949,7 +949,9 @@ def test_a_recorder_stalled_for_3_s_loses_no_step(tmp_path):
     finally:
         run.stop()
     assert code == 0, run.output
-    assert re.search(r"held \d+ times for the recorder \(longest [12]\.\d+ s\)", run.output), run.output
+    # a hold lasts the stall less the 1 s window, plus the recorder's catch-up on its backlog
+    # (2.0 s on a quiet machine, 3.3 s once in a full suite on a fresh clone)
+    assert re.search(r"held \d+ times for the recorder \(longest [1-4]\.\d+ s\)", run.output), run.output
     coverage = step_coverage(bag)
     assert set(coverage) == {"/clock", "/grid/branch_flows", "/grid/bus_voltages", "/grid/machines", "/park/states"}
     for c in coverage.values():
