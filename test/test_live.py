@@ -1067,3 +1067,50 @@ def test_a_3_s_stall_is_the_stalled_process_s_not_the_others(tmp_path, stopped):
         assert code == 3, run.output
         assert re.search(r"devices lost at t = [\d.]+ s: wt01, .*wt07 \(no reply within 1 s: its process "
                          r"\(PID \d+\) is stopped \(SIGSTOP", run.output), run.output
+
+
+# ------------------------------------------------------------------ parameters changed while stepping
+
+def test_real_time_factor_changed_while_stepping_is_honoured_and_progress_is_shown(tmp_path):
+    """real_time_factor set from 1 to 4 one second into a 30 s run: the rest (about 29 s of sim
+    time) takes about 29 / 4 = 7.3 s of wall time instead of 29; an out-of-range value and a
+    read-only parameter are refused with the reason; `run` shows the grid's progress lines
+    (every 5 s of wall time)."""
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+    duration_s, fast = 30.0, 4.0
+    scenario = derived_scenario(EXAMPLE1, tmp_path / "example1_quiet.yaml", name="example1_quiet",
+                                duration_s=duration_s, events=[])
+    run = Background([WIND_EMULATOR, "run", scenario, "--real-time-factor", "1", "--run-dir", tmp_path / "run"],
+                     tmp_path / "run")
+    client = Client()
+    try:
+        params = AsyncParameterClient(client.node, "/grid_bus")
+        client.spin_until(lambda: params.services_are_ready(), STARTUP_S, "the grid's parameter services")
+        client.spin_until(lambda: client.last_bus_ns is not None and client.last_bus_ns > 1e9, STARTUP_S,
+                          "t = 1 s of the run")
+
+        def set_(name, value):
+            future = params.set_parameters([Parameter(name, value=value)])
+            client.spin_until(future.done, CALL_TIMEOUT_S, f"setting {name}")
+            return future.result().results[0]
+        refused = set_("real_time_factor", 2000.0)
+        read_only = set_("startup_timeout_s", 5.0)
+        t_set, k_set = time.monotonic(), client.last_bus_ns * 1e-9
+        accepted = set_("real_time_factor", fast)
+        code = run.wait(RUN_TIMEOUT_S)
+        wall = time.monotonic() - t_set
+    finally:
+        client.close()
+        run.stop()
+    assert accepted.successful, accepted.reason
+    assert not refused.successful and "1000" in refused.reason, refused.reason
+    assert not read_only.successful and "read-only" in read_only.reason.lower(), read_only.reason
+    assert code == 0, run.output
+    rest = duration_s - k_set
+    # at the new factor the rest takes rest / 4 s (plus the end: recorder-less, about 0.5 s);
+    # at the old one it would take `rest` s
+    assert rest / fast <= wall + 0.2 and wall < rest / fast + 3.0, (wall, rest)
+    assert re.search(r"real-time factor 4 from step \d+", grid_log(tmp_path / "run")), grid_log(tmp_path / "run")
+    assert re.search(r"^progress: t = [\d.]+ s of 30 s, real-time factor [\d.]+, overruns \d+, devices lost 0$",
+                     run.output, re.M), run.output

@@ -19,7 +19,7 @@ import sys
 import time
 
 import numpy as np
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.signals import SignalHandlerOptions
@@ -36,7 +36,8 @@ from grid_bus.lockstep import DEVICE_EVENT_KINDS, DEVICE_HOSTS_TOPIC, LockstepDr
 from grid_bus.network.case import load_case
 from grid_bus.network.power_flow import SolveError
 from grid_bus.schema import ConfigError, from_dict
-from grid_bus.supervision import recorder_ended, silent_process_cause, supervisor_gone, watch_for_recorder_end
+from grid_bus.supervision import (PROGRESS_PREFIX, recorder_ended, silent_process_cause, supervisor_gone,
+                                  watch_for_recorder_end)
 from wind_emulator_interfaces.msg import (BusVoltages, BranchFlows, DeviceGroup, DeviceSources, GridEvent,
                                           GridStatus, Machines, RecorderProgress, StepCommand)
 from wind_emulator_interfaces.srv import ApplyFault, BrakePulse, ClearFault, InitialiseDevices, SetWind, SwitchBranch
@@ -52,6 +53,8 @@ RESEND_LATE_S = 0.1
 #: every 20 ms; a longer gap means this process was not running (a VM or scheduler stall), and the
 #: replies that came meanwhile are waiting to be read, so the excess does not count against the hosts
 LISTEN_GAP_S = 0.1
+#: a progress line on stdout this often while stepping [s wall] (supervision.PROGRESS_PREFIX)
+PROGRESS_EVERY_S = 5.0
 #: default bound of a hold for a recorder that writes nothing [s] (record_timeout_s)
 RECORD_TIMEOUT_S = 10.0
 
@@ -85,9 +88,13 @@ class GridBusNode(Node):
         self.declare_parameter("devices", [""], ro("names of the devices the run waits for"))
         self.declare_parameter("step_s", 1.0 / 240.0, _fp("integration and exchange step h [s]", 1e-4, 0.05, True))
         self.declare_parameter("duration_s", 10.0, _fp("simulated time of the run [s]", 0.0, 1e6, True))
-        self.declare_parameter("real_time_factor", 1.0, _fp("sim seconds per wall second (0 = as fast as possible)", 0.0, 1000.0))
-        self.declare_parameter("device_timeout_s", 1.0, _fp("wall time after which a silent device is declared lost [s]", 0.01, 600.0))
-        self.declare_parameter("startup_timeout_s", 30.0, _fp("bound of every start-up wait [s]", 0.1, 3600.0))
+        self.declare_parameter("real_time_factor", 1.0, _fp(
+            "sim seconds per wall second (0 = as fast as possible); may be changed while the run steps (slow "
+            "down, speed up): the pacing restarts from the next step", 0.0, 1000.0))
+        self.declare_parameter("device_timeout_s", 1.0, _fp(
+            "wall time after which a silent device is declared lost [s]; may be changed while the run steps",
+            0.01, 600.0))
+        self.declare_parameter("startup_timeout_s", 30.0, _fp("bound of every start-up wait [s]", 0.1, 3600.0, True))
         self.declare_parameter("events_yaml", "[]", ro("scenario events: YAML list of {step, kind, target, ...}"))
         self.declare_parameter("wait_for_ready", [""], ro("topics (std_msgs/String) to hear from before stepping, e.g. /recorder/ready"))
         self.declare_parameter("recorder_progress_topic", "", ro(
@@ -130,6 +137,8 @@ class GridBusNode(Node):
             self.progress_sub = self.create_subscription(RecorderProgress, g("recorder_progress_topic"),
                                                          self._on_progress, qos.PROGRESS)
             watch_for_recorder_end()
+        self.pace_from = (time.monotonic(), 0)   # (wall time, step) the pacing counts from
+        self.add_on_set_parameters_callback(self._on_set_parameters)
         self.events = defaultdict(list)
         for k, item in enumerate(yaml.safe_load(g("events_yaml")) or []):
             ev = from_dict(TimedEvent, item, source="parameter events_yaml", prefix=f"[{k}]")
@@ -166,6 +175,18 @@ class GridBusNode(Node):
         self.state = "starting"
 
     # ------------------------------------------------------------------ callbacks
+    def _on_set_parameters(self, params):
+        """The parameters that may change while the run steps (the others are read-only; their
+        ranges are checked by rclpy from the descriptors before this is called)."""
+        for p in params:
+            if p.name == "real_time_factor":
+                self.rtf = float(p.value)
+                self.pace_from = (time.monotonic(), self.k + 1)
+                self.get_logger().info(f"real-time factor {self.rtf:g} from step {self.k + 1}")
+            elif p.name == "device_timeout_s":
+                self.timeout_s = float(p.value)
+        return SetParametersResult(successful=True)
+
     def _on_group(self, msg: DeviceGroup):
         self.groups[msg.host] = msg
 
@@ -575,8 +596,9 @@ class GridBusNode(Node):
                                 source_i=self.source_i)
         self.state = "running"
         self.t_start = time.monotonic()
+        self.pace_from = (self.t_start, 0)
         next_status = self.t_start + 1.0
-        budget = self.h / self.rtf if self.rtf > 0 else math.inf
+        next_progress = self.t_start + PROGRESS_EVERY_S
         for k in range(self.n_steps + 1):
             self.k = k
             self.first_send = None
@@ -589,7 +611,7 @@ class GridBusNode(Node):
             # step latency (architecture 3): first exchange sent -> last reply received
             latency = self.last_reply - self.first_send
             self.latencies.add(latency)
-            if latency > budget:
+            if self.rtf > 0 and latency > self.h / self.rtf:
                 self.overruns += 1
             self.clock_pub.publish(Clock(clock=gm.stamp(k * self.h)))
             lost = self.grid.lost_synchronism()
@@ -597,7 +619,8 @@ class GridBusNode(Node):
                 self.state = "unstable"
                 return f"unstable: {lost} lost synchronism at t = {k * self.h:.4f} s"
             if self.rtf > 0:                                   # pace to the wall clock
-                deadline = self.t_start + (k + 1) * budget
+                t0, k0 = self.pace_from
+                deadline = t0 + (k + 1 - k0) * self.h / self.rtf
                 while (left := deadline - time.monotonic()) > 0:
                     executor.spin_once(timeout_sec=left)
             elif not self.hosts:
@@ -610,6 +633,9 @@ class GridBusNode(Node):
                     return f"failed at t = {k * self.h:.4f} s: the wind-emulator run that started this process is gone"
                 self.status()
                 next_status += 1.0
+            if time.monotonic() >= next_progress:
+                next_progress += PROGRESS_EVERY_S
+                print(self.progress_line(), flush=True)
         # the run is over when its recording is: every step written (the device processes of a
         # spread run end on the final status, and samples of theirs still in flight would be lost)
         self.hold_for_recorder(executor, self.n_steps + self.window)
@@ -617,6 +643,14 @@ class GridBusNode(Node):
         return (f"finished {self.n_steps} steps ({self.n_steps * self.h:g} s)" +
                 "".join(f"; devices lost at t = {k * self.h:.4f} s: {name_list(h.devices)} ({cause})"
                         for h, k, cause in self.lost_hosts))
+
+    def progress_line(self):
+        """One line of how the run goes (`wind-emulator run` shows it): PROGRESS_PREFIX, then sim time,
+        real-time factor so far, overruns, devices lost."""
+        wall = time.monotonic() - self.t_start
+        return (f"{PROGRESS_PREFIX}t = {self.k * self.h:.2f} s of {self.n_steps * self.h:g} s, real-time factor "
+                f"{self.k * self.h / wall if wall > 0 else 0:.3g}, overruns {self.overruns}, devices lost "
+                f"{len(self.lost)}" + (f", held {self.holds} times for the recorder" if self.holds else ""))
 
     def summary(self, message):
         lat = self.latencies

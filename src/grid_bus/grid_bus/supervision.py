@@ -10,6 +10,9 @@ variable and is never stopped by this.
 `run` also tells the grid at once when its recorder process ends (RECORDER_ENDED_SIGNAL): DDS
 notices a killed participant only when its lease runs out (20 s by default), so without this
 the grid would find out only when its hold for the recorder times out.
+
+What `run` reads from a child's log is named here too: the grid's progress lines start with
+PROGRESS_PREFIX.
 """
 import os
 import pathlib
@@ -17,6 +20,8 @@ import signal
 import socket
 
 SUPERVISOR_ENV = "WIND_EMULATOR_SUPERVISOR_PID"
+#: how the grid's progress lines on stdout start (`run` shows them as they come)
+PROGRESS_PREFIX = "progress: "
 RECORDER_ENDED_SIGNAL = signal.SIGUSR1
 _recorder_ended = []
 

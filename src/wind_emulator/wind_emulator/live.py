@@ -21,7 +21,7 @@ from ament_index_python.packages import get_package_prefix
 
 from grid_bus import run_key
 from grid_bus.lockstep import name_list
-from grid_bus.supervision import RECORDER_ENDED_SIGNAL, SUPERVISOR_ENV
+from grid_bus.supervision import PROGRESS_PREFIX, RECORDER_ENDED_SIGNAL, SUPERVISOR_ENV
 from wind_emulator import domain
 from wind_emulator.events import expand_events
 from wind_emulator.run_bag import resolved_parameters
@@ -408,11 +408,33 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
 GRID_END_WAIT_S = 3.0
 
 
+class LogTail:
+    """The lines a child adds to its log that start with `prefix`, as they come."""
+
+    def __init__(self, path: pathlib.Path, prefix: str):
+        self.path, self.prefix, self.offset, self.partial = path, prefix, 0, b""
+
+    def new_lines(self) -> list:
+        try:
+            with open(self.path, "rb") as f:
+                f.seek(self.offset)
+                data = f.read()
+        except OSError:
+            return []
+        self.offset += len(data)
+        *lines, self.partial = (self.partial + data).split(b"\n")
+        return [ln.decode(errors="replace") for ln in lines if ln.startswith(self.prefix.encode())]
+
+
 def _supervise_grid(live, grid, parks, say):
-    """Watch the processes of this host until the grid ends; its exit status, or (status, line)
-    when a park process (parks: those whose failure fails the run) failed first."""
+    """Watch the processes of this host until the grid ends, showing the grid's progress lines;
+    its exit status, or (status, line) when a park process (parks: those whose failure fails the
+    run) failed first."""
     warned = set()
+    progress = LogTail(live.run_dir / "grid_bus.log", PROGRESS_PREFIX)
     while grid.poll() is None:
+        for line in progress.new_lines():
+            say(line)
         for c in live.children:
             ended_ok = c.proc.poll() == 0 and c.name != "recorder"   # a recorder ends after the grid
             if c.name == "grid_bus" or c.proc.poll() is None or ended_ok or c.name in warned:
