@@ -187,6 +187,7 @@ def test_modes_recover_synthesised_modes(bag_dir, capsys):
     assert rc == 0, err
     rows = mode_rows(out)
     oscillating = [r for r in rows if r[0] > 0.0][:2]
+    assert len(oscillating) == len(MODES) == 2, out          # an empty table must not pass
     # noiseless samples: the printed 4 decimals are the limit
     for (f, zeta, amplitude), (f_true, zeta_true, a_true, _) in zip(oscillating, MODES):
         assert f == pytest.approx(f_true, abs=2e-4)
@@ -197,6 +198,7 @@ def test_modes_recover_synthesised_modes(bag_dir, capsys):
     # the same fit through the API, to round-off
     _, t, result = fit_modes(load_recording(bag_dir), "wt01.generator_speed_pu", T_CLEAR_S, 3.0)
     assert t.size == N_STEPS - CLEAR_STEP  # stage-0 samples only
+    assert len(result.modes) >= len(MODES), result.modes
     for mode, (f_true, zeta_true, a_true, phi) in zip(result.modes[:2], MODES):
         assert mode.frequency_hz == pytest.approx(f_true, rel=1e-6)
         assert mode.damping_ratio == pytest.approx(zeta_true, abs=1e-6)

@@ -68,18 +68,21 @@ def test_first_swing_peak():
 
 
 def test_modes_side_by_side():
-    """Two damped sinusoids after the event: the fit finds their frequencies and damping."""
+    """Two runs, each two damped sinusoids after the event (B's slower and better damped): the
+    fit finds each run's own frequencies and damping."""
     t = np.arange(0, 2401) * H
     tr = np.clip(t - 1.0, 0, None)
-    y = 1.0 + np.where(t > 1.0, np.exp(-0.4 * tr) * np.cos(2 * np.pi * 1.5 * tr)
-                       + 0.3 * np.exp(-1.0 * tr) * np.cos(2 * np.pi * 4.5 * tr), 0.0)
-    a = series("s", t, y)
-    c = cmp.compare_series(a, a, event_times=[1.0])
-    freq = sorted(m.frequency_hz for m in c.modes_a)
-    assert freq == pytest.approx([1.5, 4.5], abs=1e-3)
-    m15 = next(m for m in c.modes_a if abs(m.frequency_hz - 1.5) < 0.01)
-    assert m15.damping_ratio == pytest.approx(0.4 / np.hypot(0.4, 2 * np.pi * 1.5), abs=1e-4)
-    assert [m.frequency_hz for m in c.modes_b] == [m.frequency_hz for m in c.modes_a]
+
+    def run(f1, sigma1, f2, sigma2):
+        return 1.0 + np.where(t > 1.0, np.exp(-sigma1 * tr) * np.cos(2 * np.pi * f1 * tr)
+                              + 0.3 * np.exp(-sigma2 * tr) * np.cos(2 * np.pi * f2 * tr), 0.0)
+    a, b = series("s", t, run(1.5, 0.4, 4.5, 1.0)), series("s", t, run(1.4, 0.6, 4.2, 1.2))
+    c = cmp.compare_series(a, b, event_times=[1.0])
+    for modes, (f1, sigma1, f2) in ((c.modes_a, (1.5, 0.4, 4.5)), (c.modes_b, (1.4, 0.6, 4.2))):
+        assert sorted(m.frequency_hz for m in modes) == pytest.approx([f1, f2], abs=1e-3)
+        slow = next(m for m in modes if abs(m.frequency_hz - f1) < 0.01)
+        # zeta = sigma / |s| of s = -sigma + j 2 pi f
+        assert slow.damping_ratio == pytest.approx(sigma1 / np.hypot(sigma1, 2 * np.pi * f1), abs=1e-4)
 
 
 @pytest.fixture(scope="module")

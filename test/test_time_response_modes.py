@@ -66,6 +66,9 @@ def test_bolted_fault_fit_printed_beside_eig():
     result = simulate(sc)
     fit, got = fitted(result, "generator_speed_pu", 1.5, 5.0)    # 0.4 s after clearing
     want = eig_modes(sc)
+    # both modes (mechanical ~4.9 Hz, electromechanical ~2 Hz) found by the fit and by eig: a fit
+    # that finds nothing must not pass
+    assert len(want) == 2 and len(got) == 2, (got, want)
     for g, w in zip(got, want):
         shift = 100 * (g.frequency_hz / w.frequency_hz - 1)
         print(f"bolted fault: fit {g.frequency_hz:.3f} Hz zeta {g.damping_ratio:.3f} | eig {w.frequency_hz:.3f} Hz "
