@@ -898,6 +898,37 @@ def test_two_runs_at_once_on_the_default_environment_each_get_their_own_result(t
             assert steps == list(range(721)), (dev, len(steps))     # each step once: no other run's
 
 
+def test_two_runs_in_two_namespaces_share_one_domain_and_each_get_their_own_result(tmp_path, offline_bags):
+    """Two example-1 runs at once on this session's domain, under --namespace parkA and parkB:
+    every name of each is under its namespace (topics, services, parameters: the params file's
+    `/**/node` keys), so neither hears the other, and each bag equals the offline run to 1e-9 with
+    every step once. A third run in parkA is refused while the first holds it."""
+    runs = [Background([WIND_EMULATOR, "run", EXAMPLE1, "--real-time-factor", "1", "--duration", "3",
+                        "--namespace", ns, "--record", tmp_path / f"bag_{ns}", "--run-dir", tmp_path / f"run_{ns}"],
+                       tmp_path / f"run_{ns}") for ns in ("parkA", "parkB")]
+    try:
+        wait_for(lambda: "stepping" in grid_log(tmp_path / "run_parkA") or runs[0].proc.poll() is not None, 60.0,
+                 "run parkA to step")
+        third = run_to_end([WIND_EMULATOR, "run", EXAMPLE1, "--namespace", "parkA", "--run-dir", tmp_path / "run3"],
+                           tmp_path / "run3")
+        codes = [r.wait(RUN_TIMEOUT_S) for r in runs]
+        outputs = [r.output for r in runs]
+    finally:
+        for r in runs:
+            r.stop()
+    assert codes == [0, 0], outputs
+    assert all(f"ROS domain {ROS_DOMAIN_ID}," in out for out in outputs), outputs          # one domain
+    assert "every name under /parkA" in outputs[0] and "every name under /parkB" in outputs[1], outputs
+    assert third.returncode == 2 and f"ROS domain {ROS_DOMAIN_ID} in namespace /parkA is in use" in third.stderr, \
+        third.stdout + third.stderr
+    offline = offline_bags(EXAMPLE1, 3.0)
+    for ns in ("parkA", "parkB"):
+        assert_bags_agree(tmp_path / f"bag_{ns}", offline)        # bag names without the namespace
+        for dev, table in device_states(tmp_path / f"bag_{ns}").items():
+            steps = [k for k, s in table if s == 0]
+            assert steps == list(range(721)), (dev, len(steps))     # each step once: no other run's
+
+
 def test_a_domain_held_by_another_run_is_refused_before_anything_starts(tmp_path):
     from wind_emulator import domain
     claim = domain.claim("test holder", ROS_DOMAIN_ID)

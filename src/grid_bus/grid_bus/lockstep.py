@@ -15,7 +15,7 @@ from grid_bus.grid_half import GridHalf, Solution
 
 STAGE_SOLUTION, STAGE_PREDICTOR, STAGE_POST_EVENT = 0, 1, 2
 #: where every device host announces its devices (DeviceGroup); its exchange is /<host>/sources
-DEVICE_HOSTS_TOPIC = "/device_hosts"
+DEVICE_HOSTS_TOPIC = "device_hosts"    #: relative: under the run's namespace
 
 
 def name_list(names, most=10) -> str:

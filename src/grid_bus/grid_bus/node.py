@@ -144,14 +144,14 @@ class GridBusNode(Node):
             ev = from_dict(TimedEvent, item, source="parameter events_yaml", prefix=f"[{k}]")
             self.events[ev.step].append(ev)
         # publishers (QoS from grid_bus.qos, chosen once)
-        self.step_pub = self.create_publisher(StepCommand, "/grid/step", qos.LOCKSTEP)
-        self.bus_pub = self.create_publisher(BusVoltages, "/grid/bus_voltages", qos.OUTPUT)
+        self.step_pub = self.create_publisher(StepCommand, "grid/step", qos.LOCKSTEP)
+        self.bus_pub = self.create_publisher(BusVoltages, "grid/bus_voltages", qos.OUTPUT)
         # a case without branches or machines has no flows or machines topic
-        self.flow_pub = self.create_publisher(BranchFlows, "/grid/branch_flows", qos.OUTPUT) if self.case.branches else None
-        self.mach_pub = self.create_publisher(Machines, "/grid/machines", qos.OUTPUT) if self.case.machines else None
-        self.event_pub = self.create_publisher(GridEvent, "/grid/events", qos.LATCHED_EVENTS)
-        self.status_pub = self.create_publisher(GridStatus, "/grid/status", qos.STATUS)
-        self.clock_pub = self.create_publisher(Clock, "/clock", qos.CLOCK)
+        self.flow_pub = self.create_publisher(BranchFlows, "grid/branch_flows", qos.OUTPUT) if self.case.branches else None
+        self.mach_pub = self.create_publisher(Machines, "grid/machines", qos.OUTPUT) if self.case.machines else None
+        self.event_pub = self.create_publisher(GridEvent, "grid/events", qos.LATCHED_EVENTS)
+        self.status_pub = self.create_publisher(GridStatus, "grid/status", qos.STATUS)
+        self.clock_pub = self.create_publisher(Clock, "clock", qos.CLOCK)
         self.groups = {}               # host name -> its DeviceGroup, as announced on /device_hosts
         self.create_subscription(DeviceGroup, DEVICE_HOSTS_TOPIC, self._on_group, qos.LATCHED_HOSTS)
         self.hosts = []                # Host, in the order of /grid/step's arrays (set at start-up)
@@ -161,10 +161,10 @@ class GridBusNode(Node):
             self.create_subscription(String, t, lambda m, t=t: self.ready_seen.add(t), qos.LATCHED_INFO)
         self.init_clients = {}
         self.wind_clients, self.brake_clients = {}, {}    # per device, made when an event needs one
-        services = ((ApplyFault, "/grid/apply_fault", self._srv_apply_fault),
-                    (ClearFault, "/grid/clear_fault", self._srv_clear_fault),
-                    (SwitchBranch, "/grid/trip_branch", lambda q, r: self._srv_switch(q, r, "trip_branch")),
-                    (SwitchBranch, "/grid/close_branch", lambda q, r: self._srv_switch(q, r, "close_branch")))
+        services = ((ApplyFault, "grid/apply_fault", self._srv_apply_fault),
+                    (ClearFault, "grid/clear_fault", self._srv_clear_fault),
+                    (SwitchBranch, "grid/trip_branch", lambda q, r: self._srv_switch(q, r, "trip_branch")),
+                    (SwitchBranch, "grid/close_branch", lambda q, r: self._srv_switch(q, r, "close_branch")))
         for kind, name, handler in services:
             self.create_service(kind, name, handler, qos_profile=qos.SERVICES)
         self.k = 0                     # the step being exchanged; requests act from k + 1 on
@@ -319,9 +319,9 @@ class GridBusNode(Node):
             host = Host(g, offset)
             offset = host.stop
             self.hosts.append(host)
-            self.create_subscription(DeviceSources, f"/{g.host}/sources",
+            self.create_subscription(DeviceSources, f"{g.host}/sources",
                                      lambda m, host=host: self._on_sources(host, m), qos.LOCKSTEP)
-            self.init_clients[host.name] = self.create_client(InitialiseDevices, f"/{g.host}/initialise_devices")
+            self.init_clients[host.name] = self.create_client(InitialiseDevices, f"{g.host}/initialise_devices")
         return [d for h in self.hosts for d in h.devices], [b for h in self.hosts for b in h.buses]
 
     def initialise_hosts(self, executor, v_dev, what, commit=False):
@@ -495,7 +495,7 @@ class GridBusNode(Node):
             for ev in [e for e in self.events[k] if e.kind in DEVICE_EVENT_KINDS]:
                 clients, kind = (self.wind_clients, SetWind) if ev.kind == "set_wind" else (self.brake_clients, BrakePulse)
                 if ev.target not in clients:
-                    clients[ev.target] = self.create_client(kind, f"/{ev.target}/{ev.kind}")
+                    clients[ev.target] = self.create_client(kind, f"{ev.target}/{ev.kind}")
                     if not clients[ev.target].wait_for_service(timeout_sec=self.startup_s):
                         raise RunFailed(f"device {ev.target}: service /{ev.target}/{ev.kind} did not appear within "
                                         f"{self.startup_s:g} s")

@@ -1,9 +1,10 @@
-"""The ROS 2 domain of a live run or a replay: one per domain on this host, so that two runs never
-hear each other (a second run on a domain would answer the first one's steps and its recorder
-would store both runs' messages).
+"""The ROS 2 domain of a live run or a replay: one run per domain and namespace on this host, so
+that two runs never hear each other (a second run on a domain would answer the first one's steps
+and its recorder would store both runs' messages). Runs in different namespaces (`run
+--namespace`) share a domain safely: every name of theirs is under their namespace.
 
-A process claims a domain by holding an exclusive `flock` on `<LOCK_DIR>/domain-<N>.lock` for its
-lifetime; the kernel drops the lock when the process ends, however it ends, so a killed run never
+A process claims a domain by holding an exclusive `flock` on `<LOCK_DIR>/domain-<N>.lock` (or
+`domain-<N>@<namespace>.lock`) for its lifetime; the kernel drops the lock when the process ends, however it ends, so a killed run never
 leaves a domain taken. The file names the holder (PID and what it runs) for the error message.
 Only processes started through this module are seen: a ROS program of someone else's on the
 same domain is not (discovery limited to this host keeps other machines out: docs/security.md).
@@ -39,14 +40,19 @@ class DomainClaim:
             self._file.close()          # closing the descriptor drops the flock
 
 
-def _try_lock(domain_id: int, what: str):
-    """The open, locked file of `domain_id`, or None when another process holds it."""
+def _lock_path(domain_id: int, namespace: str) -> pathlib.Path:
+    tail = f"@{namespace.strip('/').replace('/', '.')}" if namespace.strip("/") else ""
+    return LOCK_DIR / f"domain-{domain_id}{tail}.lock"
+
+
+def _try_lock(domain_id: int, what: str, namespace: str = ""):
+    """The open, locked file of `domain_id` (in `namespace`), or None when another process holds it."""
     LOCK_DIR.mkdir(parents=True, exist_ok=True)
     try:
         LOCK_DIR.chmod(0o1777)          # every user may create lock files, none may delete another's
     except PermissionError:
         pass                            # made by another user, who set its mode already
-    path = LOCK_DIR / f"domain-{domain_id}.lock"
+    path = _lock_path(domain_id, namespace)
     try:
         f = open(path, "a+")
     except PermissionError:             # another user's file: a read-only descriptor locks as well
@@ -63,28 +69,30 @@ def _try_lock(domain_id: int, what: str):
     return f
 
 
-def holder(domain_id: int) -> str:
-    """'PID what' of the process holding `domain_id`, as it wrote it ('' if unknown)."""
+def holder(domain_id: int, namespace: str = "") -> str:
+    """'PID what' of the process holding `domain_id` (in `namespace`), as it wrote it ('' if unknown)."""
     try:
-        return (LOCK_DIR / f"domain-{domain_id}.lock").read_text().strip()
+        return _lock_path(domain_id, namespace).read_text().strip()
     except OSError:
         return ""
 
 
-def claim(what: str, domain_id: int | None = None) -> DomainClaim:
-    """Hold `domain_id`, or the lowest free domain of DOMAINS when None; `what` names the holder
-    (e.g. 'wind-emulator run example1_infinite_bus'). Raises DomainInUse naming who has it."""
+def claim(what: str, domain_id: int | None = None, namespace: str = "") -> DomainClaim:
+    """Hold `domain_id`, or the lowest free domain of DOMAINS when None, for runs in `namespace`
+    ('' = the root namespace); `what` names the holder (e.g. 'wind-emulator run
+    example1_infinite_bus'). Raises DomainInUse naming who has it."""
+    where = f" in namespace /{namespace.strip('/')}" if namespace.strip("/") else ""
     if domain_id is not None:
-        f = _try_lock(domain_id, what)
+        f = _try_lock(domain_id, what, namespace)
         if f is None:
-            raise DomainInUse(f"ROS domain {domain_id} is in use by another run on this host "
-                              f"(PID and command: {holder(domain_id) or 'unknown'})")
+            raise DomainInUse(f"ROS domain {domain_id}{where} is in use by another run on this host "
+                              f"(PID and command: {holder(domain_id, namespace) or 'unknown'})")
         return DomainClaim(domain_id, f)
     for n in DOMAINS:
-        f = _try_lock(n, what)
+        f = _try_lock(n, what, namespace)
         if f is not None:
             return DomainClaim(n, f)
-    raise DomainInUse(f"every ROS domain {DOMAINS.start}-{DOMAINS.stop - 1} is in use by a run on this host")
+    raise DomainInUse(f"every ROS domain {DOMAINS.start}-{DOMAINS.stop - 1}{where} is in use by a run on this host")
 
 
 def requested_domain(option: int | None, environ=os.environ) -> int | None:

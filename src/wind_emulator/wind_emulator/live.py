@@ -27,6 +27,8 @@ from wind_emulator.events import expand_events
 from wind_emulator.run_bag import resolved_parameters
 
 STOP_WAIT_S = 10.0
+#: params-file key of a node: any namespace (`run --namespace NS` moves every node under /NS)
+PARAMS_KEY = "/**/{}"
 #: devices above which the park processes start their device nodes without parameter services
 #: (nodes/device_host.py: they are most of a large park's start-up)
 LARGE_PARK = 100
@@ -99,12 +101,12 @@ def recorded_topics(scenario, hosts) -> list:
     DeviceGroup and `/<host>/states` (every device at every step). Not the lockstep traffic
     (/grid/step, /<host>/sources: the states and bus voltages hold what it carries) nor the
     per-device /<device>/state and info (the same data, decimated, and in the DeviceGroups)."""
-    topics = ["/grid/bus_voltages", "/grid/events", "/grid/status", "/clock", "/device_hosts"]
+    topics = ["grid/bus_voltages", "grid/events", "grid/status", "clock", "device_hosts"]
     if scenario.case.branches:
-        topics.append("/grid/branch_flows")
+        topics.append("grid/branch_flows")
     if scenario.case.machines:
-        topics.append("/grid/machines")
-    return topics + [f"/{h}/states" for h in hosts]
+        topics.append("grid/machines")
+    return topics + [f"{h}/states" for h in hosts]      # relative: under the run's namespace
 
 
 def executable(package: str, name: str) -> str:
@@ -124,7 +126,8 @@ def grid_events_yaml(scenario) -> str:
 
 def params_for(scenario, real_time_factor, duration_s, device_timeout_s, wait_for_ready=(), hosts=None,
                recorder_progress_topic="", on_record_failure="stop", startup_s=None):
-    """The params-file mapping (node name -> ros__parameters) of a scenario's run; hosts: park
+    """The params-file mapping (`/**/<node name>` -> ros__parameters: the file works in any
+    namespace) of a scenario's run; hosts: park
     process node name -> devices (default: one `park`); recorder_progress_topic: the recorder's
     RecorderProgress topic the grid holds for ('' = not recording); startup_s: the grid's start-up
     bound (default startup_timeout_s()). A device process ends when the grid has been silent for
@@ -134,7 +137,7 @@ def params_for(scenario, real_time_factor, duration_s, device_timeout_s, wait_fo
     hosts = device_hosts(names, 1) if hosts is None else hosts
     startup_s = startup_timeout_s(len(names)) if startup_s is None else startup_s
     params = {
-        "grid_bus": {"ros__parameters": {
+        PARAMS_KEY.format("grid_bus"): {"ros__parameters": {
             "network_file": str((sc.path.parent / sc.data.network).resolve()),
             "devices": names or [""], "step_s": sc.h, "duration_s": float(duration_s),
             "real_time_factor": float(real_time_factor), "device_timeout_s": float(device_timeout_s),
@@ -143,11 +146,11 @@ def params_for(scenario, real_time_factor, duration_s, device_timeout_s, wait_fo
             "recorder_progress_topic": recorder_progress_topic, "on_record_failure": on_record_failure}},
     }
     for host, members in hosts.items():
-        params[host] = {"ros__parameters": {"devices": members, "grid_timeout_s": 2.0 * startup_s,
+        params[PARAMS_KEY.format(host)] = {"ros__parameters": {"devices": members, "grid_timeout_s": 2.0 * startup_s,
                                             "device_parameter_services": len(names) <= LARGE_PARK}}
     for d in sc.data.devices:
         own = {"grid_timeout_s": 2.0 * startup_s} if not hosts else {}       # a turbine process is its own host
-        params[d.name] = {"ros__parameters": {**own,
+        params[PARAMS_KEY.format(d.name)] = {"ros__parameters": {**own,
             "bus": d.bus, "model": d.model, "n_turbines": d.n_turbines,
             "turbine_file": str((sc.path.parent / d.turbine).resolve()),
             "generator_file": str((sc.path.parent / d.generator).resolve()), "wind_mps": float(d.wind_mps)}}
@@ -317,13 +320,14 @@ def last_line(log: pathlib.Path, prefix: str) -> str:
 
 def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_s=None,
              process_per_device=False, device_timeout_s=1.0, out=sys.stdout, device_processes=None,
-             domain_id=None, discovery_range=None, on_record_failure="stop", placement=Placement()):
+             domain_id=None, discovery_range=None, on_record_failure="stop", placement=Placement(), namespace=""):
     """Run a scenario live, or this host's part of it (placement); returns (exit status, the
     summary line: the grid's, or on a devices host the line its device processes ended with).
     device_processes: K park processes (default: default_device_processes); process_per_device:
     one turbine process per device instead. domain_id: the ROS domain (default: ROS_DOMAIN_ID if
     set, else the lowest free one); it must be free of other runs on this host (domain.claim:
-    raises DomainInUse)."""
+    raises DomainInUse). namespace: every node of the run under /<namespace> ('' = the root), so
+    that runs in different namespaces share a domain."""
     run_dir = pathlib.Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     duration = scenario.data.duration_s if duration_s is None else duration_s
@@ -334,23 +338,24 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         hosts = device_hosts(names, device_processes or default_device_processes(len(names), spread=placement.spread))
     here = [h for i, h in enumerate(hosts, 1) if not placement.parts or i in placement.parts]
     startup_s = placement.startup_timeout_s or startup_timeout_s(len(names), placement.spread)
-    ready = ["/recorder/ready"] if record_dir else []
+    ready = ["recorder/ready"] if record_dir else []
     params = params_for(scenario, real_time_factor, duration, device_timeout_s, ready,
-                        {} if process_per_device else hosts, "/recorder/progress" if record_dir else "",
+                        {} if process_per_device else hosts, "recorder/progress" if record_dir else "",
                         on_record_failure, startup_s)
     if record_dir:
         topics = recorded_topics(scenario, hosts)
-        params["recorder"] = {"ros__parameters": {
+        params[PARAMS_KEY.format("recorder")] = {"ros__parameters": {
             "bag_dir": str(pathlib.Path(record_dir).resolve()), "topics": topics, "expect_topics": topics,
             "scenario_file": str(scenario.path.resolve()),
             "parameters_yaml": yaml.safe_dump(dict(resolved_parameters(scenario, scenario.h), duration_s=float(duration)),
                                               sort_keys=False)}}
     params_file = run_dir / "params.yaml"
     params_file.write_text(yaml.dump(params, Dumper=_NoAliasDumper, sort_keys=False))
-    ros = ["--ros-args", "--params-file", str(params_file)]
+    ros = ["--ros-args", "--params-file", str(params_file)] + (["-r", f"__ns:=/{namespace}"] if namespace else [])
     _take_signals()
     role = placement.role
-    claim = domain.claim(f"wind-emulator run {scenario.data.name} ({role})", domain.requested_domain(domain_id))
+    claim = domain.claim(f"wind-emulator run {scenario.data.name} ({role})", domain.requested_domain(domain_id),
+                         namespace)
     live = LiveRun(run_dir, environment=ros_environment(claim, discovery_range, placement))
     say = lambda text: print(text, file=out, flush=True)
     env = live.environment
@@ -358,7 +363,8 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         + (f", static peers {', '.join(placement.peers)}" if placement.peers else "")
         + (f", transport {placement.transport}" if placement.transport != "default" else "")
         + (f", DDS profile {env[DDS_PROFILE_ENV]}" if DDS_PROFILE_ENV in env else "")
-        + f" (join it with ROS_DOMAIN_ID={claim.domain_id})")
+        + f" (join it with ROS_DOMAIN_ID={claim.domain_id})"
+        + (f"; every name under /{namespace}" if namespace else ""))
     if placement.spread and fragment_warning():
         say(fragment_warning())
     try:

@@ -3,6 +3,7 @@
 ROS 2 (architecture section 5), on this host or spread over several (docs/deploy.md)."""
 import math
 import pathlib
+import re
 import sys
 import tempfile
 
@@ -17,6 +18,8 @@ EXIT_STATUS = {0: "the run finished", 1: "the run failed or went unstable (the g
                4: "recording failed (recorder gone or stalled, disk full): the run stopped, or went on unrecorded "
                   "with --on-record-failure continue; the bag holds what was written before",
                130: "stopped by Ctrl-C (SIGINT)", 129: "stopped by SIGHUP", 143: "stopped by SIGTERM"}
+#: a namespace `run --namespace` accepts (ROS 2 name rules, without the leading /)
+NAMESPACE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*")
 #: (option, attribute, low, high): ranges of the grid node's parameters
 RANGES = (("--real-time-factor", "real_time_factor", 0.0, 1000.0), ("--device-timeout", "device_timeout", 0.01, 600.0),
           ("--duration", "duration", 0.0, 1e6), ("--startup-timeout", "startup_timeout", 1.0, 3600.0))
@@ -41,6 +44,10 @@ def add_arguments(p):
     p.add_argument("--domain-id", type=int, default=None, metavar="N",
                    help="ROS domain of the run, in [0, 232] (default: ROS_DOMAIN_ID if set, else the lowest domain "
                         "no other run on this host holds); a domain another run holds is refused")
+    p.add_argument("--namespace", default="", metavar="NS",
+                   help="run every node under /NS (topics /NS/grid/..., services, parameters), so that several "
+                        "emulations share one ROS domain; a name of letters, digits and _, tokens separated by / "
+                        "(default: the root namespace)")
     p.add_argument("--discovery-range", choices=sorted(DISCOVERY_RANGES), default=None,
                    help="where DDS looks for peers (ROS_AUTOMATIC_DISCOVERY_RANGE; default: the variable if set, "
                         "else localhost, this host only; see docs/security.md)")
@@ -96,6 +103,9 @@ def check_arguments(args, sc) -> str:
             return (f"--duration {args.duration:g} s ends the run before the scenario's event {late[0].kind} "
                     f"{late[0].target!r} at {late[0].time_s:g} s (and {len(late) - 1} more); allowed from "
                     f"{max(ev.time_s for ev in sc.data.events):g} s")
+    if args.namespace and not NAMESPACE.fullmatch(args.namespace.strip("/")):
+        return (f"--namespace {args.namespace!r} is not a ROS namespace: tokens of letters, digits and _ (not "
+                f"starting with a digit), separated by /")
     try:
         requested_domain(args.domain_id)
     except ValueError as err:
@@ -170,7 +180,8 @@ def run(args) -> int:
         code, line = run_live(sc, run_dir, args.record, args.real_time_factor, args.duration,
                               args.process_per_device, args.device_timeout, device_processes=args.device_processes,
                               domain_id=args.domain_id, discovery_range=args.discovery_range,
-                              on_record_failure=args.on_record_failure, placement=placement)
+                              on_record_failure=args.on_record_failure, placement=placement,
+                              namespace=args.namespace.strip("/"))
     except DomainInUse as err:
         print(f"wind-emulator run: {err}; pass --domain-id N (or unset ROS_DOMAIN_ID to let run choose a free one)",
               file=sys.stderr)

@@ -87,16 +87,16 @@ class DeviceNode(Node):
         self.wind_mps = float(g("wind_mps"))
         self.state_rate_hz = float(g("state_rate_hz"))
         self.device = name
-        self.state_pub = self.create_publisher(DeviceState, f"/{name}/state", qos.OUTPUT)
-        self.info_pub = self.create_publisher(dm.DeviceInfo, f"/{name}/info", qos.LATCHED_INFO)
+        self.state_pub = self.create_publisher(DeviceState, "~/state", qos.OUTPUT)
+        self.info_pub = self.create_publisher(dm.DeviceInfo, "~/info", qos.LATCHED_INFO)
         self.host = None
 
     def attach(self, host: "DeviceHost", index: int):
         """Serve this device's services from the host's arrays (device `index` there)."""
         self.host, self.index = host, index
-        self.create_service(Initialise, f"/{self.device}/initialise", self._initialise, qos_profile=qos.SERVICES)
-        self.create_service(SetWind, f"/{self.device}/set_wind", self._set_wind, qos_profile=qos.SERVICES)
-        self.create_service(BrakePulse, f"/{self.device}/brake_pulse", self._brake_pulse, qos_profile=qos.SERVICES)
+        self.create_service(Initialise, "~/initialise", self._initialise, qos_profile=qos.SERVICES)
+        self.create_service(SetWind, "~/set_wind", self._set_wind, qos_profile=qos.SERVICES)
+        self.create_service(BrakePulse, "~/brake_pulse", self._brake_pulse, qos_profile=qos.SERVICES)
         self.info_pub.publish(dm.device_info(self.device, self.spec.bus, self.spec.model, self.spec.n_turbines,
                                              float(host.params.rated_mva[index])))
 
@@ -146,8 +146,8 @@ class DeviceHost:
         self._out_of_step = False
         self.key = run_key.from_environment()   # act only on this run's grid's steps (docs/security.md)
         self.refused_steps = 0
-        self.sources_pub = host_node.create_publisher(DeviceSources, f"/{self.name}/sources", qos.LOCKSTEP)
-        self.states_pub = host_node.create_publisher(DeviceStates, f"/{self.name}/states", qos.OUTPUT)
+        self.sources_pub = host_node.create_publisher(DeviceSources, "~/sources", qos.LOCKSTEP)
+        self.states_pub = host_node.create_publisher(DeviceStates, "~/states", qos.OUTPUT)
         self.reply = dm.Preserialized(dm.device_sources(n))
         self.states = dm.Preserialized(dm.device_states(self.name, self.params.names))
         self.states_block = [self.states.field(f) for f in dm.STATE_FIELDS]
@@ -157,11 +157,11 @@ class DeviceHost:
                            for d in devices]
         self.state_spans = [m.float_run(dm.STATE_FIELDS) for m in self.state_msgs]
         self.state_every = []         # steps between two /<device>/state of each device (set with h)
-        self.event_pub = host_node.create_publisher(GridEvent, "/grid/events", qos.LATCHED_EVENTS)
-        host_node.create_service(InitialiseDevices, f"/{self.name}/initialise_devices", self.initialise_all,
+        self.event_pub = host_node.create_publisher(GridEvent, "grid/events", qos.LATCHED_EVENTS)
+        host_node.create_service(InitialiseDevices, "~/initialise_devices", self.initialise_all,
                                  qos_profile=qos.SERVICES)
-        host_node.create_subscription(StepCommand, "/grid/step", self._on_step, qos.LOCKSTEP)
-        host_node.create_subscription(GridStatus, "/grid/status", self._on_status, qos.STATUS)
+        host_node.create_subscription(StepCommand, "grid/step", self._on_step, qos.LOCKSTEP)
+        host_node.create_subscription(GridStatus, "grid/status", self._on_status, qos.STATUS)
         host_node.declare_parameter("grid_timeout_s", 0.0, _descriptor(
             "end this process when nothing has come from the run's grid (a step, a status, a start-up call) for "
             "this long [s], also before the grid's first message; 0 = wait for it forever. wind-emulator run sets "

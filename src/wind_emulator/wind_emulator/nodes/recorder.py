@@ -49,10 +49,10 @@ from wind_emulator.bag.writer import BagWriter
 from wind_emulator_interfaces.msg import DeviceStates, GridEvent, GridStatus, RecorderProgress
 
 NODE_NAME = "recorder"
-READY_TOPIC = "/recorder/ready"
-PROGRESS_TOPIC = "/recorder/progress"
+READY_TOPIC = "~/ready"        #: /<ns>/recorder/ready
+PROGRESS_TOPIC = "~/progress"  #: /<ns>/recorder/progress
 PROGRESS_PERIOD_S = 0.02   #: RecorderProgress at most this often while steps arrive [s]
-IGNORED = ("/rosout", "/parameter_events", READY_TOPIC, PROGRESS_TOPIC)
+IGNORED = ("/rosout", "/parameter_events")
 SETTLE_S = 0.5        #: after every expected topic is subscribed, wait this long for matching [s]
 END_GRACE_S = 0.5     #: after a final /grid/status, wait this long for late events [s]
 DRAIN_IDLE_S = 0.3    #: on stop, write what arrives until nothing has for this long [s]
@@ -122,13 +122,16 @@ class RecorderNode(Node):
         g = lambda n: self.get_parameter(n).value  # noqa: E731
         if not g("bag_dir"):
             raise ValueError(f"{NODE_NAME}: parameter 'bag_dir' is empty")
-        self.topics = {t for t in g("topics") if t}
+        # names in the bag are relative to this node's namespace (a run under `--namespace parkA`
+        # records /parkA/grid/status as /grid/status), so bags of namespaced runs read the same
+        self.namespace = self.get_namespace().rstrip("/")
+        self.topics = {self.resolve_topic_name(t) for t in g("topics") if t}
         try:
             self.pattern = re.compile(g("topics_regex")) if g("topics_regex") else None
         except re.error as err:
             raise ValueError(f"{NODE_NAME}: parameter topics_regex = {g('topics_regex')!r} is "
                              f"not a valid regex: {err}") from None
-        self.expect = {t for t in g("expect_topics") if t}
+        self.expect = {self.resolve_topic_name(t) for t in g("expect_topics") if t}
         self.queue_depth = int(g("queue_depth"))
         self.stop_after_end_s = float(g("stop_after_end_s"))
         self.scenario_yaml = ""
@@ -180,12 +183,17 @@ class RecorderNode(Node):
         self.create_timer(PROGRESS_PERIOD_S, self.report_progress)
 
     # ------------------------------------------------------------------ discovery
+    def bag_name(self, name: str) -> str:
+        """A topic's name in the bag: relative to this node's namespace, written absolute."""
+        ns = self.namespace
+        return name[len(ns):] if ns and name.startswith(ns + "/") else name
+
     def selected(self, name: str) -> bool:
-        if name in IGNORED:
+        if name in IGNORED or name in (self.resolve_topic_name(READY_TOPIC), self.resolve_topic_name(PROGRESS_TOPIC)):
             return False
         if not self.topics and self.pattern is None:
             return True
-        return name in self.topics or (self.pattern is not None and self.pattern.fullmatch(name) is not None)
+        return name in self.topics or (self.pattern is not None and self.pattern.fullmatch(self.bag_name(name)) is not None)
 
     def discover(self):
         for name, types in self.get_topic_names_and_types():
@@ -206,9 +214,9 @@ class RecorderNode(Node):
                 self.skipped.add(name)
                 continue
             profiles = [i.qos_profile for i in infos]
-            self.bag.add_topic(name, types[0], profiles)
+            self.bag.add_topic(self.bag_name(name), types[0], profiles)
             self.subs[name] = self.create_subscription(
-                cls, name, self._callback(name, types[0]), subscription_qos(profiles, self.queue_depth),
+                cls, name, self._callback(self.bag_name(name), types[0]), subscription_qos(profiles, self.queue_depth),
                 raw=True)
         if not self.ready_sent and self.expect <= set(self.subs):
             now = time.monotonic()
