@@ -3,9 +3,9 @@
     ros2 launch wind_emulator emulator.launch.py params_file:=config/....yaml
 
 One parameter file configures all nodes: ROS 2 parameter files are keyed by node name
-(`grid_bus:`, `park:` and one section per device). `wind-emulator run SCENARIO --run-dir DIR`
-writes such a file from a scenario (DIR/params.yaml) and starts the same nodes itself; this file
-is for a real ROS 2 install with `ros2 launch`.
+(`/**/grid_bus:`, `/**/park:` and one section per device: valid in any namespace).
+`wind-emulator run SCENARIO --run-dir DIR` writes such a file from a scenario (DIR/params.yaml)
+and starts the same nodes itself; this file is for a real ROS 2 install with `ros2 launch`.
 """
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
