@@ -1143,5 +1143,5 @@ def test_real_time_factor_changed_while_stepping_is_honoured_and_progress_is_sho
     # at the old one it would take `rest` s
     assert rest / fast <= wall + 0.2 and wall < rest / fast + 3.0, (wall, rest)
     assert re.search(r"real-time factor 4 from step \d+", grid_log(tmp_path / "run")), grid_log(tmp_path / "run")
-    assert re.search(r"^progress: t = [\d.]+ s of 30 s, real-time factor [\d.]+, overruns \d+, devices lost 0$",
+    assert re.search(r"^progress: t = [\d.]+ s of 30 s, real-time factor [\d.]+, overruns \d+$",
                      run.output, re.M), run.output

@@ -646,11 +646,12 @@ class GridBusNode(Node):
 
     def progress_line(self):
         """One line of how the run goes (`wind-emulator run` shows it): PROGRESS_PREFIX, then sim time,
-        real-time factor so far, overruns, devices lost."""
+        real-time factor so far, overruns, and the devices lost and holds for the recorder if any."""
         wall = time.monotonic() - self.t_start
         return (f"{PROGRESS_PREFIX}t = {self.k * self.h:.2f} s of {self.n_steps * self.h:g} s, real-time factor "
-                f"{self.k * self.h / wall if wall > 0 else 0:.3g}, overruns {self.overruns}, devices lost "
-                f"{len(self.lost)}" + (f", held {self.holds} times for the recorder" if self.holds else ""))
+                f"{self.k * self.h / wall if wall > 0 else 0:.3g}, overruns {self.overruns}"
+                + (f", {len(self.lost)} device(s) lost" if self.lost else "")
+                + (f", held {self.holds} times for the recorder" if self.holds else ""))
 
     def summary(self, message):
         lat = self.latencies
