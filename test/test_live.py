@@ -696,7 +696,9 @@ def test_killed_device_is_declared_lost_and_the_run_goes_on(tmp_path):
     assert code == 3, output + log                     # finished, but a device was lost (run --help)
     n_steps = round(KILL_RUN_S / H)
     assert f"finished {n_steps} steps" in output, output
-    assert re.search(rf"devices lost at t = [\d.]+ s: {KILLED} \(its process \(PID \d+\) has ended\)", output), output
+    # "(not yet reaped)" when the grid looked before `run` reaped the killed process
+    assert re.search(rf"devices lost at t = [\d.]+ s: {KILLED} \(its process \(PID \d+\) has ended"
+                     rf"( \(not yet reaped\))?\)", output), output
     warn = re.search(rf"\[WARN\] \[(\d+\.\d+)\] \[grid_bus\]: device {KILLED} did not answer step (\d+)", log)
     assert warn, log
     t_lost, k_lost = float(warn.group(1)), int(warn.group(2))

@@ -10,8 +10,13 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
   <exec_depend>wind_emulator_interfaces</exec_depend>
   <exec_depend>grid_bus</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
@@ -19,6 +24,10 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-zstandard</exec_depend>
+  <exec_depend>python3-lz4</exec_depend>
+  <!-- mcap and mcap-ros2-support (the bag reader's decoder) come from PyPI: setup.py's
+       install_requires, pinned in scripts/requirements.lock -->
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -409,8 +409,8 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
     return code, line or f"grid_bus exited with status {code} (see {run_dir / 'grid_bus.log'})"
 
 
-#: after a park process ends while the grid runs, how long `run` waits for the grid to end too (it
-#: ends its device processes with its final status, 0.5 s before it exits itself) [s]
+#: after a device process ends while the grid runs, how long `run` waits for the grid to end too
+#: (its final status ends the device processes, 0.5 s before the grid exits itself) [s]
 GRID_END_WAIT_S = 3.0
 
 
@@ -445,13 +445,15 @@ def _supervise_grid(live, grid, parks, say):
             ended_ok = c.proc.poll() == 0 and c.name != "recorder"   # a recorder ends after the grid
             if c.name == "grid_bus" or c.proc.poll() is None or ended_ok or c.name in warned:
                 continue
-            if c.name in parks:
-                try:                              # ended by the grid's final status: the grid's line tells
-                    return grid.wait(timeout=GRID_END_WAIT_S)
+            if c.name != "recorder":
+                try:        # a device process ends with the grid's final status (and its status): the grid's line tells
+                    grid.wait(timeout=GRID_END_WAIT_S)
+                    break
                 except subprocess.TimeoutExpired:
-                    say(f"error: {c.name} exited with status {c.proc.returncode}; see {c.log}")
-                    live.stop()
-                    return 1, f"{c.name} failed"
+                    if c.name in parks:
+                        say(f"error: {c.name} exited with status {c.proc.returncode}; see {c.log}")
+                        live.stop()
+                        return 1, f"{c.name} failed"
             warned.add(c.name)                    # a lost device (the grid trips it) or the recorder
             say(f"warning: {c.name} exited with status {c.proc.returncode} (see {c.log})")
             if c.name == "recorder":              # the grid stops the run, or goes on (on_record_failure)
