@@ -874,6 +874,24 @@ def test_a_burst_of_requests_gets_every_answer_and_nothing_is_applied_unanswered
 
 # ------------------------------------------------------------------ two runs on one host
 
+def ended(runs):
+    """(exit statuses, outputs) of background runs once they end; every one is stopped after."""
+    try:
+        return [r.wait(RUN_TIMEOUT_S) for r in runs], [r.output for r in runs]
+    finally:
+        for r in runs:
+            r.stop()
+
+
+def assert_as_if_alone(bag, offline, n_records):
+    """A run that shared the machine or the domain recorded what it records alone: the offline
+    run to 1e-9, and each of its steps once (no other run's)."""
+    assert_bags_agree(bag, offline)
+    for dev, table in device_states(bag).items():
+        steps = [k for k, s in table if s == 0]
+        assert steps == list(range(n_records)), (dev, len(steps))
+
+
 def test_two_runs_at_once_on_the_default_environment_each_get_their_own_result(tmp_path, offline_bags):
     """Two example-1 runs started together without ROS_DOMAIN_ID: each claims its own domain
     (wind_emulator.domain), says which, and records exactly what it records alone (the offline
@@ -883,21 +901,13 @@ def test_two_runs_at_once_on_the_default_environment_each_get_their_own_result(t
     runs = [Background([WIND_EMULATOR, "run", EXAMPLE1, "--real-time-factor", "0", "--duration", "3",
                         "--record", tmp_path / f"bag{i}", "--run-dir", tmp_path / f"run{i}"], tmp_path / f"run{i}", env=env)
             for i in (0, 1)]
-    try:
-        codes = [r.wait(RUN_TIMEOUT_S) for r in runs]
-        outputs = [r.output for r in runs]
-    finally:
-        for r in runs:
-            r.stop()
+    codes, outputs = ended(runs)
     assert codes == [0, 0], outputs
     domains = [int(re.search(r"ROS domain (\d+)", out).group(1)) for out in outputs]
     assert domains[0] != domains[1], outputs
     offline = offline_bags(EXAMPLE1, 3.0)
     for i in (0, 1):
-        assert_bags_agree(tmp_path / f"bag{i}", offline)
-        for dev, table in device_states(tmp_path / f"bag{i}").items():
-            steps = [k for k, s in table if s == 0]
-            assert steps == list(range(721)), (dev, len(steps))     # each step once: no other run's
+        assert_as_if_alone(tmp_path / f"bag{i}", offline, 721)
 
 
 def test_two_runs_in_two_namespaces_share_one_domain_and_each_get_their_own_result(tmp_path, offline_bags):
@@ -913,11 +923,8 @@ def test_two_runs_in_two_namespaces_share_one_domain_and_each_get_their_own_resu
                  "run parkA to step")
         third = run_to_end([WIND_EMULATOR, "run", EXAMPLE1, "--namespace", "parkA", "--run-dir", tmp_path / "run3"],
                            tmp_path / "run3")
-        codes = [r.wait(RUN_TIMEOUT_S) for r in runs]
-        outputs = [r.output for r in runs]
     finally:
-        for r in runs:
-            r.stop()
+        codes, outputs = ended(runs)
     assert codes == [0, 0], outputs
     assert all(f"ROS domain {ROS_DOMAIN_ID}," in out for out in outputs), outputs          # one domain
     assert "every name under /parkA" in outputs[0] and "every name under /parkB" in outputs[1], outputs
@@ -925,10 +932,7 @@ def test_two_runs_in_two_namespaces_share_one_domain_and_each_get_their_own_resu
         third.stdout + third.stderr
     offline = offline_bags(EXAMPLE1, 3.0)
     for ns in ("parkA", "parkB"):
-        assert_bags_agree(tmp_path / f"bag_{ns}", offline)        # bag names without the namespace
-        for dev, table in device_states(tmp_path / f"bag_{ns}").items():
-            steps = [k for k, s in table if s == 0]
-            assert steps == list(range(721)), (dev, len(steps))     # each step once: no other run's
+        assert_as_if_alone(tmp_path / f"bag_{ns}", offline, 721)   # bag names without the namespace
 
 
 def test_a_domain_held_by_another_run_is_refused_before_anything_starts(tmp_path):
