@@ -365,8 +365,9 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         + (f", DDS profile {env[DDS_PROFILE_ENV]}" if DDS_PROFILE_ENV in env else "")
         + f" (join it with ROS_DOMAIN_ID={claim.domain_id})"
         + (f"; every name under /{namespace}" if namespace else ""))
-    if placement.spread and fragment_warning():
-        say(fragment_warning())
+    warning = fragment_warning() if placement.spread else ""
+    if warning:
+        say(warning)
     try:
         if record_dir:
             live.start("recorder", [executable("wind_emulator", "recorder"), *ros])

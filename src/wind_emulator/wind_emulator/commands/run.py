@@ -137,13 +137,18 @@ def check_placement(args, n_devices) -> str:
         k = n_devices if args.process_per_device else \
             args.device_processes or default_device_processes(n_devices, spread=True)
         try:
-            parts = [int(x) for x in args.parts.split(",")]
+            parts = part_numbers(args)
         except ValueError:
             return f"--parts {args.parts!r} is not a list of numbers in [1, {k}] (e.g. 1,2)"
         bad = [x for x in parts if not 1 <= x <= k]
         if bad:
             return f"--parts {bad[0]} is outside [1, {k}] (the run's device processes: --device-processes {k})"
     return ""
+
+
+def part_numbers(args) -> tuple:
+    """The device processes `--parts` names (empty: all); ValueError when it is not numbers."""
+    return tuple(int(x) for x in args.parts.split(",")) if args.parts else ()
 
 
 def placement_of(args, n_devices):
@@ -156,7 +161,7 @@ def placement_of(args, n_devices):
         return Placement(peers=peers, transport=args.transport, startup_timeout_s=args.startup_timeout,
                          dds_profile=profile)
     key = key_file(args.run_key_file, create=args.role == "grid")
-    return Placement(args.role, tuple(int(x) for x in args.parts.split(",")) if args.parts else (), key,
+    return Placement(args.role, part_numbers(args), key,
                      peers, args.transport, args.startup_timeout, profile)
 
 
