@@ -832,6 +832,22 @@ def test_the_processes_of_a_killed_run_stop_by_themselves_and_the_bag_is_closed(
         assert "is gone" in grid_log(run_dir)
 
 
+def test_a_killed_grid_stops_the_run_with_status_1_and_a_readable_bag(tmp_path):
+    """kill -9 of the grid while `run` supervises: run names the signal, stops the park and the
+    recorder (the bag is closed and holds a prefix of the run) and exits 1, within seconds."""
+    from wind_emulator.bag.coverage import step_coverage
+    from wind_emulator.bag.reader import find_mcap_file, has_footer
+    with long_run(tmp_path, "--record", tmp_path / "bag") as (proc, run_dir):
+        os.kill(run_child_pid(run_dir, "/grid_bus/grid_bus"), signal.SIGKILL)
+        assert proc.wait(timeout=20) == 1
+        assert processes_with_argument(params_file(run_dir)) == []
+    out = (tmp_path / "run.out").read_text()
+    assert "grid_bus was killed by SIGKILL; every other process of the run was stopped" in out, out
+    assert has_footer(find_mcap_file(tmp_path / "bag"))
+    for c in step_coverage(tmp_path / "bag").values():        # steps 0 ... k, none lost in between
+        assert c.steps.size > 0 and np.array_equal(c.steps, np.arange(c.steps.size)), c.describe()
+
+
 # ------------------------------------------------------------------ a burst of requests
 
 BURST = 1000

@@ -406,6 +406,9 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
     finally:
         live.stop()
         claim.release()
+    if code < 0:            # the grid was killed: nothing of the run goes on without it (the others were stopped)
+        return 1, (f"grid_bus was killed by {signal.Signals(-code).name}; every other process of the run was "
+                   f"stopped (see {run_dir / 'grid_bus.log'})")
     line = last_line(run_dir / "grid_bus.log", "grid_bus: ")
     return code, line or f"grid_bus exited with status {code} (see {run_dir / 'grid_bus.log'})"
 

@@ -12,8 +12,8 @@ from wind_emulator.domain import DISCOVERY_RANGES, requested_domain
 from wind_emulator.live import ROLES, TRANSPORTS, default_device_processes
 
 #: exit status of `run` -> meaning (printed by --help)
-EXIT_STATUS = {0: "the run finished", 1: "the run failed or went unstable (the grid's message says why; with --role "
-                                         "devices also: the grid went silent)",
+EXIT_STATUS = {0: "the run finished", 1: "the run failed or went unstable (the grid's message says why), or the grid "
+                                         "process was killed (with --role devices: the grid went silent)",
                2: "bad arguments or scenario", 3: "the run finished, but devices were declared lost",
                4: "recording failed (recorder gone or stalled, disk full): the run stopped, or went on unrecorded "
                   "with --on-record-failure continue; the bag holds what was written before",
