@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Mutation run of the physics: does a wrong sign, factor or operator in an equation make a fast
-# physics test fail? Not part of CI (about an hour on 2 cores).
+# physics test fail? Not part of CI (two to three hours on 2 cores; each scope can run alone).
 #
-#   scripts/mutation.sh [model|network|all] [--out DIR]
+#   scripts/mutation.sh [model|network|machines|all] [--out DIR]
 #
 # Tool: cosmic-ray 8.7.0 (pinned below, installed into DIR/venv). It edits one source file on
 # disk per mutant and runs an ordinary test command, so the code under test is what a user
@@ -13,10 +13,13 @@
 # module of a scope, each mutant on its own:
 #   model:   src/wind_emulator/wind_emulator/model/*.py (blade, turbine, drive train, aero,
 #            induction generator, the device's rates), against the device physics tests;
-#   network: src/grid_bus/grid_bus/network/*.py except the sparse-LU kernels (Y-bus, loads,
-#            power flow, network solve, synchronous machines), against the grid tests.
+#   network: src/grid_bus/grid_bus/network/ Y-bus, loads, power flow and network solve,
+#            against the grid tests;
+#   machines: src/grid_bus/grid_bus/network/sync_machine.py (rotor, exciter, governor),
+#            against the grid tests.
 # Each scope runs in its own copy of the work tree (DIR/<scope>/repo), never in this checkout;
-# the two scopes of `all` run at once. Compiled kernels are off for the run
+# the scopes of `all` run at once. A session is kept: `cosmic-ray exec ../cosmic-ray.toml
+# ../session.sqlite`, run inside DIR/<scope>/repo, goes on with the mutants not yet run. Compiled kernels are off for the run
 # (NUMBA_DISABLE_JIT=1): a mutant is then plain Python and nothing is compiled or cached.
 #
 # Output: DIR/<scope>/report.txt (scripts/mutation_report.py): the score per module and every
@@ -27,7 +30,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 scope=${1:-all}
 out="$root/build/mutation"
 if [[ ${2:-} == --out ]]; then out=$(realpath -m "$3"); fi
-case "$scope" in model|network|all) ;; *) echo "usage: $0 [model|network|all] [--out DIR]" >&2; exit 2;; esac
+case "$scope" in model|network|machines|all) ;; *) echo "usage: $0 [model|network|machines|all] [--out DIR]" >&2; exit 2;; esac
 [[ -x "$root/.venv/bin/python" ]] || { echo "$0: run scripts/setup.sh first (no .venv)" >&2; exit 2; }
 
 mkdir -p "$out"
@@ -38,7 +41,8 @@ fi
 
 model_modules=(model/aero.py model/blade.py model/drive_train.py model/induction_generator.py model/per_unit.py
                model/turbine.py model/wind_generator.py)
-network_modules=(network/ybus.py network/loads.py network/power_flow.py network/solve.py network/sync_machine.py)
+network_modules=(network/ybus.py network/loads.py network/power_flow.py network/solve.py)
+machine_modules=(network/sync_machine.py)
 model_tests=(test/test_drive_train_balance.py test/test_core_physics.py test/test_one_inertia_limit.py
              test/test_time_response_modes.py)
 network_tests=(test/test_grid.py test/test_grid_dynamics.py)
@@ -79,10 +83,11 @@ EOF
 case "$scope" in
     model)   run_scope model src/wind_emulator/wind_emulator "${model_modules[@]}" -- "${model_tests[@]}" ;;
     network) run_scope network src/grid_bus/grid_bus "${network_modules[@]}" -- "${network_tests[@]}" ;;
+    machines) run_scope machines src/grid_bus/grid_bus "${machine_modules[@]}" -- "${network_tests[@]}" ;;
     all)
-        run_scope model src/wind_emulator/wind_emulator "${model_modules[@]}" -- "${model_tests[@]}" &
-        m=$!
-        run_scope network src/grid_bus/grid_bus "${network_modules[@]}" -- "${network_tests[@]}" &
-        n=$!
-        wait $m; wait $n ;;
+        pids=()
+        run_scope model src/wind_emulator/wind_emulator "${model_modules[@]}" -- "${model_tests[@]}" & pids+=($!)
+        run_scope network src/grid_bus/grid_bus "${network_modules[@]}" -- "${network_tests[@]}" & pids+=($!)
+        run_scope machines src/grid_bus/grid_bus "${machine_modules[@]}" -- "${network_tests[@]}" & pids+=($!)
+        for p in "${pids[@]}"; do wait "$p"; done ;;
 esac

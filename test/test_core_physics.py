@@ -6,6 +6,7 @@ eq. (3) by hand; free-free frequency 4.0 Hz; (c) steady states of the model.md 5
 invariants P_aero = T_e (1 - s), dx/dt = 0; (d) a run without events stays flat; (e) modes of
 model.md 12; (f) lockstep against the DAE reference and its order in h; (g) energy balance.
 """
+import dataclasses
 import math
 import pathlib
 import types
@@ -17,7 +18,7 @@ from wind_emulator.model import wind_generator as wg
 from wind_emulator.model.blade import blade_inertias, read_blade_csv
 from wind_emulator.model.drive_train import (drive_train_pu_from_physical, stiffness_from_first_mode,
                                              stiffness_vs_pitch, two_inertia_natural_frequency_hz)
-from wind_emulator.model.induction_generator import open_circuit_time_constant, transient_reactance
+from wind_emulator.model.induction_generator import open_circuit_time_constant, pull_out_slip, transient_reactance
 from wind_emulator.model.turbine import (drive_train_pu_values, load_generator, load_turbine,
                                          mechanical_inertias)
 from wind_emulator.reference import simulate_reference
@@ -94,6 +95,15 @@ def test_drive_train_columns_of_table_9_3(generator, pct):
     assert h1 + h2 == pytest.approx(3.368, abs=1e-3)
 
 
+def test_pull_out_slip_is_the_thevenin_maximum(generator):
+    # largest air-gap torque where R_r / |s| = |Z_th + jX_r|, Z_th = jX_m (R_s + jX_s) / (R_s + j(X_s + X_m)):
+    # Z_th = j3.80 (0.0048 + j0.09) / (0.0048 + j3.89) = 0.0045805 + j0.0879234;
+    # s = -0.0104 / sqrt(0.0045805^2 + 0.1779234^2) = -0.0104 / 0.1779824 = -0.0584328.
+    # pull_out_slip searches a grid 0.23 % apart (bound 1.2e-3 relative); measured 8.1e-5, limit 4e-4
+    g = generator
+    assert pull_out_slip(g.rs_pu, g.xs_pu, g.xm_pu, g.rr_pu, g.xr_pu)[0] == pytest.approx(-0.0584328, rel=4e-4)
+
+
 def test_generator_derived_constants(generator):
     g = generator
     # model.md 9.4: X' = 0.09 + 3.80 x 0.09 / 3.89 = 0.09 + 0.087918 = 0.177918 -> 0.1779
@@ -163,6 +173,21 @@ def test_reflection_to_pu_by_hand():
     assert h2 == pytest.approx(1.532, abs=5e-4)
     assert k_pu == pytest.approx(2.7986, abs=2e-4)
     assert d_pu == 0.0
+    # blade damping D_LSS = 1e6 N m s/rad per blade (the data files have none): D_pu = N D w_b^2 / (N_g^2 S_B)
+    # = 3 x 1e6 x 142,122.3 / (39,125.71 x 1.68e6) = 4.263669e11 / 6.573119e10 = 6.48652
+    *_, d_pu = drive_train_pu_from_physical(565_983, 1_417_247, 1.6265e8, 1.0e6, 3, n_g, 1.68e6)
+    assert d_pu == pytest.approx(6.48652, rel=2e-6)
+
+
+def test_gearbox_and_hub_inertias_add_to_the_hub_side(generator):
+    # model.md 2.3: J2 = N J_root + J_hub + J_gear + n_gb^2 J_gen; the data have J_gear = 0: 1e5 kg m^2
+    # of gearing adds exactly 1e5 to J2 and nothing to J1
+    t = turbine(50)
+    geared = dataclasses.replace(t, drive_train_physical=dataclasses.replace(t.drive_train_physical,
+                                                                            gearbox_inertia_kgm2=1.0e5))
+    plain, more = mechanical_inertias(t, generator), mechanical_inertias(geared, generator)
+    assert more.j2_lss_kgm2 - plain.j2_lss_kgm2 == pytest.approx(1.0e5, rel=1e-9)
+    assert more.j1_lss_kgm2 == plain.j1_lss_kgm2
 
 
 # =============================================================================== (c) steady state
@@ -218,6 +243,9 @@ def test_steady_state_invariants(steady, generator):
     # T_w = T_e (the D term is zero) and shaft twist = T_e / K_pu (model.md 2.4)
     np.testing.assert_allclose(out["aero_torque_pu"], te, rtol=1e-10)
     np.testing.assert_allclose(out["shaft_twist_rad"], te / p.drive.k_pu, rtol=1e-12)
+    # MW and Mvar on the 1.68 MVA rating: the table's P_e [MW] and Q absorbed [pu] x 1.68
+    np.testing.assert_allclose(out["p_mw"], [row[3] for row in STEADY], rtol=1e-3)
+    np.testing.assert_allclose(out["q_mvar"], [-row[4] * S_B_MVA for row in STEADY], rtol=5e-3)
     # electrical output = P_aero - copper losses (model.md 5): stator R_s |i|^2 and rotor R_r |i_r|^2
     # with i_r from the flux linkages: psi_r = -j (X_r + X_m)/X_m E', i_r = (psi_r - X_m i)/(X_r + X_m)
     i = out["i_re_pu"] + 1j * out["i_im_pu"]
@@ -289,12 +317,18 @@ MODES_12 = [
 
 @pytest.mark.parametrize("name, expected", MODES_12, ids=[m[0] for m in MODES_12])
 def test_modes_of_section_12(name, expected):
+    """Error budget: the table prints 0.01 Hz and 0.01 in damping ratio (rounding +-0.005) and was
+    computed at an operating point that moves the modes by less than 0.1 % (model.md 12), so a
+    mode may differ by 0.005 Hz + 0.1 % of f and 0.006 in zeta. Measured over the ten modes: at
+    most 0.0056 Hz (example 1 one-inertia, 2.0756 Hz: the table's 2.07 is what a linearisation with
+    the wind torque held constant gives, 2.066 Hz; test_one_inertia_limit.py derives the 2.0756 Hz
+    pair by hand) and 0.0041 in zeta."""
     a, labels = linearise(load_scenario(SCENARIOS / f"{name}.yaml"))
     osc = sorted([m for m in modes(a, labels) if m.frequency_hz > 0.1], key=lambda m: -m.frequency_hz)
     assert len(osc) == len(expected), [(m.frequency_hz, m.damping_ratio) for m in osc]
     for m, (f_hz, zeta) in zip(osc, expected):
-        assert m.frequency_hz == pytest.approx(f_hz, rel=0.01)      # 1 % in frequency
-        assert m.damping_ratio == pytest.approx(zeta, abs=0.02)     # 0.02 in damping ratio
+        assert m.frequency_hz == pytest.approx(f_hz, abs=0.005 + 1e-3 * f_hz)
+        assert m.damping_ratio == pytest.approx(zeta, abs=0.006)
     # every mode is stable (the angle reference is the one zero eigenvalue)
     assert all(m.eigenvalue.real < 1e-6 for m in modes(a, labels))
 
@@ -329,7 +363,11 @@ def half_step_on_common_records(half, ref):
                                  devices={"p_pu": half.devices["p_pu"][idx]})
 
 
-@pytest.mark.parametrize("name, limit", [("example1_infinite_bus", 1e-3), ("xe0065_two_inertia", 5e-3)])
+# Error budget of the lockstep at h = 1/240 s against the DAE reference (Radau), max |P - P_ref| over
+# the post-fault peak deviation: measured 4.41e-6 (example 1) and 3.95e-6 (X_e = 0.065); halving h
+# divides it by 16 (the next test), so it is the lockstep's own fourth-order error and the
+# reference's is below 2.7e-7. Limits: 5x and 4.8x the measured errors.
+@pytest.mark.parametrize("name, limit", [("example1_infinite_bus", 2.2e-5), ("xe0065_two_inertia", 1.9e-5)])
 def test_lockstep_against_dae_reference(runs, name, limit):
     r = runs[name]
     err, peak = p_error_fraction(r["lock"], r["ref"])
@@ -347,7 +385,10 @@ def test_halving_h_reduces_the_error(runs, name):
     ratio = err1 / err2
     print(f"\n{name}: error h = 1/240: {err1:.3e}, h = 1/480: {err2:.3e}; ratio {ratio:.2f}, "
           f"observed order {math.log2(ratio):.2f}")
-    assert ratio >= 3.0        # at least first order with margin (the device half is designed 2nd order)
+    # both halves step with classical RK4 and exchange at its stages: fourth order, ratio 2^4 = 16.
+    # Measured 16.10 and 16.02 (orders 4.01, 4.00). The reference's own error (< 2.7e-7) enters err2:
+    # at a tenth of err2 it would move the order by 0.15. Limits: order 3.7 to 4.3.
+    assert 3.7 <= math.log2(ratio) <= 4.3
 
 
 # =============================================================================== (g) energy
@@ -446,5 +487,9 @@ def test_energy_balance(runs, generator, name, p_aero_mw):
     assert e_tw == pytest.approx(e_aero, rel=1e-12)             # T_w w1 = P_aero (eq. 4)
     # stator identity at every record (algebraic, eq. 6c)
     np.testing.assert_allclose(te, d["p_pu"] + g.rs_pu * abs(i) ** 2, rtol=0, atol=1e-12)
-    for residual in (mech, rotor, total):
-        assert abs(residual) <= 1e-3 * e_aero                   # closes to 0.1 % of int P_aero
+    # Error budget: the integrals are trapezoid sums over the recorded steps (h = 1/240 s), second
+    # order in h on each smooth piece; measured residuals / int P_aero: mechanical 3.9e-6 and 3.0e-6,
+    # rotor 8.0e-6 and 6.8e-6, total 1.18e-5 and 9.8e-6 (example 1, X_e = 0.065). Limits 5x the
+    # larger case's; a missing term is 100x that (the field term alone is 2.9e-3).
+    for residual, limit in ((mech, 2e-5), (rotor, 4e-5), (total, 5.9e-5)):
+        assert abs(residual) <= limit * e_aero

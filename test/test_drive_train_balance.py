@@ -92,3 +92,29 @@ def test_one_inertia_brake_acts_on_the_whole_rotor():
     d_free, d_braked = rates(p, x, v, free), rates(p, x, v, braked)
     assert d_braked[wg.W2] - d_free[wg.W2] == pytest.approx(-BRAKE_PU / (2 * h), abs=TOL)
     assert d_braked[wg.W1] == pytest.approx(d_braked[wg.W2], abs=TOL)   # one speed
+
+
+def test_flux_and_torque_rates_at_an_off_nominal_voltage():
+    """eq. (6a)-(6c) and (7a)-(7c) written out here from the generator data alone, at 0.9 pu
+    terminal voltage 5 degrees behind, E' 2 % larger and 1 degree ahead of its steady state and
+    the shaft twisted: dE'_d/dt, dE'_q/dt and the hub's dw2/dt against the model's."""
+    p, x, _, free, _ = state("two_inertia")
+    g = load_generator(CONFIG / "generators" / "ig_1p68.yaml")
+    v = np.array([0.9 * np.exp(-1j * math.radians(5.0))])
+    e = complex(x[wg.E_D, 0], x[wg.E_Q, 0]) * 1.02 * np.exp(1j * math.radians(1.0))
+    x[wg.E_D], x[wg.E_Q] = e.real, e.imag
+    dx = rates(p, x, v, free)
+    x_sync = g.xs_pu + g.xm_pu                                       # (7b)
+    x_tr = g.xs_pu + g.xm_pu * g.xr_pu / (g.xm_pu + g.xr_pu)         # (7c)
+    t0 = (g.xr_pu + g.xm_pu) / (W_B * g.rr_pu)                       # (7a)
+    i = (v[0] - e) / (g.rs_pu + 1j * x_tr)                           # (6c), into the machine
+    s = 1.0 - x[wg.W2, 0]
+    de_d = -(e.real + (x_sync - x_tr) * i.imag) / t0 + s * W_B * e.imag     # (6a)
+    de_q = -(e.imag - (x_sync - x_tr) * i.real) / t0 - s * W_B * e.real
+    t_e = -(e.real * i.real + e.imag * i.imag)                       # (6b), generator convention
+    h2, k = p.packed[wg.H2, 0], p.packed[wg.K, 0]
+    dw2 = (k * (x[wg.THETA1, 0] - x[wg.THETA2, 0]) - t_e) / (2 * h2)        # (1), D = 0, no brake
+    assert dx[wg.E_D] == pytest.approx(de_d, abs=TOL * 1e3)           # terms of size w_b ~ 377
+    assert dx[wg.E_Q] == pytest.approx(de_q, abs=TOL * 1e3)
+    assert dx[wg.W2] == pytest.approx(dw2, abs=TOL)
+    assert abs(de_d) > 0.1 and abs(de_q) > 0.1                       # far from a steady state

@@ -242,14 +242,16 @@ EM_BAND = (1.3, 2.3)
 def test_example3_eig_against_model_md_12(ex3_eig):
     # model.md 12, X_e = 0.065 pu stand-in at 12 m/s: two-inertia 4.70 Hz (zeta 0.10) and
     # 1.76 Hz (zeta 0.47); one-inertia 1.90 Hz (zeta 0.60). The stand-in neglects the 230-kV
-    # Thevenin impedance and the network's resistance (model.md 10), hence 5 % / 0.05.
+    # Thevenin impedance and the network's resistance (model.md 10): measured 0.3 %, 0.9 % and
+    # 1.3 % lower in frequency, 0.003, 0.001 and 0.005 in zeta (the table's rounding is 0.005).
+    # Limits: 2.5 % and 0.015.
     two, one = ex3_eig["two_inertia"], ex3_eig["one_inertia"]
     assert len(two) == 2 and len(one) == 1, ([m.eigenvalue for m in two], [m.eigenvalue for m in one])
     for md, (f, zeta) in zip(two + one, [(4.70, 0.10), (1.76, 0.47), (1.90, 0.60)]):
         print(f"eig {md.eigenvalue.real:+.4f} {md.eigenvalue.imag:+.4f}j: {md.frequency_hz:.3f} Hz zeta "
               f"{md.damping_ratio:.3f} (model.md 12: {f} Hz, zeta {zeta})")
-        assert md.frequency_hz == pytest.approx(f, rel=0.05)
-        assert md.damping_ratio == pytest.approx(zeta, abs=0.05)
+        assert md.frequency_hz == pytest.approx(f, rel=0.025)
+        assert md.damping_ratio == pytest.approx(zeta, abs=0.015)
 
 
 def test_two_inertia_fit_matches_eig(ex3_fits, ex3_eig):
@@ -261,11 +263,20 @@ def test_two_inertia_fit_matches_eig(ex3_fits, ex3_eig):
           f"(eig {eig_mech.frequency_hz:.3f}, {eig_mech.damping_ratio:.3f}); electromechanical "
           f"{em.frequency_hz:.3f} Hz zeta {em.damping_ratio:.3f} (eig {eig_em.frequency_hz:.3f}, "
           f"{eig_em.damping_ratio:.3f})")
-    assert mech.frequency_hz == pytest.approx(eig_mech.frequency_hz, rel=0.05)
-    assert em.frequency_hz == pytest.approx(eig_em.frequency_hz, rel=0.10)
-    # the grid's inter-area mode is in the signal too (eig: 0.642 Hz, slightly negatively damped)
+    # Error budget (this window and order): mechanical 0.0 % (4.687 Hz both), electromechanical
+    # 1.3 % (1.721 against 1.744 Hz: the mode, zeta 0.47, has decayed to 5 % of its start when the
+    # window opens 0.5 s after clearing). Limits 1 % and 5 %.
+    assert mech.frequency_hz == pytest.approx(eig_mech.frequency_hz, rel=0.01)
+    assert em.frequency_hz == pytest.approx(eig_em.frequency_hz, rel=0.05)
+    # the grid's inter-area mode is in the signal too, slightly negatively damped: the fit against
+    # this scenario's own eig (a regression figure of eig alone would be 0.642 Hz). The 4.4 s window
+    # holds 2.8 periods: measured 1.0 % (0.635 against 0.6415 Hz); limit 5 %
+    a, labels = linearise(load_scenario(SCENARIOS / "example3_two_inertia.yaml"))
+    (eig_inter,) = [m for m in modes(a, labels) if 0.5 < m.frequency_hz < 0.8]
     inter = largest_in_band(res, 0.5, 0.8)
-    assert inter is not None and inter.frequency_hz == pytest.approx(0.642, rel=0.05)
+    print(f"inter-area: fit {inter.frequency_hz:.4f} Hz zeta {inter.damping_ratio:.4f}, eig "
+          f"{eig_inter.frequency_hz:.4f} Hz zeta {eig_inter.damping_ratio:.4f}")
+    assert inter is not None and inter.frequency_hz == pytest.approx(eig_inter.frequency_hz, rel=0.05)
 
 
 def test_one_inertia_fit_matches_eig(ex3_fits, ex3_eig):
@@ -275,7 +286,13 @@ def test_one_inertia_fit_matches_eig(ex3_fits, ex3_eig):
     print(f"one-inertia fit of P(17->16) (M = {res.order}, R^2 {res.explained_fraction:.5f}): "
           f"{em.frequency_hz:.3f} Hz zeta {em.damping_ratio:.3f} (eig {eig_em.frequency_hz:.3f}, "
           f"{eig_em.damping_ratio:.3f})")
-    assert em.frequency_hz == pytest.approx(eig_em.frequency_hz, rel=0.10)
+    # measured 0.75 % (1.862 against 1.876 Hz); limit 4 %
+    assert em.frequency_hz == pytest.approx(eig_em.frequency_hz, rel=0.04)
+    # its damping from the window opening 0.1 s after clearing (the late window's 0.40 is not the
+    # mode's: at zeta 0.6 it has decayed to 1 % by then; see the next test): measured 0.601
+    # against 0.595; limit 0.03
+    early = largest_in_band(ex3_fits["one_inertia", "early"], *EM_BAND)
+    assert early.damping_ratio == pytest.approx(eig_em.damping_ratio, abs=0.03)
     # no drive-train mode: nothing in the mechanical band of the size of the two-inertia's
     mech2 = largest_in_band(ex3_fits["two_inertia", "late"], *MECH_BAND)
     mech1 = largest_in_band(res, *MECH_BAND)
@@ -328,7 +345,12 @@ def test_lockstep_against_reference_example3(ex3_runs, ex3_reference):
     k = int(np.argmax(diff))
     print(f"lockstep vs DAE reference, P(17->16): max |dP| {diff[k]:.5f} MW at t = {t[k]:.4f} s "
           f"(step, stage) = {keys[k]}; post-fault peak deviation {peak:.4f} MW; ratio {100 * diff[k] / peak:.3f} %")
-    assert diff[k] <= 5e-3 * peak                        # 0.5 % of the post-fault peak (issue)
+    # Error budget: measured 0.246 % at h = 1/240 s, and 0.112 % at h = 1/480 s: first order, from
+    # the exciters' non-windup E_fd limit (+-5 pu, reached during the fault), a switch in the rates
+    # that a fixed step does not locate. With the limits out of reach (+-99 pu) the error is
+    # 0.087 % and second order: the lockstep gives machines and devices the other sources' voltages
+    # extrapolated linearly over a step (grid_half). Limit 0.5 % (the issue's; 2x).
+    assert diff[k] <= 5e-3 * peak
 
 
 # ================================================================== 7. faults

@@ -110,7 +110,12 @@ def test_identical_machines_give_the_single_machine_pu_on_the_summed_base():
     assert g.wind["p_aero_w"] / 1e6 == pytest.approx(7 * (1.438 + 1.031 + 0.485), abs=0.01)
     w = g.wind
     assert 0.5 * w["rho_kg_m3"] * w["area_m2"] * w["wind_mps"] ** 3 * w["cp"] == pytest.approx(w["p_aero_w"], rel=1e-12)
-    assert 8.0 < w["wind_mps"] < 14.0
+    # eq. (8) in closed form for equal rho and A: Cp_i = P_i / (0.5 rho A v_i^3) with model.md 5's
+    # P_i and A = pi 33.45^2 = 3515.14 m^2: 0.243403, 0.359776, 0.439971 (14, 11, 8 m/s); Cp_eq =
+    # their mean 0.347717; v_eq = (sum v_i^3 Cp_i / sum Cp_i)^(1/3) = 10.9565 m/s. The table's 4-digit
+    # powers bound the error at about 3e-4; measured 7e-6 (v) and 1.2e-4 (Cp); limits 1e-4, 5e-4.
+    assert w["cp"] == pytest.approx(0.347717, rel=5e-4)
+    assert w["wind_mps"] == pytest.approx(10.9565, rel=1e-4)
     # identical pu data on different ratings stay identical
     gen, s_eq = park.equivalent_generator([1.68, 3.0], *([c, c] for c in circuit))
     assert s_eq == pytest.approx(4.68) and gen == pytest.approx(circuit, rel=1e-12)
@@ -126,7 +131,10 @@ def test_steps_on_unlike_members_against_closed_forms():
     p_sum = sum(0.5 * r * a * x**3 * c for r, a, x, c in zip(rho, area, v, cp))
     assert w["p_aero_w"] == pytest.approx(p_sum, rel=1e-14)
     assert 0.5 * w["rho_kg_m3"] * w["area_m2"] * w["wind_mps"] ** 3 * w["cp"] == pytest.approx(p_sum, rel=1e-12)
-    assert 8.0 < w["wind_mps"] < 14.0
+    # by hand: Cp_eq = (3515.1 x 0.243 + 3000 x 0.44) / 6515.1 = 2174.169 / 6515.1 = 0.3337123;
+    # v_eq^3 = (3515.1 x 14^3 x 0.243 + 3000 x 8^3 x 0.44) / 2174.169 = 3,019,680.6 / 2174.169 -> 11.15722 m/s
+    assert w["cp"] == pytest.approx(0.3337123, rel=1e-6)
+    assert w["wind_mps"] == pytest.approx(11.15722, rel=1e-6)
     # collectors of n identical feeders carrying equal in-phase currents: Z / n
     z = 0.6 + 3.5j
     for value in (park.collector_parallel([z] * 4), park.collector_power_weighted([z] * 4, [1.0] * 4),
@@ -315,9 +323,9 @@ def example4():
 
 def test_example4_equivalent_meets_the_limits(example4):
     """The issue's limits: NRMSE of P(17->16) <= 2 %, of |V17| <= 0.5 %, first-swing peak of P
-    within 3 % (its value). The error of the peak's deviation from the pre-fault flow is above
-    3 % with the paper's generator rule: a documented finding (docs/example4_equivalent.md),
-    checked here to be reported as measured."""
+    within 3 % (its value); the peak's deviation is the expected failure below. The document
+    comparisons check that docs/example4_equivalent.md reports the current runs (a consistency
+    check of the document, not of the physics)."""
     p, v = example4[P], example4[V]
     assert p.nrmse <= 0.02
     assert v.nrmse <= 0.005
@@ -328,6 +336,17 @@ def test_example4_equivalent_meets_the_limits(example4):
                           ("first-swing peak of P: error of the peak value", abs(p.peak_value_error)),
                           ("first-swing peak of P: error of the peak deviation", abs(p.peak_error))):
         assert _doc_percent(rf"\| {key} \| ([\d.]+) %") == pytest.approx(measured, abs=2e-5)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "the paper's method misses this criterion: lumping turbines at 14, 11 and 8 m/s into one induction "
+    "generator (eq. 7 data, one slip) changes the first swing; measured 4.77 % against the 3 % limit "
+    "(the peak value itself is within 1.8 %; docs/example4_equivalent.md shows the running-slip variant "
+    "at 0.09 %). strict: if a change makes it pass, this mark must go"))
+def test_example4_first_swing_peak_deviation_within_3_percent(example4):
+    """The first-swing peak's deviation from the pre-fault flow of P(17->16), equivalent against
+    detailed park: the issue's 3 %."""
+    assert abs(example4[P].peak_error) <= 0.03
 
 
 @pytest.fixture(scope="module")

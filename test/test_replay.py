@@ -207,6 +207,7 @@ def test_replay_errors(env, tmp_path):
 
 _EIG_ROW = re.compile(r"^\s*([-+][\d.]+)\s+([-+][\d.]+)j\s+([\d.]+)\s+(-?[\d.]+)\s+(\S+) ")
 _MODE_ROW = re.compile(r"^\s*\d+\s+([\d.]+)\s+(-?[\d.]+|nan)\s+([-\d.eE+]+)\s+")
+# search bands, not expected values (the expected values come from `eig` of the same scenario)
 MECH_BAND_HZ = (4.0, 5.5)    # the drive-train mode (model.md 12: 4.6-5.3 Hz over the cases)
 EM_BAND_HZ = (1.3, 2.3)      # the wind generator's electromechanical mode (grid modes: 1.16-1.18 Hz,
                              # exciters 2.40/2.79 Hz; test_grid_dynamics.py)
@@ -255,8 +256,9 @@ def test_analyze_modes_of_the_example3_bag_match_eig(env, tmp_path):
     print(f"example 3, P(17->16) on [{t0:.4f}, 6] s (explained {explained:.5f}): mechanical "
           f"{mech[0]:.3f} Hz zeta {mech[1]:.3f} (eig {f_mech:.3f} Hz, {z_mech:.3f}); "
           f"electromechanical {em[0]:.3f} Hz zeta {em[1]:.3f} (eig {f_em:.3f} Hz, {z_em:.3f})")
-    assert mech[0] == pytest.approx(f_mech, rel=0.05)
-    assert em[0] == pytest.approx(f_em, rel=0.10)
+    # measured 0.02 % and 1.3 % (as test_grid_dynamics.py's fit of the same window); limits 1 % and 5 %
+    assert mech[0] == pytest.approx(f_mech, rel=0.01)
+    assert em[0] == pytest.approx(f_em, rel=0.05)
     assert explained > 0.99
 
 

@@ -226,3 +226,10 @@ def test_bad_command_line_values_stop_before_anything_starts(tmp_path, args, tex
     assert res.returncode == 2, res.stdout + res.stderr
     assert text in res.stderr, res.stderr
     assert not (tmp_path / "out").exists()          # no run directory, no params file, no bag
+
+
+def test_power_coefficient_above_the_betz_limit(tmp_path):
+    # CpTable.cp: range [0, 16/27 = 0.592593] (Betz: no rotor extracts more of the wind's power)
+    path = copy_with(tmp_path, TURBINE50, ("0.430, 0.440, 0.420", "0.430, 0.600, 0.420"))
+    with raises_at(path, "turbine.cp_table.cp[9] = 0.6 is outside [0, 0.592593] (power coefficients Cp"):
+        load_turbine(path)

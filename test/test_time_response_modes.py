@@ -2,9 +2,13 @@
 
 A small brake pulse (5 % of rated torque for 50 ms, model.md 12: small enough that the
 nonlinear response is the linear one) on example 1: the matrix-pencil fit of the generator
-speed finds both modes of `eig` within 2 % in frequency and 0.02 in damping ratio. For the
-bolted terminal fault of example 1 the fitted modes are printed beside `eig` (model.md 12
-expects the large disturbance to shift the mechanical mode by up to 5 %).
+speed finds both modes of `eig`. For the bolted terminal fault of example 1 the fitted modes are
+printed beside `eig` (model.md 12 expects the large disturbance to shift the modes by up to 5 %).
+
+Error budgets (fit against eig, measured with these windows): brake pulse 0.0 % and 0.6 % in
+frequency, 0.000 and 0.003 in damping ratio; bolted fault +0.0 % and -0.4 %, 0.001 and 0.002.
+The 0.6 % is the fit's: the 1.98 Hz mode decays as e^(-6.76 t), to 2e-9 over the 2.9 s window,
+so the fit sees it well for about two periods. Limits: 3 % and 0.015 for the pulse, 2 % and 0.01 for the fault (5x or less).
 """
 import pathlib
 
@@ -56,8 +60,8 @@ def test_small_brake_pulse_fit_matches_eig(tmp_path):
     for g, w in zip(got, want):
         print(f"brake pulse: fit {g.frequency_hz:.3f} Hz zeta {g.damping_ratio:.3f} | eig {w.frequency_hz:.3f} Hz "
               f"zeta {w.damping_ratio:.3f}")
-        assert g.frequency_hz == pytest.approx(w.frequency_hz, rel=0.02)
-        assert g.damping_ratio == pytest.approx(w.damping_ratio, abs=0.02)
+        assert g.frequency_hz == pytest.approx(w.frequency_hz, rel=0.03)
+        assert g.damping_ratio == pytest.approx(w.damping_ratio, abs=0.015)
     assert fit.explained_fraction > 0.99
 
 
@@ -73,4 +77,23 @@ def test_bolted_fault_fit_printed_beside_eig():
         shift = 100 * (g.frequency_hz / w.frequency_hz - 1)
         print(f"bolted fault: fit {g.frequency_hz:.3f} Hz zeta {g.damping_ratio:.3f} | eig {w.frequency_hz:.3f} Hz "
               f"zeta {w.damping_ratio:.3f} ({shift:+.1f} %)")
-        assert abs(shift) < 5.0                                  # model.md 12: up to 5 %
+        assert abs(shift) < 2.0                                  # model.md 12 allows up to 5 %
+        assert g.damping_ratio == pytest.approx(w.damping_ratio, abs=0.01)
+
+
+def test_brake_pulse_first_step_slows_the_hub_at_minus_tb_over_2h2(tmp_path):
+    """The pulse starts from the steady state, where every other torque balances: over the first
+    step dw2/dt = -T_b / (2 H2) = -0.05 / (2 x 1.532) = -0.01632 pu/s (eq. 1), the blades not
+    yet (they feel the brake only through the shaft, after it twists). Measured: the generator
+    speed's first-step slope is 0.28 % below it (the shaft and the generator torque answer within
+    the step, O(h)), the blade speed's 8e-4 of it. Limits 1.4 % and 5e-3."""
+    from wind_emulator.model import wind_generator as wg
+    sc = brake_pulse_scenario(tmp_path)
+    r = simulate(sc)
+    h2 = wg.build_params(sc.devices).packed[wg.H2, 0]
+    assert h2 == pytest.approx(1.532, abs=5e-4)                 # the 50 % break point's H2 (model.md 9.3)
+    k0, k1 = (np.flatnonzero((r.step == k) & (r.stage == 0))[0] for k in (240, 241))    # t = 1.0 s, one step on
+    slope = {f: (r.devices[f][k1, 0] - r.devices[f][k0, 0]) / r.h for f in ("generator_speed_pu", "blade_tip_speed_pu")}
+    want = -0.05 / (2 * h2)
+    assert slope["generator_speed_pu"] == pytest.approx(want, rel=0.014)
+    assert abs(slope["blade_tip_speed_pu"]) < 5e-3 * abs(want)

@@ -17,7 +17,6 @@ from grid_bus.network import sync_machine as sm
 from grid_bus.network.solve import NetworkSolver
 from wind_emulator.events import expand_events
 from wind_emulator.model import wind_generator as wg
-from wind_emulator.model.per_unit import SYSTEM_MVA
 from grid_bus.grid_half import GridHalf
 from wind_emulator.simulator import RunResult, initialise
 

@@ -21,7 +21,7 @@ from wind_emulator.events import expand_events
 from wind_emulator.model import wind_generator as wg
 from wind_emulator.model.drive_train import W2
 from wind_emulator.model.induction_generator import pull_out_slip
-from wind_emulator.model.per_unit import SYSTEM_MVA
+from wind_emulator.model.per_unit import to_system_base
 from grid_bus.network.power_flow import SolveError
 
 PULL_OUT_HOLD_S = 0.5   #: a device running away beyond its pull-out slip this long has lost stability [s]
@@ -218,7 +218,7 @@ def initialise(scenario, params, grid: GridHalf):
 
     def device_power(v_dev):
         _, s_out = wg.initial_state(v_dev, p_aero, params)
-        return s_out * params.device_mva / SYSTEM_MVA
+        return s_out * to_system_base(params.device_mva)
 
     v_bus = grid.initialise(device_power)
     return v_bus, DeviceHalf.at_steady_state(params, v_bus[grid.device_bus], winds)

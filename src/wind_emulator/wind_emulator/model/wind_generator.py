@@ -18,7 +18,7 @@ from wind_emulator.model.drive_train import THETA1, THETA2, W1, W2, DriveTrainPu
 from wind_emulator.model.induction_generator import (electrical_torque, open_circuit_time_constant, steady_state,
                                                      synchronous_reactance, transient_admittance,
                                                      transient_reactance)
-from wind_emulator.model.per_unit import SYSTEM_MVA
+from wind_emulator.model.per_unit import to_system_base
 from wind_emulator.model.turbine import GeneratorData, TurbineData, drive_train_pu_values
 
 E_D, E_Q = 4, 5
@@ -89,7 +89,7 @@ class WindGeneratorParams:
     @cached_property
     def y_norton_sys(self):
         """Norton admittance n/(R_s + jX') x S_gen/100 MVA on the system base [pu]."""
-        return (self.device_mva / SYSTEM_MVA) * self.y_transient
+        return to_system_base(self.device_mva) * self.y_transient
 
     @cached_property
     def packed(self):
