@@ -43,7 +43,7 @@ model_modules=(model/aero.py model/blade.py model/drive_train.py model/induction
                model/turbine.py model/wind_generator.py)
 network_modules=(network/ybus.py network/loads.py network/power_flow.py network/solve.py)
 machine_modules=(network/sync_machine.py)
-model_tests=(test/test_drive_train_balance.py test/test_core_physics.py test/test_one_inertia_limit.py
+model_tests=(test/test_drive_train_balance.py test/test_core_physics.py test/test_one_inertia_limit.py test/test_scenario_errors.py
              test/test_time_response_modes.py)
 network_tests=(test/test_grid.py test/test_grid_dynamics.py)
 operators='core/(ReplaceBinaryOperator_(Add_Sub|Sub_Add|Mul_Div|Div_Mul)|ReplaceUnaryOperator_Delete_USub)$'

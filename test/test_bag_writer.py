@@ -291,8 +291,8 @@ def test_killed_writer_leaves_a_bag_that_reindex_makes_exact(tmp_path):
 
     after = metadata_of(bag_dir)
     assert topic_counts(after) == flushed == summary_counts(mcap_path)
-    assert all(n >= before_n for n, before_n in
-               zip(topic_counts(after).values(), topic_counts(before).values()))
+    assert topic_counts(before).keys() <= topic_counts(after).keys()
+    assert all(topic_counts(after)[topic] >= n for topic, n in topic_counts(before).items())
     by_rosbags = rosbags_messages(bag_dir)
     by_mcap_ros2 = mcap_ros2_messages(mcap_path)
     for topic, count in topic_counts(after).items():

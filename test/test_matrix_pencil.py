@@ -62,6 +62,7 @@ def test_noisy_two_modes_within_1_percent_and_0_02_damping():
     _, y = two_modes(noise=True)
     result = matrix_pencil(y, 1 / FS_HZ)
     found = dominant_modes(result, max_modes=2)
+    assert len(found) == len(MODES) == 2, found
     # tolerances of the brief: frequency 1 % (the ~0.05 Hz needed to tell the section-12
     # cases apart), damping ratio 0.02 absolute
     for mode, (f, zeta, _, _) in zip(found, MODES):
