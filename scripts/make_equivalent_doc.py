@@ -111,9 +111,9 @@ def main() -> int:
             ("equivalent (1 device, 6th order)", {n: p[1] for n, p in pairs4.items()})]
     notes = {r.name: f"NRMSE {100 * r.nrmse:.2f} % over [0, 10] s" for r in res4}
     plot_overlay(runs, [P, V], events4, FIGURES / "example4_equivalent.png",
-                 title="Example 4: detailed park vs Section-V equivalent (paper Figs. 9-10)", notes=notes)
+                 title="Example 4: detailed park vs Section-V equivalent (paper Figs. 9-10)", notes=notes, rec=rec_d)
     plot_overlay(runs, [P, V, Q], events4, FIGURES / "example4_equivalent_zoom.png",
-                 title="Example 4, first swings", xlim=(0.9, 3.0))
+                 title="Example 4, first swings", xlim=(0.9, 3.0), rec=rec_d)
     checks = [("NRMSE of P(17->16), [0, 10] s", by[P].nrmse, LIMITS["p_nrmse"]),
               ("NRMSE of abs(V17), [0, 10] s", by[V].nrmse, LIMITS["v_nrmse"]),
               ("first-swing peak of P: error of the peak value", abs(by[P].peak_value_error), LIMITS["p_peak"]),
@@ -177,7 +177,7 @@ def main() -> int:
               ("one-group equivalent (1 device)", {n: p[1] for n, p in pairs_og.items()})]
     plot_overlay(runs_m, [P, V], ev_m, FIGURES / "park_mixed20_equivalents.png",
                  title="Mixed park (43 % / 56 % break points): one group vs one group per natural frequency",
-                 xlim=(0.9, 4.0))
+                 xlim=(0.9, 4.0), rec=rec_md)
     pf, og = finding[FINDING_WINDOW_S]
     pf10, og10 = finding[cmp.DEFAULT_WINDOW_S]
     reduction = 1.0 - pf[P].nrmse / og[P].nrmse
@@ -237,7 +237,7 @@ def main() -> int:
             f"![first swings](figures/example4_equivalent_zoom.png)", ""]
     out += md_table(("signal", "NRMSE", "max abs error", "range (detailed)", "first-swing peak detailed (t)",
                      "equivalent (t)", "error of the deviation", "error of the value"),
-                    [(label_of(r.name, r.unit), pct(r.nrmse, 3), f"{r.max_error:.4g}", f"{r.range_a:.4g}",
+                    [(label_of(r.name, r.unit, rec_d), pct(r.nrmse, 3), f"{r.max_error:.4g}", f"{r.range_a:.4g}",
                       f"{r.peak_a[1]:+.4g} ({r.peak_a[0]:.4g} s)", f"{r.peak_b[1]:+.4g} ({r.peak_b[0]:.4g} s)",
                       pct(r.peak_error), pct(r.peak_value_error)) for r in res4])
     out += ["", "Thresholds of the issue:", ""]
@@ -262,7 +262,7 @@ def main() -> int:
             mb = r.modes_b[i] if i < len(r.modes_b) else None
             rows.append((i + 1,) + tuple(x for m in (ma, mb) for x in (
                 (f"{m.frequency_hz:.3f}", f"{m.damping_ratio:.3f}", f"{m.amplitude:.3g}") if m else ("-", "-", "-"))))
-        out += [f"{label_of(r.name, r.unit)}, window [{r.modes_window_s[0]:.4g}, {r.modes_window_s[1]:.4g}] s:", ""]
+        out += [f"{label_of(r.name, r.unit, rec_d)}, window [{r.modes_window_s[0]:.4g}, {r.modes_window_s[1]:.4g}] s:", ""]
         out += md_table(("#", "detailed f [Hz]", "zeta", "amplitude", "equivalent f [Hz]", "zeta", "amplitude"), rows)
         out.append("")
     out += ["## Collector and generator variants", "",
@@ -325,7 +325,7 @@ def main() -> int:
     for window, (a_pf, a_og) in finding.items():
         for n in (P, V):
             red = 1.0 - a_pf[n].nrmse / a_og[n].nrmse
-            rows.append((f"[{window[0]:g}, {window[1]:g}] s", label_of(n), pct(a_og[n].nrmse, 3),
+            rows.append((f"[{window[0]:g}, {window[1]:g}] s", label_of(n, a_og[n].unit, rec_d), pct(a_og[n].nrmse, 3),
                          pct(a_pf[n].nrmse, 3), pct(red, 1)))
     out += md_table(("window", "signal", "NRMSE one group", "NRMSE per frequency", "per frequency lower by"), rows)
     out += ["",

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from wind_emulator.analysis import comparison as cmp
-from wind_emulator.analysis.signals import load_recording
+from wind_emulator.analysis.signals import SignalError, load_recording, select_signal, signal_names
 from wind_emulator.cli import COMMANDS
 from wind_emulator.commands.compare import compare_recordings, default_signals
 from wind_emulator.run_bag import write_run_bag
@@ -135,3 +135,35 @@ def test_compare_command_errors(bags, tmp_path, capsys):
     assert "unknown signal 'bus.99.v_pu'" in capsys.readouterr().err
     assert run_command("compare", [str(dir_a), str(tmp_path / "missing")]) == 1
     assert "wind-emulator compare: error:" in capsys.readouterr().err
+
+
+def test_the_labels_compare_shows_are_accepted_as_signals(bags, capsys):
+    """`compare` prints P(17->16) and |V17|; the same labels select the signals (and mean what the
+    full names do: the same table row)."""
+    (dir_a, _), (dir_b, _) = bags
+    assert run_command("compare", [str(dir_a), str(dir_b), "--signals", "branch.T17-16.p_from_mw", "bus.17.v_pu"]) == 0
+    by_name = capsys.readouterr().out
+    assert run_command("compare", [str(dir_a), str(dir_b), "--signals", "P(17->16)", "|V17|"]) == 0
+    by_label = capsys.readouterr().out
+    assert by_label == by_name and "P(17->16) [MW]" in by_label and "|V17| [pu]" in by_label
+    # the other end of the transformer: the flow into it at bus 16, P(16->17) = p_to_mw
+    rec = load_recording(dir_a)
+    assert select_signal(rec, "P(16->17)").name == "branch.T17-16.p_to_mw"
+    assert run_command("compare", [str(dir_a), str(dir_b), "--signals", "Q(17->16)=branch.T17-16.q_from_mvar"]) == 0
+    assert "Q(17->16) [Mvar]" in capsys.readouterr().out
+
+
+def test_list_signals_names_every_signal_with_unit_and_label(bags, capsys):
+    (dir_a, _), _ = bags
+    assert run_command("analyze", [str(dir_a), "--list-signals"]) == 0
+    out = capsys.readouterr().out
+    rec = load_recording(dir_a)
+    rows = {ln.split()[0]: ln.split()[1:] for ln in out.splitlines()[2:]}
+    assert list(rows) == signal_names(rec) and len(rows) > 100
+    assert rows["branch.T17-16.p_from_mw"] == ["MW", "P(17->16)"]
+    assert rows["bus.17.v_pu"] == ["pu", "|V17|"]
+    assert rows["wt01.generator_speed_pu"] == ["pu"]
+    # parallel circuits 15-16: no label, only their ids tell them apart
+    assert rows["branch.L15-16_1.p_from_mw"] == ["MW"]
+    with pytest.raises(SignalError, match=r"unknown signal 'P\(15->16\)'"):
+        select_signal(rec, "P(15->16)")

@@ -34,6 +34,13 @@ at the same time). Signals are named::
     branch.<id>.p_from_mw      also q_from_mvar, p_to_mw, q_to_mvar
     machine.<name>.speed_pu    also angle_rad, p_mw, q_mvar, efd_pu, pm_pu
 
+Grid signals also have a short label, which is accepted wherever a name is (``signal_labels``):
+
+    |V17|, angle(V17)          bus.17.v_pu, bus.17.angle_rad
+    P(17->16), Q(17->16)       the flow into the branch from bus 17 to bus 16 at its bus-17 end:
+                               p_from_mw / q_from_mvar of a branch 17-16, p_to_mw / q_to_mvar of
+                               a branch 16-17; not given where parallel branches make it ambiguous
+
 ``select_signal(recording, name)`` returns one as a ``Signal`` (all its records); an unknown
 name raises ``SignalError`` listing the closest names. ``Signal.stage0()`` keeps the stage-0
 records (one per step) and ``uniform_window`` the uniformly spaced stage-0 samples in a time
@@ -120,6 +127,7 @@ class TableRecords(Records):
     topic: str = ""
     ids: tuple = ()
     columns: dict = field(default_factory=dict)  # field -> (n, len(ids)); nan where absent
+    ends: dict = field(default_factory=dict)     # branches: id -> (from bus, to bus)
 
 
 @dataclass(frozen=True)
@@ -297,8 +305,12 @@ def _table_records(topic, messages, id_field, fields) -> TableRecords:
         for f in fields:
             columns[f][r, cols] = getattr(m, f)
     order = _order(t, stage)
+    ends = {}
+    if id_field == "branch_ids":
+        for m in messages:
+            ends.update(zip(m.branch_ids, zip(m.from_bus, m.to_bus)))
     return TableRecords(t[order], step[order], stage[order], topic=topic, ids=tuple(ids),
-                        columns={f: c[order] for f, c in columns.items()})
+                        columns={f: c[order] for f, c in columns.items()}, ends=ends)
 
 
 def _bus_records(topic, messages) -> TableRecords:
@@ -404,6 +416,31 @@ def _catalogue(recording: Recording) -> dict:
     return names
 
 
+def signal_labels(recording: Recording) -> dict:
+    """Short label -> signal name of the grid signals (module docstring): |V<bus>|,
+    angle(V<bus>), and P(a->b), Q(a->b) where exactly one branch joins a and b."""
+    labels = {}
+    if recording.buses is not None:
+        for ident in recording.buses.ids:
+            labels[f"|V{ident}|"] = f"bus.{ident}.v_pu"
+            labels[f"angle(V{ident})"] = f"bus.{ident}.angle_rad"
+    if recording.branches is not None:
+        ends = recording.branches.ends
+        pairs = [frozenset(ab) for ab in ends.values()]
+        for ident, (a, b) in ends.items():
+            if pairs.count(frozenset((a, b))) != 1:
+                continue                  # parallel branches: only their ids tell them apart
+            for side, (x, y) in (("from", (a, b)), ("to", (b, a))):
+                labels[f"P({x}->{y})"] = f"branch.{ident}.p_{side}_mw"
+                labels[f"Q({x}->{y})"] = f"branch.{ident}.q_{side}_mvar"
+    return labels
+
+
+def signal_label(recording: Recording, name: str) -> str:
+    """The short label of a signal name, or the name where it has none."""
+    return next((label for label, n in signal_labels(recording).items() if n == name), name)
+
+
 def signal_names(recording: Recording) -> list:
     """All signal names of a recording: devices first, then buses, branches, machines."""
     return list(_catalogue(recording))
@@ -418,6 +455,7 @@ def select_signal(recording: Recording, name: str) -> Signal:
     """The signal called ``name`` (all its records); SignalError naming close matches if
     there is none."""
     catalogue = _catalogue(recording)
+    name = signal_labels(recording).get(name, name)
     if name not in catalogue:
         close = difflib.get_close_matches(name, catalogue, n=5, cutoff=0.6)
         if not close:  # e.g. a field given without its device: match on the last part
@@ -427,7 +465,8 @@ def select_signal(recording: Recording, name: str) -> Signal:
             f"known signals include: {', '.join(list(catalogue)[:8])}"
         raise SignalError(f"{recording.bag_dir}: unknown signal {name!r}; {hint} "
                           f"({len(catalogue)} signals; names are <device>.<field>, "
-                          f"bus.<id>.v_pu, branch.<id>.p_from_mw, machine.<name>.speed_pu)")
+                          f"bus.<id>.v_pu, branch.<id>.p_from_mw, machine.<name>.speed_pu, or labels "
+                          f"such as |V17| and P(17->16); `wind-emulator analyze DIR --list-signals` lists them)")
     source, values = catalogue[name]
     return Signal(name, unit_of(name), source.t_s, source.step, source.stage, values)
 

@@ -15,10 +15,13 @@ as asked:
 - ``--csv FILE [--signals A B ...]``: one row per step with the stage-0 records (the solution
   at t_k; the stage-2 records just after events are left out), a time column ``t_s`` and one
   column per signal named as in ``--signals`` (default: every device signal); empty where a
-  signal has no record at that time. The first line is the header, no comment lines.
+  signal has no record at that time. The first line is the header, no comment lines;
+- ``--list-signals``: every signal of the bag, with its unit and short label (instead of the
+  summary).
 
 Signal names: ``<device>.<field>`` (e.g. ``wt01.generator_speed_pu``), ``bus.<id>.v_pu``,
-``branch.<id>.p_from_mw``; see wind_emulator.analysis.signals.
+``branch.<id>.p_from_mw``, ``machine.<name>.speed_pu``, or the short labels of grid signals
+(``|V17|``, ``P(17->16)``); see wind_emulator.analysis.signals.
 """
 import csv
 import sys
@@ -28,8 +31,8 @@ import numpy as np
 
 from wind_emulator.analysis import matrix_pencil as mp
 from wind_emulator.analysis.signals import (
-    SignalError, TIME_TOL_S, device_signal_names, load_recording, select_signal, stage0_table,
-    uniform_window,
+    SignalError, TIME_TOL_S, device_signal_names, load_recording, select_signal, signal_labels, signal_names,
+    stage0_table, uniform_window, unit_of,
 )
 from wind_emulator.bag.coverage import step_coverage
 from wind_emulator.bag.errors import BagError
@@ -70,6 +73,19 @@ def add_arguments(parser) -> None:
                              "one per signal) as CSV")
     parser.add_argument("--signals", nargs="+", metavar="NAME",
                         help="signals of --csv (default: every device signal)")
+    parser.add_argument("--list-signals", action="store_true",
+                        help="list every signal of the bag (name, unit, short label) instead of the summary")
+
+
+def signal_list(rec) -> str:
+    """Every signal name of a recording with its unit and, for grid signals, its short label."""
+    labels = {}
+    for label, name in signal_labels(rec).items():
+        labels.setdefault(name, label)
+    names = signal_names(rec)
+    rows = [(n, unit_of(n) or "-", labels.get(n, "")) for n in names]
+    return "\n".join([f"{len(names)} signals of {rec.bag_dir} (a name or its label selects it):"]
+                     + _table(("name", "unit", "label"), rows))
 
 
 # --- summary ----------------------------------------------------------------------------
@@ -274,6 +290,9 @@ def run(args) -> int:
         return 2
     try:
         rec = load_recording(args.bag_dir)
+        if args.list_signals:
+            print(signal_list(rec))
+            return 0
         csv_names = None
         if args.csv is not None:
             csv_names = args.signals or device_signal_names(rec)

@@ -15,15 +15,13 @@ from pathlib import Path
 import numpy as np
 
 from wind_emulator.analysis import comparison as cmp
-from wind_emulator.analysis.signals import SignalError, load_recording, select_signal, signal_names
+from wind_emulator.analysis.signals import (SignalError, load_recording, select_signal, signal_label, signal_labels,
+                                            signal_names)
 from wind_emulator.bag.errors import BagError
 
 PROG = "wind-emulator compare"
 DEFAULT_GRID_SIGNALS = ("branch.T17-16.p_from_mw", "bus.17.v_pu")
 DEVICE_SPEEDS = ("generator_speed_pu", "blade_tip_speed_pu")
-#: readable labels of the usual signals (y axes and tables)
-LABELS = {"branch.T17-16.p_from_mw": "P(17->16) [MW]", "bus.17.v_pu": "|V17| [pu]",
-          "branch.T17-16.q_from_mvar": "Q(17->16) [Mvar]"}
 PLOT_DPI = 120
 MAX_MODES = 4
 
@@ -45,15 +43,17 @@ def add_arguments(p):
     p.add_argument("--plot", metavar="FILE.png", type=Path, help="write an overlay figure")
 
 
-def label_of(name: str, unit: str = "") -> str:
-    """Axis/table label; a pair 'wt01.x_pu=eq1.x_pu' reads 'x [pu]' over 'wt01 vs eq1'."""
+def label_of(name: str, unit: str = "", rec=None) -> str:
+    """Axis/table label: the signal's short label in recording `rec` (|V17|, P(17->16); else its
+    name) and unit; a pair 'wt01.x_pu=eq1.x_pu' reads 'x [pu]' over 'wt01 vs eq1'."""
     if "=" in name:
         a, b = split_pair(name)
         dev_a, _, field = a.partition(".")
         dev_b = b.partition(".")[0]
         field = field.removesuffix("_pu").removesuffix("_mw").replace("_", " ")
         return f"{field} [{unit}], {dev_a} (A) vs {dev_b} (B)" if unit else f"{field}, {dev_a} vs {dev_b}"
-    return LABELS.get(name, f"{name} [{unit}]" if unit else name)
+    label = signal_label(rec, name) if rec is not None else name
+    return f"{label} [{unit}]" if unit else label
 
 
 def series(rec, name: str) -> cmp.Series:
@@ -66,6 +66,13 @@ def split_pair(spec: str):
     """'A=B' -> ('A', 'B'): the signal of run A and of run B; 'A' -> ('A', 'A')."""
     a, _, b = spec.partition("=")
     return a, (b or a)
+
+
+def canonical_pair(rec_a, rec_b, spec: str) -> str:
+    """A --signals entry with labels (P(17->16), |V17|) replaced by the signal names they stand for."""
+    a, b = split_pair(spec)
+    a, b = signal_labels(rec_a).get(a, a), signal_labels(rec_b).get(b, b)
+    return a if a == b else f"{a}={b}"
 
 
 def default_signals(rec_a, rec_b) -> list:
@@ -91,7 +98,7 @@ def _table(header, rows) -> list:
     return ["  " + "  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in cells]
 
 
-def report(results, labels, event_times, window_s, swing_s) -> str:
+def report(results, labels, event_times, window_s, swing_s, rec=None) -> str:
     """The printed table of a list of SignalComparison."""
     lines = [f"A = {labels[0]}", f"B = {labels[1]}",
              f"NRMSE = RMS(B - A) over [{window_s[0]:g}, {window_s[1]:g}] s / (max - min of A over the same "
@@ -103,12 +110,12 @@ def report(results, labels, event_times, window_s, swing_s) -> str:
                      f"error = (B - A) / |A| of the deviations; 'value' = of the peak values.")
     lines += _table(("signal", "NRMSE [%]", "max |B-A|", "range A", "peak A (t [s])", "peak B (t [s])",
                      "peak err [%]", "value err [%]"),
-                    [(label_of(r.name, r.unit), _pct(r.nrmse), _g(r.max_error), _g(r.range_a),
+                    [(label_of(r.name, r.unit, rec), _pct(r.nrmse), _g(r.max_error), _g(r.range_a),
                       f"{_g(r.peak_a[1])} ({_g(r.peak_a[0])})", f"{_g(r.peak_b[1])} ({_g(r.peak_b[0])})",
                       _pct(r.peak_error), _pct(r.peak_value_error)) for r in results])
     for r in results:
         lines.append("")
-        lines.append(f"Modes of {label_of(r.name, r.unit)}, matrix pencil in [{r.modes_window_s[0]:.6g}, "
+        lines.append(f"Modes of {label_of(r.name, r.unit, rec)}, matrix pencil in [{r.modes_window_s[0]:.6g}, "
                      f"{r.modes_window_s[1]:.6g}] s (oscillatory, >= 5 % of the largest amplitude):")
         rows = []
         for i in range(max(min(len(r.modes_a), MAX_MODES), min(len(r.modes_b), MAX_MODES))):
@@ -127,7 +134,7 @@ def report(results, labels, event_times, window_s, swing_s) -> str:
     return "\n".join(lines)
 
 
-def plot_overlay(runs, names, event_times, path: Path, title="", xlim=None, notes=None) -> None:
+def plot_overlay(runs, names, event_times, path: Path, title="", xlim=None, notes=None, rec=None) -> None:
     """One panel per signal, one line per run, events as dashed lines (Agg, no display).
 
     runs : list of (label, {signal name: Series})
@@ -146,7 +153,7 @@ def plot_overlay(runs, names, event_times, path: Path, title="", xlim=None, note
             s = data[name]
             ax.plot(s.t_s, s.values, label=label, **styles[k % len(styles)])
         unit = runs[0][1][name].unit
-        ax.set_ylabel(label_of(name, unit).replace(", ", "\n", 1))
+        ax.set_ylabel(label_of(name, unit, rec).replace(", ", "\n", 1))
         ax.grid(True, alpha=0.3)
         for t in times:
             ax.axvline(t, color="0.5", ls=":", lw=0.9)
@@ -186,7 +193,8 @@ def run(args) -> int:
     from wind_emulator.commands.analyze import scenario_name
     try:
         rec_a, rec_b = load_recording(args.bag_a), load_recording(args.bag_b)
-        names = args.signals or default_signals(rec_a, rec_b)
+        names = [canonical_pair(rec_a, rec_b, n) for n in args.signals] if args.signals else \
+            default_signals(rec_a, rec_b)
         if not names:
             raise SignalError(f"{args.bag_a} and {args.bag_b} have no default signal in common; name them "
                               f"with --signals")
@@ -198,12 +206,12 @@ def run(args) -> int:
                                  for rec in (rec_a, rec_b)]
         results, events, pairs = compare_recordings(rec_a, rec_b, names, args.window, args.swing,
                                                     args.modes_window)
-        print(report(results, labels, events, tuple(args.window), args.swing))
+        print(report(results, labels, events, tuple(args.window), args.swing, rec_a))
         if args.plot is not None:
             runs = [(labels[0], {n: p[0] for n, p in pairs.items()}), (labels[1], {n: p[1] for n, p in pairs.items()})]
             notes = {r.name: f"NRMSE {100 * r.nrmse:.2f} % over [{r.window_s[0]:g}, {r.window_s[1]:g}] s"
                      for r in results}
-            plot_overlay(runs, names, events, args.plot, title="wind-emulator compare", notes=notes)
+            plot_overlay(runs, names, events, args.plot, title="wind-emulator compare", notes=notes, rec=rec_a)
             print(f"\nWrote figure {args.plot}")
     except (BagError, SignalError, ValueError) as err:
         print(f"{PROG}: error: {err}", file=sys.stderr)
