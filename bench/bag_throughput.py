@@ -1,6 +1,6 @@
 """Write throughput of BagWriter, for a simulator-like step of 10 messages.
 
-One step writes /clock, /grid/step, /grid/bus_voltages and 7 devices' /park/wtXX/source, once
+One step writes /clock, /grid/_step, /grid/bus_voltages and 7 devices' /park/wtXX/source, once
 as raw CDR bytes (``write_raw``, serialized beforehand) and once as rclpy messages
 (``write``, serialized on each call). Run ``.venv/bin/python bench/bag_throughput.py [STEPS]``
 to print msgs/s (a benchmark, never a timed assert in a test).
@@ -24,7 +24,7 @@ def _step_messages() -> list[tuple[str, str, object]]:
     n = len(DEVICES)
     messages = [
         ("/clock", "rosgraph_msgs/msg/Clock", Clock()),
-        ("/grid/step", "wind_emulator_interfaces/msg/StepCommand",
+        ("/grid/_step", "wind_emulator_interfaces/msg/StepCommand",
          StepCommand(devices=DEVICES, v_re_pu=[1.0] * n, v_im_pu=[0.1] * n, step_s=0.004)),
         ("/grid/bus_voltages", "wind_emulator_interfaces/msg/BusVoltages",
          BusVoltages(bus_ids=[str(b) for b in range(9)], v_re_pu=[1.0] * 9,

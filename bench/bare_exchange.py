@@ -7,8 +7,8 @@ Two modes, run as separate OS processes on one ROS domain:
     bare_exchange.py park --n N [--hosts K] [--host I]
         device host I of K (1-based; default 1 of 1): the host node `park` (K = 1) or `park_I`,
         stepping block I of the N devices as `wind-emulator run --device-processes K` splits
-        them (wind_emulator.live.device_hosts). It answers every /grid/step with ONE
-        DeviceSources on /<host>/sources, published as CDR bytes filled with numpy
+        them (wind_emulator.live.device_hosts). It answers every /grid/_step with ONE
+        DeviceSources on /<host>/_sources, published as CDR bytes filled with numpy
         (wind_emulator.messages.Preserialized, as nodes/device_host.py), its i_re/i_im arrays a
         copy of its slice of the step's v_re/v_im; a re-sent step is answered again.
         Start K of these (I = 1 .. K), one per process: `run` starts one OS process per host,
@@ -17,11 +17,11 @@ Two modes, run as separate OS processes on one ROS domain:
     bare_exchange.py grid --n N [--hosts K] --steps S [--real-time-factor X] [--step-s H]
         publishes S + 1 StepCommands with N-long float64 arrays (array('d') via
         grid_bus.messages.f64, no names, as grid_bus/node.py's exchange()) and waits for the K
-        hosts' replies on /<host>/sources (typed subscriptions, the currents taken with
+        hosts' replies on /<host>/_sources (typed subscriptions, the currents taken with
         np.frombuffer, as the grid node); paced like the grid node (X = 0: as fast as possible).
 
-Discovery: the grid waits (bounded by --startup-s) until /grid/step has K subscribers and every
-/<host>/sources a publisher, then re-sends step 0 every 0.5 s until all K hosts answer it. Same
+Discovery: the grid waits (bounded by --startup-s) until /grid/_step has K subscribers and every
+/<host>/_sources a publisher, then re-sends step 0 every 0.5 s until all K hosts answer it. Same
 QoS as the emulator (grid_bus.qos.LOCKSTEP). No device nodes, state, bus-voltage or clock
 topics. The grid prints one line in the grid node's summary format:
 
@@ -42,6 +42,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 
 from grid_bus import qos
+from grid_bus.lockstep import SOURCES_TOPIC, STEP_TOPIC
 from grid_bus.messages import f64, stamp
 from wind_emulator.live import device_hosts
 from wind_emulator.messages import Preserialized, device_sources
@@ -55,7 +56,7 @@ def device_names(n):
 
 
 def host_blocks(n, k):
-    """host name -> (offset, count) in /grid/step's arrays, as `run --device-processes k` lays them out."""
+    """host name -> (offset, count) in /grid/_step's arrays, as `run --device-processes k` lays them out."""
     out, offset = {}, 0
     for host, members in device_hosts(device_names(n), k).items():
         out[host] = (offset, len(members))
@@ -73,7 +74,7 @@ def run_park(n, k, index):
     b = a + m
     rclpy.init()
     node = Node(name)
-    pub = node.create_publisher(DeviceSources, f"/{name}/sources", qos.LOCKSTEP)
+    pub = node.create_publisher(DeviceSources, f"/{name}/{SOURCES_TOPIC}", qos.LOCKSTEP)
     reply = Preserialized(device_sources(m))
     i_re, i_im = reply.field("i_re_pu"), reply.field("i_im_pu")
     f_step, f_stage = reply.field("step"), reply.field("stage")
@@ -91,7 +92,7 @@ def run_park(n, k, index):
         pub.publish(data)
         last[0] = (msg.step, msg.stage, data)
 
-    node.create_subscription(StepCommand, "/grid/step", on_step, qos.LOCKSTEP)
+    node.create_subscription(StepCommand, "/" + STEP_TOPIC, on_step, qos.LOCKSTEP)
     executor = EventsExecutor()
     executor.add_node(node)
     print(f"bare host {name}: {m} of {n} devices ready", flush=True)
@@ -110,7 +111,7 @@ def run_grid(n, k_hosts, steps, rtf, h, startup_s, timeout_s):
     hosts = list(blocks)
     rclpy.init()
     node = Node("bare_grid")
-    pub = node.create_publisher(StepCommand, "/grid/step", qos.LOCKSTEP)
+    pub = node.create_publisher(StepCommand, "/" + STEP_TOPIC, qos.LOCKSTEP)
     source_i = np.zeros(n, dtype=complex)
     awaiting, waiting = [None], set()
 
@@ -128,9 +129,9 @@ def run_grid(n, k_hosts, steps, rtf, h, startup_s, timeout_s):
     executor = EventsExecutor()
     executor.add_node(node)
     deadline = time.monotonic() + startup_s
-    while pub.get_subscription_count() < len(hosts) or any(node.count_publishers(f"/{x}/sources") < 1 for x in hosts):
+    while pub.get_subscription_count() < len(hosts) or any(node.count_publishers(f"/{x}/{SOURCES_TOPIC}") < 1 for x in hosts):
         if time.monotonic() > deadline:
-            print(f"bare: failed: {pub.get_subscription_count()} of {len(hosts)} hosts matched /grid/step within "
+            print(f"bare: failed: {pub.get_subscription_count()} of {len(hosts)} hosts matched /grid/_step within "
                   f"{startup_s:g} s", flush=True)
             return 1
         executor.spin_once(timeout_sec=0.05)

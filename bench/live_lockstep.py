@@ -2,7 +2,7 @@
 time with recording, on this machine, in one run of this script.
 
 A. Bare exchange cost per step (bench/bare_exchange.py: the emulator's protocol, no physics):
-   one `bare_exchange.py park --n N --hosts 1` process answering every /grid/step with one
+   one `bare_exchange.py park --n N --hosts 1` process answering every /grid/_step with one
    DeviceSources (numpy-filled CDR bytes) and `bare_exchange.py grid --n N --steps 2400
    --real-time-factor 0` publishing StepCommands with N-long arrays, free-running. Cost per step
    [us] = 1e6 / steps per second (steps per second = real-time factor / h, from the grid's

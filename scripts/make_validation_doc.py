@@ -265,7 +265,7 @@ def section5():
         rows.append(f"| {name} (h = 1/240 s) | offline lockstep vs DAE reference (Radau, rtol 1e-8) | {what} | "
                     f"{err:.3g} | {100 * err / peak:.3g} % |")
     return ["## 5. Live vs offline vs DAE reference (accuracy of the coupling)", "",
-            "The live emulation (grid-bus node and device processes exchanging /grid/step and /<host>/sources over DDS) "
+            "The live emulation (grid-bus node and device processes exchanging /grid/_step and /<host>/_sources over DDS) "
             "runs the same lockstep as the offline simulator (`grid_bus.lockstep`), so the two agree to round-off; "
             "both are compared with a monolithic DAE reference that shares no coupling or integration code "
             "(records matched by step and stage; at an event both sides of the switch).", "", *rows, ""]

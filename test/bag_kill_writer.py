@@ -13,9 +13,9 @@ from wind_emulator.bag.metadata import QosProfile
 from wind_emulator.bag.writer import BagWriter
 from wind_emulator_interfaces.msg import DeviceState, StepCommand
 
-TOPICS = {"/park/wt01/state": DeviceState, "/grid/step": StepCommand, "/clock": Clock}
+TOPICS = {"/park/wt01/state": DeviceState, "/grid/_step": StepCommand, "/clock": Clock}
 TYPES = {"/park/wt01/state": "wind_emulator_interfaces/msg/DeviceState",
-         "/grid/step": "wind_emulator_interfaces/msg/StepCommand",
+         "/grid/_step": "wind_emulator_interfaces/msg/StepCommand",
          "/clock": "rosgraph_msgs/msg/Clock"}
 
 
@@ -32,7 +32,7 @@ def main() -> int:
     while True:
         state.step = step.step = k
         clock.clock.sec = k
-        for topic, message in (("/park/wt01/state", state), ("/grid/step", step),
+        for topic, message in (("/park/wt01/state", state), ("/grid/_step", step),
                                ("/clock", clock)):
             writer.write(topic, message, k * 4_000_000)
         written += 3

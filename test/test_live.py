@@ -1059,7 +1059,7 @@ def test_a_full_disk_ends_recording_with_one_message_and_status_4(tmp_path, poli
 
 def test_a_stranger_on_the_domain_cannot_stop_step_or_rewrite_the_run(tmp_path):
     """A node of this process forges a final /grid/status, a /grid/events trip said to be by
-    grid_bus and /grid/step messages, and calls trip_branch as 'grid_bus': the run ignores the
+    grid_bus and /grid/_step messages, and calls trip_branch as 'grid_bus': the run ignores the
     messages (not tagged with its key, grid_bus.run_key), refuses the call, and its bag holds
     every step and none of the forgeries."""
     from grid_bus import qos
@@ -1072,9 +1072,9 @@ def test_a_stranger_on_the_domain_cannot_stop_step_or_rewrite_the_run(tmp_path):
         node = client.node
         status = node.create_publisher(GridStatus, "/grid/status", qos.STATUS)
         forged_events = node.create_publisher(GridEvent, "/grid/events", qos.LATCHED_EVENTS)
-        steps = node.create_publisher(StepCommand, "/grid/step", qos.LOCKSTEP)
+        steps = node.create_publisher(StepCommand, "/grid/_step", qos.LOCKSTEP)
         client.spin_until(lambda: client.last_bus_ns is not None and client.last_bus_ns > 2e9, STARTUP_S, "sim time 2 s")
-        # /grid/step is volatile: a sample published before the park matches this publisher never reaches it
+        # /grid/_step is volatile: a sample published before the park matches this publisher never reaches it
         client.spin_until(lambda: steps.get_subscription_count() >= 1 and status.get_subscription_count() >= 1,
                           STARTUP_S, "the park and the recorder to match the forged publishers")
         for _ in range(20):

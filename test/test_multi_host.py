@@ -133,7 +133,7 @@ def test_spread_run_equals_offline(hosts, tmp_path, case, duration_s, parts):
     for p in range(1, parts + 1):
         assert f"the grid ended the run (finished): finished {n_steps} steps" in net.output(1 + p), outputs
         # the lockstep went over the network: every step command reached the device host (one
-        # exchange a step without events, each /grid/step 8 float64 arrays over all the run's
+        # exchange a step without events, each /grid/_step 8 float64 arrays over all the run's
         # devices); over shared memory the interface would carry only discovery
         n_dev = 1 if case == "example1" else 7
         received = net.received_bytes(1 + p)

@@ -474,10 +474,15 @@ def test_ctrl_c_of_run_record_gives_a_complete_bag(env, tmp_path):
     assert "(stopped by SIGINT)" in (run.run_dir / "recorder.log").read_text()
 
 
-def test_sigterm_of_a_recorder_with_topic_list_and_regex_gives_a_complete_bag(env, tmp_path):
+@pytest.mark.parametrize("selection, recorded", [
+    ({"topics": ["/test/a"], "topics_regex": "/test/c.*"}, ("/test/a", "/test/c1")),
+    ({}, ("/test/a", "/test/b", "/test/c1")),                  # every topic but the hidden /test/_hidden
+], ids=["list and regex", "every topic"])
+def test_sigterm_of_a_recorder_with_topic_list_and_regex_gives_a_complete_bag(env, tmp_path, selection, recorded):
     """The recorder alone (as `ros2 run wind_emulator recorder` starts it) records the topics
-    named in `topics` and those matching `topics_regex`, nothing else, and closes its bag on
-    SIGTERM; this process publishes."""
+    named in `topics` and those matching `topics_regex`, nothing else (neither given: every topic
+    but hidden ones, as `ros2 bag record -a`), and closes its bag on SIGTERM; this process
+    publishes."""
     import rclpy
     from rclpy.duration import Duration
     from rclpy.executors import SingleThreadedExecutor
@@ -488,8 +493,7 @@ def test_sigterm_of_a_recorder_with_topic_list_and_regex_gives_a_complete_bag(en
     bag = tmp_path / "bag"
     params = tmp_path / "params.yaml"
     params.write_text(yaml.safe_dump({"recorder": {"ros__parameters": {
-        "bag_dir": str(bag), "topics": ["/test/a"], "topics_regex": "/test/c.*",
-        "expect_topics": ["/test/a", "/test/c1"]}}}))
+        "bag_dir": str(bag), **selection, "expect_topics": list(recorded)}}}))
     log = open(tmp_path / "recorder.log", "w")
     proc = subprocess.Popen([str(RECORDER), "--ros-args", "--params-file", str(params)], stdout=log,
                             stderr=subprocess.STDOUT, env=env, start_new_session=True)
@@ -500,9 +504,9 @@ def test_sigterm_of_a_recorder_with_topic_list_and_regex_gives_a_complete_bag(en
     executor.add_node(node)
     try:
         deep = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-        pubs = {t: node.create_publisher(String, t, deep) for t in ("/test/a", "/test/b", "/test/c1")}
+        pubs = {t: node.create_publisher(String, t, deep) for t in ("/test/a", "/test/b", "/test/c1", "/test/_hidden")}
         ready = []
-        node.create_subscription(String, "/recorder/ready", ready.append, qos.LATCHED_INFO)
+        node.create_subscription(String, "/recorder/_ready", ready.append, qos.LATCHED_INFO)
         deadline = time.monotonic() + STARTUP_S
         while not ready:
             assert time.monotonic() < deadline and proc.poll() is None, (tmp_path / "recorder.log").read_text()
@@ -529,12 +533,12 @@ def test_sigterm_of_a_recorder_with_topic_list_and_regex_gives_a_complete_bag(en
     assert code == 0 and "(stopped by SIGTERM)" in text, text
     assert has_footer(mcap_path(bag))
     counts = metadata_counts(bag)
-    assert counts == {"/test/a": 300, "/test/c1": 300} == summary_counts(bag), counts
+    assert counts == {t: 300 for t in recorded} == summary_counts(bag), counts
     got = collections.defaultdict(list)
     for m in BagReader(bag).messages():
         got[m.topic].append(m.message.data)
-    assert got["/test/a"] == [f"/test/a {i}" for i in range(300)]
-    assert got["/test/c1"] == [f"/test/c1 {i}" for i in range(300)]
+    for t in recorded:
+        assert got[t] == [f"{t} {i}" for i in range(300)]
 
 
 # ------------------------------------------------------------------ 5. offline bags rerun exactly

@@ -5,8 +5,8 @@ One step k: solve the network at t_k from every source; if grid events fall on k
 and send stage 2 (the post-switch solution; devices integrate from it); otherwise send stage 0
 with integrate = true. The devices' replies are their sources at t_(k+1); the grid then
 advances its machines. How the exchange reaches the devices is the caller's: the offline
-simulator calls the device half directly, the grid-bus node publishes /grid/step and waits for
-every device host's /<host>/sources. Both run this same sequence, so a live run and an offline run agree to
+simulator calls the device half directly, the grid-bus node publishes /grid/_step and waits for
+every device host's /<host>/_sources. Both run this same sequence, so a live run and an offline run agree to
 round-off.
 """
 from dataclasses import dataclass, field
@@ -14,8 +14,16 @@ from dataclasses import dataclass, field
 from grid_bus.grid_half import GridHalf, Solution
 
 STAGE_SOLUTION, STAGE_PREDICTOR, STAGE_POST_EVENT = 0, 1, 2
-#: where every device host announces its devices (DeviceGroup); its exchange is /<host>/sources
+#: where every device host announces its devices (DeviceGroup); its exchange is /<host>/_sources
 DEVICE_HOSTS_TOPIC = "device_hosts"    #: relative: under the run's namespace
+# The lockstep's own topics and service are hidden (a name part starting with "_", the ROS 2
+# convention that keeps them out of `ros2 topic list` and `ros2 bag record -a`): they carry the
+# exchange, not results.
+STEP_TOPIC = "grid/_step"                        #: StepCommand, grid -> device hosts
+SOURCES_TOPIC = "_sources"                       #: DeviceSources, /<host>/_sources, host -> grid
+INITIALISE_SERVICE = "_initialise_devices"       #: InitialiseDevices, /<host>/_initialise_devices
+RECORDER_READY_TOPIC = "recorder/_ready"         #: std_msgs/String, the recorder is subscribed
+RECORDER_PROGRESS_TOPIC = "recorder/_progress"   #: RecorderProgress, what the recorder holds
 
 
 def name_list(names, most=10) -> str:

@@ -2,13 +2,13 @@
 
 Owns the network, the synchronous machines and sim time. It calls the grid half of the step
 (GridHalf through LockstepDriver, the same sequence the offline simulator runs), publishes
-every grid topic, serves the fault and switching services, and exchanges /grid/step with the
-device hosts (the processes that step devices), one reply per host on /<host>/sources. It
+every grid topic, serves the fault and switching services, and exchanges /grid/_step with the
+device hosts (the processes that step devices), one reply per host on /<host>/_sources. It
 never imports wind_emulator: the devices are known only through their hosts' DeviceGroup
 (/device_hosts), initialise service and Norton sources.
 
 Start-up (every wait bounded): wait until the hosts on /device_hosts cover every device of the
-run, lay /grid/step's arrays out host after host, run the power flow with each device's own P
+run, lay /grid/_step's arrays out host after host, run the power flow with each device's own P
 and Q from its host's `initialise_devices` service (one call per host and iteration), commit
 (telling each host where its devices start), forward the scenario's device events, then step. The run loop spins the executor while it waits, so service calls are
 served between exchanges and take effect at the next step boundary (or a requested later one).
@@ -32,7 +32,8 @@ from grid_bus import messages as gm
 from grid_bus import qos, run_key
 from grid_bus.grid_half import EventError, GridHalf
 from grid_bus.latency import LatencyStats
-from grid_bus.lockstep import DEVICE_EVENT_KINDS, DEVICE_HOSTS_TOPIC, LockstepDriver, TimedEvent, name_list
+from grid_bus.lockstep import (DEVICE_EVENT_KINDS, DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, SOURCES_TOPIC, STEP_TOPIC,
+                               LockstepDriver, TimedEvent, name_list)
 from grid_bus.network.case import load_case
 from grid_bus.network.power_flow import SolveError
 from grid_bus.schema import ConfigError, from_dict
@@ -60,7 +61,7 @@ RECORD_TIMEOUT_S = 10.0
 
 
 class Host:
-    """One device process as the grid sees it: its devices (a block of /grid/step's arrays from
+    """One device process as the grid sees it: its devices (a block of /grid/_step's arrays from
     `offset`), its initialise client and the reply awaited."""
 
     def __init__(self, group: DeviceGroup, offset: int):
@@ -96,7 +97,7 @@ class GridBusNode(Node):
             0.01, 600.0))
         self.declare_parameter("startup_timeout_s", 30.0, _fp("bound of every start-up wait [s]", 0.1, 3600.0, True))
         self.declare_parameter("events_yaml", "[]", ro("scenario events: YAML list of {step, kind, target, ...}"))
-        self.declare_parameter("wait_for_ready", [""], ro("topics (std_msgs/String) to hear from before stepping, e.g. /recorder/ready"))
+        self.declare_parameter("wait_for_ready", [""], ro("topics (std_msgs/String) to hear from before stepping, e.g. /recorder/_ready"))
         self.declare_parameter("recorder_progress_topic", "", ro(
             "RecorderProgress topic of the run's recorder: hold a step while the recorder is more than "
             "record_window_steps behind ('' = no recorder to wait for)"))
@@ -144,7 +145,7 @@ class GridBusNode(Node):
             ev = from_dict(TimedEvent, item, source="parameter events_yaml", prefix=f"[{k}]")
             self.events[ev.step].append(ev)
         # publishers (QoS from grid_bus.qos, chosen once)
-        self.step_pub = self.create_publisher(StepCommand, "grid/step", qos.LOCKSTEP)
+        self.step_pub = self.create_publisher(StepCommand, STEP_TOPIC, qos.LOCKSTEP)
         self.bus_pub = self.create_publisher(BusVoltages, "grid/bus_voltages", qos.OUTPUT)
         # a case without branches or machines has no flows or machines topic
         self.flow_pub = self.create_publisher(BranchFlows, "grid/branch_flows", qos.OUTPUT) if self.case.branches else None
@@ -154,7 +155,7 @@ class GridBusNode(Node):
         self.clock_pub = self.create_publisher(Clock, "clock", qos.CLOCK)
         self.groups = {}               # host name -> its DeviceGroup, as announced on /device_hosts
         self.create_subscription(DeviceGroup, DEVICE_HOSTS_TOPIC, self._on_group, qos.LATCHED_HOSTS)
-        self.hosts = []                # Host, in the order of /grid/step's arrays (set at start-up)
+        self.hosts = []                # Host, in the order of /grid/_step's arrays (set at start-up)
         self.awaiting, self.waiting = None, set()
         self.ready_seen = set()
         for t in self.ready_topics:
@@ -299,7 +300,7 @@ class GridBusNode(Node):
 
     def lay_out_hosts(self):
         """Hosts of the run, ordered by their first device in `devices`; checks every device is
-        stepped by exactly one host. Returns the device order of /grid/step's arrays."""
+        stepped by exactly one host. Returns the device order of /grid/_step's arrays."""
         wanted = set(self.device_names)
         position = {n: j for j, n in enumerate(self.device_names)}
         mine = [g for g in self.groups.values() if set(g.devices) & wanted]
@@ -319,9 +320,9 @@ class GridBusNode(Node):
             host = Host(g, offset)
             offset = host.stop
             self.hosts.append(host)
-            self.create_subscription(DeviceSources, f"{g.host}/sources",
+            self.create_subscription(DeviceSources, f"{g.host}/{SOURCES_TOPIC}",
                                      lambda m, host=host: self._on_sources(host, m), qos.LOCKSTEP)
-            self.init_clients[host.name] = self.create_client(InitialiseDevices, f"{g.host}/initialise_devices")
+            self.init_clients[host.name] = self.create_client(InitialiseDevices, f"{g.host}/{INITIALISE_SERVICE}")
         return [d for h in self.hosts for d in h.devices], [b for h in self.hosts for b in h.buses]
 
     def initialise_hosts(self, executor, v_dev, what, commit=False):
@@ -347,7 +348,7 @@ class GridBusNode(Node):
         order, bus_of = self.lay_out_hosts()
         for h in self.hosts:
             if not self.init_clients[h.name].wait_for_service(timeout_sec=self.startup_s):
-                raise RunFailed(f"device host {h.name}: service /{h.name}/initialise_devices did not appear within "
+                raise RunFailed(f"device host {h.name}: service /{h.name}/{INITIALISE_SERVICE} did not appear within "
                                 f"{self.startup_s:g} s (its devices: {', '.join(h.devices)})")
         _, column = self.initialise_hosts(executor, np.ones(len(order), dtype=complex), "initialise (admittance)")
         y = column("y_re_pu") + 1j * column("y_im_pu")
@@ -522,7 +523,7 @@ class GridBusNode(Node):
         self.awaiting = (ex.step, ex.stage)
         self.waiting = {h.name for h in self.hosts if not h.lost}     # _on_sources crosses off each reply
         t_send = time.monotonic()
-        # the first exchange also waits for discovery (matching /grid/step and every /<host>/sources
+        # the first exchange also waits for discovery (matching /grid/_step and every /<host>/_sources
         # takes seconds in a large park): it is bounded by the start-up timeout, later ones by the device timeout
         timeout_s = self.startup_s if ex.step == 0 else self.timeout_s
         self.step_pub.publish(msg)

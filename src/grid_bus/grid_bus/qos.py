@@ -1,13 +1,13 @@
 """QoS of every emulator topic, chosen once (architecture section 4) and used by nodes and bags.
 
-* Lockstep topics (`/grid/step` and each device host's `/<host>/sources`): RELIABLE, KEEP_LAST,
+* Lockstep topics (`/grid/_step` and each device host's `/<host>/_sources`): RELIABLE, KEEP_LAST,
   depth 8, so no exchange is dropped (one sources topic per process: a reader never holds more
   than a step or two of one writer's replies); VOLATILE, since a late joiner must not act on an old step.
 * Outputs (`/<host>/states`, `/<device>/state`, `/grid/bus_voltages`, `/grid/branch_flows`, `/grid/machines`):
   RELIABLE so recorders get every step, writer depth OUTPUT_DEPTH (500); VOLATILE. Reliable alone
   is not enough: a reader that stalls for longer than the writer's history lasts loses the
   oldest samples (a 60 s park7 bag lost 14 steps that way at depth 100). So a recorded run has
-  back-pressure: the recorder reports on `/recorder/progress` (RecorderProgress, RELIABLE, depth
+  back-pressure: the recorder reports on `/recorder/_progress` (RecorderProgress, RELIABLE, depth
   10) the last step it wrote per topic, and the grid holds step k until every recorded topic has
   reached k - RECORD_WINDOW_STEPS (240: one second at h = 1/240 s), well inside the history.
 * `/device_hosts` (each device process's DeviceGroup, one message per process): RELIABLE +

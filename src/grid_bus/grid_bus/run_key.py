@@ -1,6 +1,6 @@
 """The run key: which control messages come from the run's own processes (docs/security.md).
 
-DDS without SROS2 authenticates nobody: any participant on the domain may publish on /grid/step,
+DDS without SROS2 authenticates nobody: any participant on the domain may publish on /grid/_step,
 /grid/status or /grid/events. `wind-emulator run` gives each run a random key, in the environment
 of its processes only (RUN_KEY_ENV: not a ROS parameter, which the parameter services would hand
 to anyone). The grid tags every StepCommand, GridStatus and GridEvent it publishes, and a device

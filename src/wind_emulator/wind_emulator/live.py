@@ -20,7 +20,7 @@ import yaml
 from ament_index_python.packages import get_package_prefix
 
 from grid_bus import run_key
-from grid_bus.lockstep import name_list
+from grid_bus.lockstep import RECORDER_PROGRESS_TOPIC, RECORDER_READY_TOPIC, name_list
 from grid_bus.supervision import PROGRESS_PREFIX, RECORDER_ENDED_SIGNAL, SUPERVISOR_ENV
 from wind_emulator import domain
 from wind_emulator.events import expand_events
@@ -99,7 +99,7 @@ def device_hosts(names, k: int) -> dict:
 def recorded_topics(scenario, hosts) -> list:
     """What `run --record` records: the grid's outputs, events, status and clock, every host's
     DeviceGroup and `/<host>/states` (every device at every step). Not the lockstep traffic
-    (/grid/step, /<host>/sources: the states and bus voltages hold what it carries) nor the
+    (/grid/_step, /<host>/_sources: the states and bus voltages hold what it carries) nor the
     per-device /<device>/state and info (the same data, decimated, and in the DeviceGroups)."""
     topics = ["grid/bus_voltages", "grid/events", "grid/status", "clock", "device_hosts"]
     if scenario.case.branches:
@@ -338,9 +338,9 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         hosts = device_hosts(names, device_processes or default_device_processes(len(names), spread=placement.spread))
     here = [h for i, h in enumerate(hosts, 1) if not placement.parts or i in placement.parts]
     startup_s = placement.startup_timeout_s or startup_timeout_s(len(names), placement.spread)
-    ready = ["recorder/ready"] if record_dir else []
+    ready = [RECORDER_READY_TOPIC] if record_dir else []
     params = params_for(scenario, real_time_factor, duration, device_timeout_s, ready,
-                        {} if process_per_device else hosts, "recorder/progress" if record_dir else "",
+                        {} if process_per_device else hosts, RECORDER_PROGRESS_TOPIC if record_dir else "",
                         on_record_failure, startup_s)
     if record_dir:
         topics = recorded_topics(scenario, hosts)

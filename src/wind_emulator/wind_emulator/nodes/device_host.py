@@ -9,10 +9,10 @@ list on every change): a park of 1,000 device nodes with their parameter service
 to create here, and without them (park parameter `device_parameter_services`) about 40 s.
 
 A DeviceHost is the device half of one process (the `park` process, or one `turbine`): a
-DeviceHalf over all its devices, driven by /grid/step. Its traffic is per process, not per
+DeviceHalf over all its devices, driven by /grid/_step. Its traffic is per process, not per
 device (docs/live.md): it announces its devices' order once on /device_hosts (DeviceGroup),
-answers the grid's start-up through `/<host>/initialise_devices` (arrays), and replies to every
-exchange with one `/<host>/sources` message; the outputs of all its devices at every recorded
+answers the grid's start-up through `/<host>/_initialise_devices` (arrays), and replies to every
+exchange with one `/<host>/_sources` message; the outputs of all its devices at every recorded
 exchange go out as one `/<host>/states` message (what a recording keeps). Array messages are
 published as CDR bytes filled with numpy (wind_emulator.messages.Preserialized).
 """
@@ -26,7 +26,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.node import Node
 
 from grid_bus import qos, run_key
-from grid_bus.lockstep import DEVICE_HOSTS_TOPIC
+from grid_bus.lockstep import DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, SOURCES_TOPIC, STEP_TOPIC
 from grid_bus.messages import FINAL_STATES, grid_event
 from wind_emulator import messages as dm
 from wind_emulator.coupling.device_half import DeviceHalf, StepInput
@@ -129,7 +129,7 @@ class DeviceNode(Node):
 
 
 class DeviceHost:
-    """The device half of one process: DeviceHalf over its devices, driven by /grid/step."""
+    """The device half of one process: DeviceHalf over its devices, driven by /grid/_step."""
 
     def __init__(self, host_node: Node, devices: list):
         self.name = host_node.get_name()
@@ -140,13 +140,13 @@ class DeviceHost:
         winds = np.array([d.wind_mps for d in devices])
         self.half = DeviceHalf.at_steady_state(self.params, np.ones(n, dtype=complex), winds)  # until committed
         self.h = None
-        self.offset = None            # where this host's devices start in /grid/step's arrays (set at commit)
+        self.offset = None            # where this host's devices start in /grid/_step's arrays (set at commit)
         self.last_step = None         # the run's last step (set at commit): later device events are refused
         self._last = None             # (step, stage, reply bytes) of the last exchange answered
         self._out_of_step = False
         self.key = run_key.from_environment()   # act only on this run's grid's steps (docs/security.md)
         self.refused_steps = 0
-        self.sources_pub = host_node.create_publisher(DeviceSources, "~/sources", qos.LOCKSTEP)
+        self.sources_pub = host_node.create_publisher(DeviceSources, f"~/{SOURCES_TOPIC}", qos.LOCKSTEP)
         self.states_pub = host_node.create_publisher(DeviceStates, "~/states", qos.OUTPUT)
         self.reply = dm.Preserialized(dm.device_sources(n))
         self.states = dm.Preserialized(dm.device_states(self.name, self.params.names))
@@ -158,9 +158,9 @@ class DeviceHost:
         self.state_spans = [m.float_run(dm.STATE_FIELDS) for m in self.state_msgs]
         self.state_every = []         # steps between two /<device>/state of each device (set with h)
         self.event_pub = host_node.create_publisher(GridEvent, "grid/events", qos.LATCHED_EVENTS)
-        host_node.create_service(InitialiseDevices, "~/initialise_devices", self.initialise_all,
+        host_node.create_service(InitialiseDevices, f"~/{INITIALISE_SERVICE}", self.initialise_all,
                                  qos_profile=qos.SERVICES)
-        host_node.create_subscription(StepCommand, "grid/step", self._on_step, qos.LOCKSTEP)
+        host_node.create_subscription(StepCommand, STEP_TOPIC, self._on_step, qos.LOCKSTEP)
         host_node.create_subscription(GridStatus, "grid/status", self._on_status, qos.STATUS)
         host_node.declare_parameter("grid_timeout_s", 0.0, _descriptor(
             "end this process when nothing has come from the run's grid (a step, a status, a start-up call) for "
@@ -195,7 +195,7 @@ class DeviceHost:
         return ""
 
     def initialise_all(self, req, resp):
-        """/<host>/initialise_devices: every device's steady state at the offered voltages."""
+        """/<host>/_initialise_devices: every device's steady state at the offered voltages."""
         self.heard = time.monotonic()
         n = self.params.n
         if len(req.v_re_pu) != n or len(req.v_im_pu) != n:
@@ -300,7 +300,7 @@ class DeviceHost:
             self.refused_steps += 1
             if self.refused_steps in (1, 10, 100, 1000):
                 self.node.get_logger().warning(
-                    f"host {self.name}: ignored {self.refused_steps} /grid/step message(s) not tagged with this "
+                    f"host {self.name}: ignored {self.refused_steps} /grid/_step message(s) not tagged with this "
                     f"run's key (step {msg.step}, stage {msg.stage}): not from this run's grid")
             return
         self.heard = time.monotonic()

@@ -5,7 +5,7 @@ device host (architecture 3-4; nodes/device_host.py).
 The park node (`park`, or NAME: `wind-emulator run --device-processes K` starts park_1 ..
 park_K) lists the device names in its parameter `devices`; each device is its own node of that
 name, with its parameters under /<name> in the same params file. The park node is the host:
-its /<park>/sources, /<park>/states and /<park>/initialise_devices carry all its devices.
+its /<park>/_sources, /<park>/states and /<park>/_initialise_devices carry all its devices.
 """
 import sys
 
@@ -19,7 +19,7 @@ from wind_emulator.nodes.device_host import DeviceHost, DeviceNode
 
 
 class ParkNode(Node):
-    """The park process's own node: which devices it hosts; it receives /grid/step for all."""
+    """The park process's own node: which devices it hosts; it receives /grid/_step for all."""
 
 
     def __init__(self):

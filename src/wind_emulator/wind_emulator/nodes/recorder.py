@@ -1,7 +1,8 @@
 """`ros2 run wind_emulator recorder --ros-args -p bag_dir:=DIR`: records emulator topics to a bag.
 
 Discovers topics as they appear (every `discovery_period_s`) and subscribes to each one selected
-(`topics`, a list of names, and/or `topics_regex`; neither: every topic) with raw CDR (written
+(`topics`, a list of names, and/or `topics_regex`; neither: every topic but hidden ones, whose
+name has a part starting with "_", like the lockstep's own) with raw CDR (written
 unchanged) and the QoS its publishers offer (reliable if they all are, transient local if they
 all are; a deep reader history, `queue_depth`, so that a stall of this process loses nothing).
 Messages go through the project's BagWriter (architecture section 6): chunks are written as
@@ -10,7 +11,7 @@ chunk in progress. The scenario file and the resolved parameters given as parame
 stored in the bag (the `wind_emulator` record).
 
 When every topic of `expect_topics` has a publisher and a subscription, it publishes one
-std_msgs/String on /recorder/ready (transient local), so that a grid node told to wait for it
+std_msgs/String on /recorder/_ready (transient local), so that a grid node told to wait for it
 starts stepping only when nothing will be missed.
 
 End of a run: when /grid/status reports a final state (grid_bus.messages.FINAL_STATES), and again when the
@@ -41,6 +42,7 @@ from rclpy.task import Future
 from std_msgs.msg import String
 
 from grid_bus import qos, run_key
+from grid_bus.lockstep import RECORDER_PROGRESS_TOPIC, RECORDER_READY_TOPIC
 from grid_bus.messages import FINAL_STATES
 from grid_bus.supervision import supervisor_gone
 from wind_emulator.bag import coverage, provenance
@@ -49,8 +51,6 @@ from wind_emulator.bag.writer import BagWriter
 from wind_emulator_interfaces.msg import DeviceStates, GridEvent, GridStatus, RecorderProgress
 
 NODE_NAME = "recorder"
-READY_TOPIC = "~/ready"        #: /<ns>/recorder/ready
-PROGRESS_TOPIC = "~/progress"  #: /<ns>/recorder/progress
 PROGRESS_PERIOD_S = 0.02   #: RecorderProgress at most this often while steps arrive [s]
 IGNORED = ("/rosout", "/parameter_events")
 SETTLE_S = 0.5        #: after every expected topic is subscribed, wait this long for matching [s]
@@ -106,7 +106,7 @@ class RecorderNode(Node):
                                                   "topics_regex: either selects; neither: all)"))
         self.declare_parameter("topics_regex", "", ro("record the topics whose whole name matches "
                                                       "this Python regex"))
-        self.declare_parameter("expect_topics", [""], ro(f"topics to be subscribed before {READY_TOPIC}"))
+        self.declare_parameter("expect_topics", [""], ro(f"topics to be subscribed before {RECORDER_READY_TOPIC}"))
         self.declare_parameter("scenario_file", "", ro("scenario file stored in the bag"))
         self.declare_parameter("parameters_yaml", "", ro("resolved parameters stored in the bag (YAML)"))
         self.declare_parameter("discovery_period_s", 0.2, ParameterDescriptor(
@@ -158,8 +158,8 @@ class RecorderNode(Node):
         self.bag.on_chunk_written = self._chunk_written
         self.subs = {}
         self.skipped = set()
-        self.ready_pub = self.create_publisher(String, READY_TOPIC, qos.LATCHED_INFO)
-        self.progress_pub = self.create_publisher(RecorderProgress, PROGRESS_TOPIC, qos.PROGRESS)
+        self.ready_pub = self.create_publisher(String, RECORDER_READY_TOPIC, qos.LATCHED_INFO)
+        self.progress_pub = self.create_publisher(RecorderProgress, RECORDER_PROGRESS_TOPIC, qos.PROGRESS)
         self.steps = {}               # topic -> TopicProgress, for the topics whose messages carry a step
         self.written = {}             # topic -> stage-0 steps in the chunks written to the file
         self.reported = None
@@ -189,10 +189,10 @@ class RecorderNode(Node):
         return name[len(ns):] if ns and name.startswith(ns + "/") else name
 
     def selected(self, name: str) -> bool:
-        if name in IGNORED or name in (self.resolve_topic_name(READY_TOPIC), self.resolve_topic_name(PROGRESS_TOPIC)):
+        if name in IGNORED:
             return False
-        if not self.topics and self.pattern is None:
-            return True
+        if not self.topics and self.pattern is None:      # every topic but hidden ones, as `ros2 bag record -a`
+            return not any(part.startswith("_") for part in name.split("/"))
         return name in self.topics or (self.pattern is not None and self.pattern.fullmatch(self.bag_name(name)) is not None)
 
     def discover(self):
@@ -325,7 +325,7 @@ class RecorderNode(Node):
     # ------------------------------------------------------------------ progress, failure
     def fail(self, reason: str):
         """Writing failed (a full disk): stop writing, say so once, and report it at once on
-        /recorder/progress (a grid holding for this recorder stops the run, or goes on)."""
+        /recorder/_progress (a grid holding for this recorder stops the run, or goes on)."""
         self.dropped += 1
         self.get_logger().error(f"recording failed: {reason}")
         self.report_progress(force=True)
