@@ -45,7 +45,7 @@ network_modules=(network/ybus.py network/loads.py network/power_flow.py network/
 machine_modules=(network/sync_machine.py)
 model_tests=(test/test_drive_train_balance.py test/test_core_physics.py test/test_one_inertia_limit.py test/test_scenario_errors.py
              test/test_time_response_modes.py)
-network_tests=(test/test_grid.py test/test_grid_dynamics.py)
+network_tests=(test/test_grid.py test/test_core_physics.py test/test_grid_dynamics.py)
 operators='core/(ReplaceBinaryOperator_(Add_Sub|Sub_Add|Mul_Div|Div_Mul)|ReplaceUnaryOperator_Delete_USub)$'
 
 toml_list() { local first=1; printf '['; for x in "$@"; do ((first)) || printf ', '; printf '"%s"' "$x"; first=0; done; printf ']'; }

@@ -97,11 +97,12 @@ def test_drive_train_columns_of_table_9_3(generator, pct):
 
 def test_pull_out_slip_is_the_thevenin_maximum(generator):
     # largest air-gap torque where R_r / |s| = |Z_th + jX_r|, Z_th = jX_m (R_s + jX_s) / (R_s + j(X_s + X_m)):
-    # Z_th = j3.80 (0.0048 + j0.09) / (0.0048 + j3.89) = 0.0045805 + j0.0879234;
-    # s = -0.0104 / sqrt(0.0045805^2 + 0.1779234^2) = -0.0104 / 0.1779824 = -0.0584328.
-    # pull_out_slip searches a grid 0.23 % apart (bound 1.2e-3 relative); measured 8.1e-5, limit 4e-4
+    # Z_th = j3.80 (0.0048 + j0.09) / (0.0048 + j3.89) = 0.00458045 + j0.08792339;
+    # s = -0.0104 / sqrt(0.00458045^2 + 0.17792339^2) = -0.0104 / 0.17798234 = -0.05843276.
+    # pull_out_slip: a grid 0.23 % apart, then a golden-section search; measured 2.8e-8 (the
+    # torque is flat at its maximum: sqrt of the float64 resolution), limit 1.5e-7
     g = generator
-    assert pull_out_slip(g.rs_pu, g.xs_pu, g.xm_pu, g.rr_pu, g.xr_pu)[0] == pytest.approx(-0.0584328, rel=4e-4)
+    assert pull_out_slip(g.rs_pu, g.xs_pu, g.xm_pu, g.rr_pu, g.xr_pu)[0] == pytest.approx(-0.05843276, rel=1.5e-7)
 
 
 def test_generator_derived_constants(generator):

@@ -371,3 +371,150 @@ def test_sparse_lu_sweeps_match_a_dense_inverse():
     np.testing.assert_allclose(lu.solve_columns(b), inv @ b, rtol=0, atol=1e-10 * np.abs(inv @ b).max())
     picks = np.array([0, 5, 17, n - 1])
     np.testing.assert_allclose(lu.inverse_diagonal(picks), np.diag(inv)[picks], rtol=1e-10)
+
+
+# ------------------------------------------------------------------ machine controls off equilibrium
+def test_machine_damping_exciter_lead_lag_and_governor_off_equilibrium():
+    """The book's data have D = 0, no exciter lead-lag (T_B = 0) and no governor transient gain
+    (T_3 = 0), so the steady-state and fault tests cannot see those terms. Here a 900 MVA machine
+    with D = 2 pu, T_B = 10 s, T_C = 1 s, T_3 = 0.1 s is moved off its steady state and its rates
+    are worked out from the equations of PST's smpexc and tg (sync_machine.py's docstring):
+      err = V_ref - V_tr, dV_as/dt = (err - V_as) / T_B, V_a = (T_C/T_B) err + (1 - T_C/T_B) V_as,
+      dE_fd/dt = (K_A V_a - E_fd) / T_A;
+      P_m = tg3 + (T_4/T_5)(tg2 + (T_3/T_c) tg1), dtg1/dt = (P_ref + (w_f - w)/R - tg1) / T_s,
+      dtg2/dt = ((1 - T_3/T_c) tg1 - tg2) / T_c, dtg3/dt = ((tg2 + (T_3/T_c) tg1)(1 - T_4/T_5) - tg3) / T_5;
+    and the damping torque moves dw/dt by -D (w - 1) / 2H."""
+    import dataclasses
+    from grid_bus.network import sync_machine as sm
+    exciter = sm.ExciterData(ka=200.0, ta_s=0.05, efd_max_pu=5.0, efd_min_pu=-5.0, tr_s=0.01, tb_s=10.0, tc_s=1.0)
+    governor = sm.GovernorData(r_inv_pu=25.0, tmax_pu=1.0, ts_s=0.1, tc_s=0.5, t5_s=5.0, t3_s=0.1, t4_s=1.25)
+    base = sm.MachineData(name="G", bus="1", mva=900.0, xl_pu=0.2, ra_pu=0.0025, xd_pu=1.8, xd_tr_pu=0.3,
+                          xd_st_pu=0.25, td0_tr_s=8.0, td0_st_s=0.03, xq_pu=1.7, xq_tr_pu=0.55, xq_st_pu=0.25,
+                          tq0_tr_s=0.4, tq0_st_s=0.05, h_s=6.5, d_pu=2.0, exciter=exciter, governor=governor)
+    damped, undamped = sm.MachineArrays([base]), sm.MachineArrays([dataclasses.replace(base, d_pu=0.0)])
+    v = np.array([1.02 * np.exp(1j * 0.3)])
+    x0, refs = sm.initial_state(v, np.array([7.0 + 1.8j]), damped)
+    dx0, s0 = sm.derivatives(x0, v, damped, refs)
+    assert np.max(np.abs(dx0)) < 1e-9                                     # a steady state to start from
+    x = x0.copy()
+    x[sm.OMEGA] += 0.002
+    x[sm.V_TR] -= 0.01
+    x[sm.V_AS] += 0.003
+    x[sm.TG1] += 0.02
+    x[sm.TG2] -= 0.01
+    dx, _ = sm.derivatives(x, v, damped, refs)
+    dx_free, _ = sm.derivatives(x, v, undamped, refs)
+    c = lambda row: x[row, 0]
+    err = refs.v_ref[0] - c(sm.V_TR)
+    v_a = (1.0 / 10.0) * err + (1.0 - 1.0 / 10.0) * c(sm.V_AS)
+    assert dx[sm.V_AS, 0] == pytest.approx((err - c(sm.V_AS)) / 10.0, abs=1e-12)
+    assert dx[sm.EFD, 0] == pytest.approx((200.0 * v_a - c(sm.EFD)) / 0.05, abs=1e-9)
+    assert dx[sm.V_TR, 0] == pytest.approx((abs(v[0]) - c(sm.V_TR)) / 0.01, abs=1e-9)
+    g1, g3 = 0.1 / 0.5, 1.25 / 5.0
+    demand = refs.p_ref[0] + (1.0 - c(sm.OMEGA)) * 25.0
+    assert dx[sm.TG1, 0] == pytest.approx((demand - c(sm.TG1)) / 0.1, abs=1e-9)
+    assert dx[sm.TG2, 0] == pytest.approx(((1.0 - g1) * c(sm.TG1) - c(sm.TG2)) / 0.5, abs=1e-12)
+    assert dx[sm.TG3, 0] == pytest.approx(((c(sm.TG2) + g1 * c(sm.TG1)) * (1.0 - g3) - c(sm.TG3)) / 5.0, abs=1e-12)
+    p_m = c(sm.TG3) + g3 * (c(sm.TG2) + g1 * c(sm.TG1))
+    out = np.empty((len(sm.OUTPUT_FIELDS), 1))
+    sm.output_columns(x, v, damped.packed, refs.packed, 100.0, out)
+    assert out[sm.OUTPUT_FIELDS.index("pm_pu"), 0] == pytest.approx(p_m, abs=1e-12)
+    assert dx[sm.OMEGA, 0] - dx_free[sm.OMEGA, 0] == pytest.approx(-2.0 * 0.002 / (2 * 6.5), abs=1e-12)
+    # the steady state delivers the generation it was built from, in MW and Mvar on 100 MVA
+    sm.output_columns(x0, v, damped.packed, refs.packed, 100.0, out)
+    assert (out[sm.OUTPUT_FIELDS.index("p_mw"), 0], out[sm.OUTPUT_FIELDS.index("q_mvar"), 0]) == \
+        pytest.approx((700.0, 180.0), abs=1e-9)
+
+
+def test_off_nominal_transformer_ratio_in_the_power_flow(tmp_path):
+    """A 1.05 ratio at the from end (the book's transformers are all at 1.0): the solved power
+    flow closes KCL with the pi model written out in hand_flows, and the load bus takes its load.
+    By hand, the series element alone (y = 1/j0.1 = -j10): Y_ff = y/a^2 = -j9.07029,
+    Y_ft = Y_tf = -y/a = +j9.52381, Y_tt = -j10."""
+    from grid_bus.network.ybus import BranchArrays
+    tap = '{id: T1-2, from_bus: "1", to_bus: "2", r_pu: 0.0, x_pu: 0.1, ratio: 1.05}'
+    path = write_case(tmp_path, "tap", [INF, PQ2], [tap], extra='  loads:\n    - {id: LD2, bus: "2", p_pu: 0.5, q_pu: 0.2}\n')
+    case, grid, _ = solved(path)
+    br = BranchArrays(case)
+    assert (br.yff[0], br.yft[0], br.ytf[0], br.ytt[0]) == pytest.approx((-9.0702948j, 9.5238095j, 9.5238095j, -10j),
+                                                                        abs=1e-6)
+    res = grid.power_flow_result
+    np.testing.assert_allclose(res.s_bus, bus_balance(case, res.v), rtol=0, atol=1e-9)
+    assert res.s_bus[1] == pytest.approx(-(0.5 + 0.2j), abs=1e-9)
+    # the ideal a:1 transformer divides the secondary voltage by a (MATPOWER's convention): |V2| is
+    # that of a 1:1 transformer over 1.05, within the change of the drop the load causes
+    _, grid1, _ = solved(write_case(tmp_path, "plain", [INF, PQ2], [tap.replace("ratio: 1.05", "ratio: 1.0")],
+                                        extra='  loads:\n    - {id: LD2, bus: "2", p_pu: 0.5, q_pu: 0.2}\n'))
+    assert abs(res.v[1]) == pytest.approx(abs(grid1.power_flow_result.v[1]) / 1.05, rel=2e-2)
+
+
+# ------------------------------------------------------------------ loads and the network solve's derivatives
+def test_load_current_is_continuous_at_v_low_and_an_admittance_below():
+    """Constant-current and constant-power shares become the admittance they have at V_LOW = 0.5 pu
+    (loads.py): by hand, c = 0.4 - 0.1j, s = 0.3 - 0.2j: y_low = c / 0.5 + s / 0.25 = 2.0 - 1.0j."""
+    from grid_bus.network.loads import V_LOW, load_current
+    c, s = 0.4 - 0.1j, 0.3 - 0.2j
+    assert V_LOW == 0.5
+    for angle in (0.0, 0.7, -2.0):
+        u = np.exp(1j * angle)
+        assert load_current(0.3 * u, c, s) == pytest.approx((2.0 - 1.0j) * 0.3 * u, abs=1e-14)
+        above, below = load_current((0.5 + 1e-9) * u, c, s), load_current((0.5 - 1e-9) * u, c, s)
+        assert above == pytest.approx(below, abs=1e-8)
+        # above V_LOW: c V/|V| + s / conj(V)
+        assert load_current(0.9 * u, c, s) == pytest.approx(c * u + s / (0.9 * np.conj(u)), abs=1e-14)
+
+
+def wirtinger_by_differences(f, v, h=1e-7):
+    """(dF/dV, dF/dconj(V)) of a complex function by central differences along Re and Im."""
+    dx = (f(v + h) - f(v - h)) / (2 * h)
+    dy = (f(v + 1j * h) - f(v - 1j * h)) / (2 * h)
+    return 0.5 * (dx - 1j * dy), 0.5 * (dx + 1j * dy)
+
+
+@pytest.mark.parametrize("magnitude", [0.95, 0.3], ids=["normal voltage", "below V_LOW"])
+def test_load_derivatives_against_differences(magnitude):
+    from grid_bus.network.loads import NonlinearLoads
+    loads = NonlinearLoads(np.array([0]), np.array([0.5 + 0.2j]), np.array([0.3 - 0.1j]), np.array([1.02]))
+    v = np.array([magnitude * np.exp(0.4j)])
+    _, a, b = loads.current_and_derivatives(v)
+    a_fd, b_fd = wirtinger_by_differences(loads.current, v)
+    assert a == pytest.approx(a_fd, abs=1e-7) and b == pytest.approx(b_fd, abs=1e-7)
+
+
+def test_network_solve_jacobian_against_differences(book):
+    """The load buses' Newton Jacobian d r / d(Re V_L, Im V_L) of the book case (r = V_L - V0_L +
+    Z_LL I_L(V_L), solve.py) against central differences of r."""
+    _, grid, _ = book
+    grid.solve(np.zeros(0, dtype=complex))                           # factorises the network (Z_LL)
+    s, loads = grid.solver, grid.loads
+    assert loads.bus.size == 2                                       # the two 50 % constant-current loads
+    vl = grid.power_flow_result.v[loads.bus] * 0.97
+    residual = lambda x: x + s.z_ll @ loads.current(x)               # V0_L drops out of the derivative
+    jac = np.linalg.inv(s._load_jacobian_inverse(s.z_ll, loads, vl))
+    n, h = vl.size, 1e-7
+    fd = np.empty((2 * n, 2 * n))
+    for k in range(2 * n):
+        dv = np.zeros(n, dtype=complex)
+        dv[k % n] = h if k < n else 1j * h
+        dr = (residual(vl + dv) - residual(vl - dv)) / (2 * h)
+        fd[:, k] = np.concatenate([dr.real, dr.imag])
+    np.testing.assert_allclose(jac, fd, rtol=0, atol=1e-6 * np.max(np.abs(fd)))
+
+
+def test_thevenin_impedance_of_a_turbine_behind_x_e():
+    """One turbine behind X_e = 0.065 pu (machine base, 1.68 MVA) from a 1.0 pu infinite bus: the
+    rest of the network seen from its terminals is j0.065 x 100 / 1.68 = j3.869048 pu on 100 MVA
+    (solve.py: Zth = Z_jj / (1 - Y_N Z_jj) takes the device's own Norton admittance back out), and
+    the terminal voltage moves with the device's current I_g = I_N - Y_N V as V = Vth + Zth I_g."""
+    from wind_emulator.model import wind_generator as wg
+    sc = load_scenario(CONFIG / "scenarios" / "xe0065_two_inertia.yaml")
+    params = wg.build_params(sc.devices)
+    grid = GridHalf(sc.case, params.names, params.buses, params.y_norton_sys, sc.h)
+    grid.initialise(lambda v: np.full(1, 0.012 + 0.004j))
+    y_n = params.y_norton_sys[0]
+    sols = [(i, grid.solve(np.array([i]))) for i in (0.05 - 0.01j, 0.052 - 0.012j)]
+    assert sols[0][1].zth[0] == pytest.approx(0.065j * 100 / 1.68, rel=1e-9)
+    (i1, s1), (i2, s2) = sols
+    g1, g2 = i1 - y_n * s1.v_dev[0], i2 - y_n * s2.v_dev[0]
+    assert (s2.v_dev[0] - s1.v_dev[0]) / (g2 - g1) == pytest.approx(s1.zth[0], rel=1e-9)
+    assert s1.v_dev[0] == pytest.approx(s1.vth[0] + s1.zth[0] * g1, abs=1e-12)
