@@ -2,7 +2,7 @@
 # Mutation run of the physics: does a wrong sign, factor or operator in an equation make a fast
 # physics test fail? Not part of CI (two to three hours on 2 cores; each scope can run alone).
 #
-#   scripts/mutation.sh [model|network|machines|all] [--out DIR]
+#   scripts/mutation.sh [model|network|machines|all] [--out DIR] [--survivors]
 #
 # Tool: cosmic-ray 8.7.0 (pinned below, installed into DIR/venv). It edits one source file on
 # disk per mutant and runs an ordinary test command, so the code under test is what a user
@@ -22,15 +22,26 @@
 # ../session.sqlite`, run inside DIR/<scope>/repo, goes on with the mutants not yet run. Compiled kernels are off for the run
 # (NUMBA_DISABLE_JIT=1): a mutant is then plain Python and nothing is compiled or cached.
 #
+# --survivors: after tests were added, run again only the mutants that survived the last run of
+# the scope (the copy gets the work tree's files again; refused when a mutated module changed,
+# since the mutants are numbered by their place in it: run the scope afresh then).
+#
 # Output: DIR/<scope>/report.txt (scripts/mutation_report.py): the score per module and every
 # surviving mutant with its line. docs/mutation.md gives the last run's figures and, for each
 # survivor, the test that now kills it or the reason it cannot change a result.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-scope=${1:-all}
-out="$root/build/mutation"
-if [[ ${2:-} == --out ]]; then out=$(realpath -m "$3"); fi
-case "$scope" in model|network|machines|all) ;; *) echo "usage: $0 [model|network|machines|all] [--out DIR]" >&2; exit 2;; esac
+usage="usage: $0 [model|network|machines|all] [--out DIR] [--survivors]"
+scope=all out="$root/build/mutation" survivors=0
+while (($#)); do
+    case "$1" in
+        model|network|machines|all) scope=$1 ;;
+        --out) out=$(realpath -m "${2:?$usage}"); shift ;;
+        --survivors) survivors=1 ;;
+        *) echo "$usage" >&2; exit 2 ;;
+    esac
+    shift
+done
 [[ -x "$root/.venv/bin/python" ]] || { echo "$0: run scripts/setup.sh first (no .venv)" >&2; exit 2; }
 
 mkdir -p "$out"
@@ -56,9 +67,16 @@ run_scope() {                 # run_scope NAME PACKAGE_DIR MODULES... -- TESTS..
     while [[ $1 != -- ]]; do modules+=("$pkg/$1"); shift; done; shift
     tests=("$@")
     local dir="$out/$name"
-    rm -rf "$dir"; mkdir -p "$dir/repo"
+    if ((survivors)); then
+        [[ -f "$dir/session.sqlite" ]] || { echo "$name: no earlier run in $dir" >&2; return 2; }
+        for m in "${modules[@]}"; do
+            cmp -s "$root/$m" "$dir/repo/$m" || { echo "$name: $m changed since the last run; run the scope afresh" >&2; return 2; }
+        done
+    else
+        rm -rf "$dir"; mkdir -p "$dir/repo"
+    fi
     (cd "$root" && git ls-files -z | tar --null -T - -cf -) | tar -xf - -C "$dir/repo"   # the work tree's tracked files, edits included
-    ln -s "$root/.venv" "$dir/repo/.venv"        # tests that start the CLI find it; PYTHONPATH points it at the copy
+    ln -sfn "$root/.venv" "$dir/repo/.venv"      # tests that start the CLI find it; PYTHONPATH points it at the copy
     cat > "$dir/cosmic-ray.toml" <<EOF
 [cosmic-ray]
 module-path = $(toml_list "${modules[@]}")
@@ -70,8 +88,12 @@ test-command = "env PYTHONPATH=$dir/repo/src/wind_emulator:$dir/repo/src/grid_bu
 name = "local"
 EOF
     cd "$dir/repo"
-    "$out/venv/bin/cosmic-ray" init ../cosmic-ray.toml ../session.sqlite
-    "$out/venv/bin/python" "$root/scripts/mutation_report.py" keep "$dir/session.sqlite" "$operators"
+    if ((survivors)); then
+        "$out/venv/bin/python" "$root/scripts/mutation_report.py" retry "$dir/session.sqlite"
+    else
+        "$out/venv/bin/cosmic-ray" init ../cosmic-ray.toml ../session.sqlite
+        "$out/venv/bin/python" "$root/scripts/mutation_report.py" keep "$dir/session.sqlite" "$operators"
+    fi
     echo "$name: $("$out/venv/bin/python" "$root/scripts/mutation_report.py" pending "$dir/session.sqlite") mutants; baseline first"
     "$out/venv/bin/cosmic-ray" baseline ../cosmic-ray.toml > ../baseline.txt 2>&1 \
         || { echo "$name: the tests fail without any mutant (see $dir/baseline.txt)" >&2; return 1; }

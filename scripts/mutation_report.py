@@ -2,6 +2,7 @@
 
     mutation_report.py keep SESSION REGEX    skip every pending mutant whose operator does not match
     mutation_report.py pending SESSION       print the number of mutants still to run
+    mutation_report.py retry SESSION         make the survivors of SESSION pending again
     mutation_report.py report SESSION REPO   score per module and each survivor with its source line
 """
 import collections
@@ -20,6 +21,17 @@ def keep(session, pattern):
                    if not all(wanted.match(m.operator_name) for m in item.mutations)]
         db.set_multiple_results(skipped, WorkResult(worker_outcome=WorkerOutcome.SKIPPED,
                                                     output="operator not in this run"))
+
+
+def retry(session):
+    """Forget the results of the mutants that survived, so that `cosmic-ray exec` runs them again."""
+    from cosmic_ray.work_db import WorkResultStorage
+    with use_db(session, WorkDB.Mode.open) as db:
+        survived = [item.job_id for item, result in db.completed_work_items
+                    if result.test_outcome == TestOutcome.SURVIVED]
+        with db._session_maker.begin() as s:
+            s.query(WorkResultStorage).filter(WorkResultStorage.job_id.in_(survived)).delete(synchronize_session=False)
+    print(f"{len(survived)} survivors to run again")
 
 
 def pending(session):
@@ -61,4 +73,4 @@ def report(session, repo):
 
 if __name__ == "__main__":
     command, *args = sys.argv[1:]
-    {"keep": keep, "pending": pending, "report": report}[command](*args)
+    {"keep": keep, "pending": pending, "retry": retry, "report": report}[command](*args)
