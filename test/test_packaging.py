@@ -184,15 +184,23 @@ def launch_nodes(path):
         assert (module, name) in imports, f"{path}: no `from {module} import {name}`"
     assert any(isinstance(n, ast.FunctionDef) and n.name == "generate_launch_description"
                for n in tree.body), f"{path}: no top-level generate_launch_description()"
+    planned = ("wind_emulator.live", "launch_plan") in imports
     nodes = []
     for call in ast.walk(tree):
         if isinstance(call, ast.Call) and getattr(call.func, "id", None) == "Node":
             kw = {k.arg: k.value for k in call.keywords}
-            for key in ("package", "executable"):
-                value = kw.get(key)
-                assert isinstance(value, ast.Constant) and isinstance(value.value, str), (
-                    f"{path}:{call.lineno}: Node({key}=...) must be a string literal")
-            nodes.append((kw["package"].value, kw["executable"].value))
+            literal = all(isinstance(kw.get(key), ast.Constant) and isinstance(kw[key].value, str)
+                          for key in ("package", "executable"))
+            assert literal or planned, (f"{path}:{call.lineno}: Node(package=..., executable=...) must be string "
+                                        f"literals or come from wind_emulator.live.launch_plan")
+            if literal:
+                nodes.append((kw["package"].value, kw["executable"].value))
+            else:                      # every process the plans of test_the_launch_plan_is_what_run_starts give
+                from wind_emulator.live import launch_plan, run_params
+                from wind_emulator.scenario import load_scenario
+                sc = load_scenario(PARK7)
+                for options in ({}, dict(device_processes=2, record_dir="bag"), dict(process_per_device=True)):
+                    nodes += [(pkg, exe) for _, pkg, exe, _ in launch_plan(run_params(sc, **options)[0])]
     return nodes
 
 
@@ -215,7 +223,50 @@ def test_launch_file_names_real_executables(path):
 
 def test_emulator_launch_starts_grid_and_park():
     nodes = launch_nodes(SRC / "wind_emulator/launch/emulator.launch.py")
-    assert {("grid_bus", "grid_bus"), ("wind_emulator", "park")} <= set(nodes)
+    assert {("grid_bus", "grid_bus"), ("wind_emulator", "park"), ("wind_emulator", "recorder")} <= set(nodes)
+
+
+PARK7 = REPO / "config" / "scenarios" / "park7_fig7.yaml"
+PLANS = {  # `wind-emulator params` options -> the processes of the file it writes, in start order
+    "one park": ([], ["park", "grid_bus"]),
+    "three parks and the recorder": (["--device-processes", "3", "--record", "BAG"],
+                                     ["recorder", "park_1", "park_2", "park_3", "grid_bus"]),
+    "a process per device": (["--process-per-device"], [f"wt0{k}" for k in range(1, 8)] + ["grid_bus"]),
+}
+
+
+def planned_params(tmp_path, options):
+    """The parameter file `wind-emulator params PARK7 -o FILE OPTIONS` writes, read back."""
+    import argparse
+    import yaml
+    from wind_emulator.commands import params as params_command
+    parser = argparse.ArgumentParser()
+    params_command.add_arguments(parser)
+    argv = [str(PARK7), "-o", str(tmp_path / "params.yaml")] + [str(tmp_path / o) if o == "BAG" else o for o in options]
+    assert params_command.run(parser.parse_args(argv)) == 0
+    return yaml.safe_load((tmp_path / "params.yaml").read_text())
+
+
+@pytest.mark.parametrize("case", list(PLANS))
+def test_the_launch_plan_is_what_run_starts(tmp_path, case):
+    """emulator.launch.py starts launch_plan(its params file): for the file `wind-emulator params`
+    writes (the mapping `run` writes and starts from, run_params), real executables with the
+    remappings `run` gives them."""
+    from wind_emulator.live import launch_plan, run_params
+    from wind_emulator.scenario import load_scenario
+    options, processes = PLANS[case]
+    plan = launch_plan(planned_params(tmp_path, options))
+    assert [name for name, *_ in plan] == processes
+    for name, package, executable, extra in plan:
+        assert executable in declared_entry_points(package)
+        if executable == "park":
+            assert extra == ([] if name == "park" else ["-r", f"park:__node:={name}"])
+        if executable == "turbine":
+            assert extra == ["-r", f"__node:={name}"]
+    run_mapping, _ = run_params(load_scenario(PARK7), **{
+        "one park": {}, "three parks and the recorder": dict(device_processes=3, record_dir=tmp_path / "BAG"),
+        "a process per device": dict(process_per_device=True)}[case])
+    assert launch_plan(run_mapping) == plan
 
 
 # ---- (b) colcon build ------------------------------------------------------------------------

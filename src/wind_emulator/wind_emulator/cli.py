@@ -12,6 +12,7 @@ COMMANDS = {
     "info": "summary of a bag directory (like ros2 bag info)",
     "reindex": "rebuild metadata.yaml of a bag from its MCAP file (like ros2 bag reindex)",
     "run": "live emulation over ROS 2: grid-bus node, device nodes, optional recorder",
+    "params": "the ROS 2 parameter file of a live run (for ros2 launch), without starting it",
     "simulate": "offline run of a scenario to a bag (lockstep, or the DAE reference)",
     "eig": "small-signal modes of a scenario at its initial point",
     "analyze": "summary table, plots, modes and CSV export of a recorded run",

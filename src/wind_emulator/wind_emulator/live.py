@@ -318,25 +318,17 @@ def last_line(log: pathlib.Path, prefix: str) -> str:
     return lines[-1][len(prefix):] if lines else ""
 
 
-def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_s=None,
-             process_per_device=False, device_timeout_s=1.0, out=sys.stdout, device_processes=None,
-             domain_id=None, discovery_range=None, on_record_failure="stop", placement=Placement(), namespace=""):
-    """Run a scenario live, or this host's part of it (placement); returns (exit status, the
-    summary line: the grid's, or on a devices host the line its device processes ended with).
-    device_processes: K park processes (default: default_device_processes); process_per_device:
-    one turbine process per device instead. domain_id: the ROS domain (default: ROS_DOMAIN_ID if
-    set, else the lowest free one); it must be free of other runs on this host (domain.claim:
-    raises DomainInUse). namespace: every node of the run under /<namespace> ('' = the root), so
-    that runs in different namespaces share a domain."""
-    run_dir = pathlib.Path(run_dir)
-    run_dir.mkdir(parents=True, exist_ok=True)
+def run_params(scenario, record_dir=None, real_time_factor=1.0, duration_s=None, process_per_device=False,
+               device_processes=None, device_timeout_s=1.0, on_record_failure="stop", placement=Placement()):
+    """The params-file mapping of a run (params_for, and the recorder's section when recording
+    into record_dir) and its device hosts (host -> devices; one per device with
+    process_per_device): what `run` starts from, and what `wind-emulator params` writes."""
     duration = scenario.data.duration_s if duration_s is None else duration_s
     names = [d.name for d in scenario.data.devices]
     if process_per_device:
         hosts = {n: [n] for n in names}
     else:
         hosts = device_hosts(names, device_processes or default_device_processes(len(names), spread=placement.spread))
-    here = [h for i, h in enumerate(hosts, 1) if not placement.parts or i in placement.parts]
     startup_s = placement.startup_timeout_s or startup_timeout_s(len(names), placement.spread)
     ready = [RECORDER_READY_TOPIC] if record_dir else []
     params = params_for(scenario, real_time_factor, duration, device_timeout_s, ready,
@@ -349,8 +341,49 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
             "scenario_file": str(scenario.path.resolve()),
             "parameters_yaml": yaml.safe_dump(dict(resolved_parameters(scenario, scenario.h), duration_s=float(duration)),
                                               sort_keys=False)}}
-    params_file = run_dir / "params.yaml"
-    params_file.write_text(yaml.dump(params, Dumper=_NoAliasDumper, sort_keys=False))
+    return params, hosts
+
+
+def write_params(params: dict, path) -> pathlib.Path:
+    """Write a params mapping as a ROS 2 parameter file; returns the path."""
+    path = pathlib.Path(path)
+    path.write_text(yaml.dump(params, Dumper=_NoAliasDumper, sort_keys=False))
+    return path
+
+
+def launch_plan(params: dict) -> list:
+    """The processes a parameter file of `run` / `wind-emulator params` describes, in start order:
+    (name, package, executable, extra ROS arguments). The recorder if the file has its section;
+    one `park` process per device host (a section with `devices` other than the grid's; a host
+    not named park renames only its park node, not the device nodes it hosts), or one `turbine`
+    process per device when there are no hosts; the grid last. emulator.launch.py starts this."""
+    nodes = {key.rsplit("/", 1)[-1]: section.get("ros__parameters", {}) for key, section in params.items()}
+    hosts = [n for n, p in nodes.items() if n != "grid_bus" and "devices" in p]
+    plan = [("recorder", "wind_emulator", "recorder", [])] if "recorder" in nodes else []
+    if hosts:
+        plan += [(h, "wind_emulator", "park", [] if h == "park" else ["-r", f"park:__node:={h}"]) for h in hosts]
+    else:
+        plan += [(n, "wind_emulator", "turbine", ["-r", f"__node:={n}"]) for n, p in nodes.items() if "bus" in p]
+    return plan + [("grid_bus", "grid_bus", "grid_bus", [])]
+
+
+def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_s=None,
+             process_per_device=False, device_timeout_s=1.0, out=sys.stdout, device_processes=None,
+             domain_id=None, discovery_range=None, on_record_failure="stop", placement=Placement(), namespace=""):
+    """Run a scenario live, or this host's part of it (placement); returns (exit status, the
+    summary line: the grid's, or on a devices host the line its device processes ended with).
+    device_processes: K park processes (default: default_device_processes); process_per_device:
+    one turbine process per device instead. domain_id: the ROS domain (default: ROS_DOMAIN_ID if
+    set, else the lowest free one); it must be free of other runs on this host (domain.claim:
+    raises DomainInUse). namespace: every node of the run under /<namespace> ('' = the root), so
+    that runs in different namespaces share a domain."""
+    run_dir = pathlib.Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    names = [d.name for d in scenario.data.devices]
+    params, hosts = run_params(scenario, record_dir, real_time_factor, duration_s, process_per_device,
+                               device_processes, device_timeout_s, on_record_failure, placement)
+    here = [h for i, h in enumerate(hosts, 1) if not placement.parts or i in placement.parts]
+    params_file = write_params(params, run_dir / "params.yaml")
     ros = ["--ros-args", "--params-file", str(params_file)] + (["-r", f"__ns:=/{namespace}"] if namespace else [])
     _take_signals()
     role = placement.role
@@ -369,16 +402,10 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
     if warning:
         say(warning)
     try:
-        if record_dir:
-            live.start("recorder", [executable("wind_emulator", "recorder"), *ros])
-        if role != "grid":
-            if process_per_device:
-                for n in here:
-                    live.start(n, [executable("wind_emulator", "turbine"), *ros, "-r", f"__node:={n}"])
-            else:
-                for host in here:
-                    rename = [] if host == "park" else ["-r", f"park:__node:={host}"]   # only the park node, not its devices
-                    live.start(host, [executable("wind_emulator", "park"), *ros, *rename])
+        plan = {name: (package, exe, extra) for name, package, exe, extra in launch_plan(params)}
+        for name in ["recorder"] * bool(record_dir) + (here if role != "grid" else []):
+            package, exe, extra = plan[name]
+            live.start(name, [executable(package, exe), *ros, *extra])
         if role == "devices":
             say(f"devices of {scenario.data.name} on this host: " + "; ".join(
                 f"{h} ({name_list(hosts[h])})" for h in here) + f"; the grid must run on another host; logs in {run_dir}")
@@ -390,6 +417,7 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         if role == "grid":
             for i, h in enumerate(hosts, 1):
                 say(f"  device process {i}: {h} ({name_list(hosts[h])})")
+            startup_s = params[PARAMS_KEY.format("grid_bus")]["ros__parameters"]["startup_timeout_s"]
             say(f"  start them within {startup_s:g} s with: wind-emulator run {scenario.path.name} --role devices "
                 f"--parts LIST and the same --device-processes, --domain-id and --run-key-file")
         code = _supervise_grid(live, grid, hosts if role == "all" and not process_per_device else {}, say)

@@ -25,8 +25,8 @@ RANGES = (("--real-time-factor", "real_time_factor", 0.0, 1000.0), ("--device-ti
           ("--duration", "duration", 0.0, 1e6), ("--startup-timeout", "startup_timeout", 1.0, 3600.0))
 
 
-def add_arguments(p):
-    p.add_argument("scenario", type=pathlib.Path, help="scenario YAML file")
+def add_run_shape_arguments(p):
+    """The options that shape a run's parameter file (shared by `run` and `params`)."""
     p.add_argument("--record", type=pathlib.Path, metavar="DIR", help="record the run into this bag directory")
     p.add_argument("--real-time-factor", type=float, default=1.0, metavar="X",
                    help="sim seconds per wall second, in [0, 1000]; 0 = as fast as possible (default 1)")
@@ -41,6 +41,14 @@ def add_arguments(p):
                         "28x the longest silence measured under 4 CPU hogs and a disk writer on a 2-core VM, 36 ms, "
                         "bench/stall_sizes.py; a pause of the grid process itself, e.g. a VM stall, does not count, "
                         "and a process that has ended is declared lost at once)")
+    p.add_argument("--on-record-failure", choices=("stop", "continue"), default="stop",
+                   help="when recording fails (the recorder ends or writes nothing for 10 s, the disk is full): stop "
+                        "the run (default) or go on without recording; the exit status is 4 either way")
+
+
+def add_arguments(p):
+    p.add_argument("scenario", type=pathlib.Path, help="scenario YAML file")
+    add_run_shape_arguments(p)
     p.add_argument("--domain-id", type=int, default=None, metavar="N",
                    help="ROS domain of the run, in [0, 232] (default: ROS_DOMAIN_ID if set, else the lowest domain "
                         "no other run on this host holds); a domain another run holds is refused")
@@ -51,9 +59,6 @@ def add_arguments(p):
     p.add_argument("--discovery-range", choices=sorted(DISCOVERY_RANGES), default=None,
                    help="where DDS looks for peers (ROS_AUTOMATIC_DISCOVERY_RANGE; default: the variable if set, "
                         "else localhost, this host only; see docs/security.md)")
-    p.add_argument("--on-record-failure", choices=("stop", "continue"), default="stop",
-                   help="when recording fails (the recorder ends or writes nothing for 10 s, the disk is full): stop "
-                        "the run (default) or go on without recording; the exit status is 4 either way")
     spread = p.add_argument_group("a run spread over hosts (docs/deploy.md)")
     spread.add_argument("--role", choices=ROLES, default="all",
                         help="what this host starts: every process (all, the default); the grid, and the recorder "
@@ -86,8 +91,23 @@ def add_arguments(p):
 
 def check_arguments(args, sc) -> str:
     """The first bad argument, as a message naming it and its allowed range ('' if none)."""
+    error = check_run_shape(args, sc)
+    if error:
+        return error
+    if args.namespace and not NAMESPACE.fullmatch(args.namespace.strip("/")):
+        return (f"--namespace {args.namespace!r} is not a ROS namespace: tokens of letters, digits and _ (not "
+                f"starting with a digit), separated by /")
+    try:
+        requested_domain(args.domain_id)
+    except ValueError as err:
+        return str(err).replace("ROS domain", "--domain-id", 1)
+    return check_placement(args, len(sc.data.devices))
+
+
+def check_run_shape(args, sc) -> str:
+    """The first bad option of add_run_shape_arguments ('' if none)."""
     for option, attribute, lo, hi in RANGES:
-        value = getattr(args, attribute)
+        value = getattr(args, attribute, None)
         if value is None:
             continue
         low_ok = value > lo if option == "--duration" else value >= lo
@@ -103,16 +123,9 @@ def check_arguments(args, sc) -> str:
             return (f"--duration {args.duration:g} s ends the run before the scenario's event {late[0].kind} "
                     f"{late[0].target!r} at {late[0].time_s:g} s (and {len(late) - 1} more); allowed from "
                     f"{max(ev.time_s for ev in sc.data.events):g} s")
-    if args.namespace and not NAMESPACE.fullmatch(args.namespace.strip("/")):
-        return (f"--namespace {args.namespace!r} is not a ROS namespace: tokens of letters, digits and _ (not "
-                f"starting with a digit), separated by /")
-    try:
-        requested_domain(args.domain_id)
-    except ValueError as err:
-        return str(err).replace("ROS domain", "--domain-id", 1)
     if args.record is not None and args.record.exists() and any(args.record.iterdir()):
         return f"--record {args.record} exists and is not empty; a bag is never overwritten"
-    return check_placement(args, n)
+    return ""
 
 
 def check_placement(args, n_devices) -> str:
