@@ -27,7 +27,7 @@ topics. The grid prints one line in the grid node's summary format:
 
     bare: finished S steps; real-time factor X, overruns O, step latency median A ms, p99 B ms, max C ms
 
-Step latency is the wall time from publishing a step to its last reply (architecture 3); a step
+Step latency is the wall time from publishing a step to its last reply (docs/architecture.md section 3); a step
 overruns when its latency exceeds h / X.
 """
 import argparse

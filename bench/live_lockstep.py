@@ -19,7 +19,7 @@ B. Live runs with recording: `wind-emulator run SCENARIO --real-time-factor X --
      copy of the scenario with `step_s: 0.008333333333333333`), with K = 1 and K = 2 device
      processes; the best real-time factor for each h is reported.
    Each row also gives the run's wall time (start-up included) and the bag's size.
-   "Holds real time" (architecture 3): real-time factor >= 0.99, p99 latency < h, overruns < 1 %
+   "Holds real time" (docs/architecture.md section 3): real-time factor >= 0.99, p99 latency < h, overruns < 1 %
    of the steps (a free-running run has no budget, hence no overruns: there it says whether the
    run could be paced at real time with its p99 inside h).
 

@@ -92,8 +92,8 @@ def main():
               "slightly negatively damped with high-gain exciters and no PSS, as in Kundur's case) and the local modes "
               "near 1.17 Hz.",
               "- Why the frequencies differ from the paper's: the paper's Appendix data (J1, J2, K, the generator "
-              "circuit) are lost; the default data are the PROPOSED WindPACT-based set of model.md 9.3/9.4 "
-              "(H1 + H2 = 3.37 s). model.md 12 found no data set that matches all three paper numbers at once and "
+              "circuit) are lost; the default data are the PROPOSED WindPACT-based set of docs/model.md 9.3/9.4 "
+              "(H1 + H2 = 3.37 s). docs/model.md 12 found no data set that matches all three paper numbers at once and "
               "suggests the paper's total inertia was lower and/or its grid stiffer. The CALIBRATED rows scale every "
               "inertia by 0.7 (`config/turbines/windpact_break50_calibrated.yaml`): the one-inertia mode moves to the "
               "paper's 2.4 Hz and the electromechanical one near 2.1 Hz, at the price of a mechanical mode well above "

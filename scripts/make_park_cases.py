@@ -1,4 +1,4 @@
-"""Write the Fig. 7 park networks and scenarios from the rule of model.md 10 (run from the repo root).
+"""Write the Fig. 7 park networks and scenarios from the rule of docs/model.md 10 (run from the repo root).
 
 Turbine k of a park of n (n = 21: example 4; n = 7: the live-emulator test park) sits at bus
 1700 + k (0.69 kV) behind its pad-mount transformer (0.5714 + j3.4286 pu on 100 MVA) in series
@@ -19,7 +19,7 @@ def group(k):
 
 
 def network(n):
-    lines = [f"# {n} turbines at buses 1701-{1700 + n} (0.69 kV) on the Fig. 7 system (model.md 10), each through",
+    lines = [f"# {n} turbines at buses 1701-{1700 + n} (0.69 kV) on the Fig. 7 system (docs/model.md 10), each through",
              "# its pad-mount transformer (0.5714 + j3.4286 pu) in series with a 34.5 kV line of l km",
              "# (0.0168 l + j0.0336 l pu on 100 MVA): turbines 1-7 l = 1 km, 8-14 l = 2 km, 15-21 l = 3 km.",
              "# One branch per turbine (feeder + pad-mount, no line charging). Written by scripts/make_park_cases.py.",
@@ -46,7 +46,7 @@ def main():
     (ROOT / "config/networks/fig7_park21.yaml").write_text(network(21))
     (ROOT / "config/networks/fig7_park7.yaml").write_text(network(7))
     (ROOT / "config/scenarios/example4_detailed.yaml").write_text(scenario(21, "example4_detailed", [
-        "# Example 4 (paper Figs. 9-10, model.md 10): the 126th-order detailed park: 21 two-inertia",
+        "# Example 4 (paper Figs. 9-10, docs/model.md 10): the 126th-order detailed park: 21 two-inertia",
         "# turbines (50 % break point) at buses 1701-1721 of the Fig. 7 system: 1-7 at 14 m/s on 1 km",
         "# feeders, 8-14 at 11 m/s on 2 km, 15-21 at 8 m/s on 3 km; the bus-15 fault of example 3; 10 s.",
         "# Written by scripts/make_park_cases.py."]))

@@ -1,4 +1,4 @@
-"""The bag readers on both device layouts (architecture section 4).
+"""The bag readers on both device layouts (docs/architecture.md section 4).
 
 - Since the per-host exchange, bags hold one DeviceStates per host and exchange on
   ``/<host>/states`` (every device of the host, one array per field) and every host's
@@ -73,7 +73,7 @@ def test_analyze_summary_is_the_same_for_both_layouts(capsys):
         texts.append(out.replace(str(bag), "BAG").replace(topic, "TOPIC"))
     assert texts[0] == texts[1]
     assert "481 steps" in texts[1] and "wt01  1    two_inertia  1           1.68" in texts[1], texts[1]
-    # model.md section 5: 1.4778 MW at 15 m/s before the fault
+    # docs/model.md section 5: 1.4778 MW at 15 m/s before the fault
     assert "wt01    P [MW]                     1.4778" in texts[1], texts[1]
 
 

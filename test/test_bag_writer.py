@@ -1,4 +1,4 @@
-"""Bags from BagWriter open in independent readers; reindex and info (architecture section 6).
+"""Bags from BagWriter open in independent readers; reindex and info (docs/architecture.md section 6).
 
 Independent checks: rosbags (its own MCAP parser, types registered from the bag's own schema
 text, its own RIHS01 hash of those types against metadata.yaml), mcap_ros2's decoder, and the

@@ -1,10 +1,10 @@
-"""Core physics against independent numbers: model.md tables (sections 3-5, 9.3, 9.4, 12) and
-hand calculations written out next to each check (style guide section 7).
+"""Core physics against independent numbers: docs/model.md tables (sections 3-5, 9.3, 9.4, 12) and
+hand calculations written out next to each check.
 
-(a) blade/drive-train data of model.md 9.3 and generator constants of 9.4; (b) eq. (2) and
-eq. (3) by hand; free-free frequency 4.0 Hz; (c) steady states of the model.md 5 table and the
+(a) blade/drive-train data of docs/model.md 9.3 and generator constants of 9.4; (b) eq. (2) and
+eq. (3) by hand; free-free frequency 4.0 Hz; (c) steady states of the docs/model.md 5 table and the
 invariants P_aero = T_e (1 - s), dx/dt = 0; (d) a run without events stays flat; (e) modes of
-model.md 12; (f) lockstep against the DAE reference and its order in h; (g) energy balance.
+docs/model.md 12; (f) lockstep against the DAE reference and its order in h; (g) energy balance.
 """
 import dataclasses
 import math
@@ -30,8 +30,8 @@ CONFIG = pathlib.Path(__file__).resolve().parents[1] / "config"
 SCENARIOS = CONFIG / "scenarios"
 BLADE_CSV = CONFIG / "turbines" / "windpact_1p5mw_blade.csv"
 GENERATOR = CONFIG / "generators" / "ig_1p68.yaml"
-W_B = 2.0 * math.pi * 60.0          # model.md 1: w_b = 376.991 rad/s
-S_B_MVA = 1.68                      # model.md 1 / 9.4: machine base
+W_B = 2.0 * math.pi * 60.0          # docs/model.md 1: w_b = 376.991 rad/s
+S_B_MVA = 1.68                      # docs/model.md 1 / 9.4: machine base
 
 
 def turbine(break_pct):
@@ -44,7 +44,7 @@ def generator():
 
 
 # =============================================================================== (a) data
-# model.md 9.3 table, columns f = 0.43 / 0.50 / 0.56 (independent computation of the spec)
+# docs/model.md 9.3 table, columns f = 0.43 / 0.50 / 0.56 (independent computation of the spec)
 TABLE_9_3 = {
     43: dict(j1=649_952, j_root=203_990, j2=1_165_338, k_lss=1.5358e8, h1=2.108, h2=1.260, k_pu=2.642),
     50: dict(j1=565_983, j_root=287_960, j2=1_417_247, k_lss=1.6265e8, h1=1.836, h2=1.532, k_pu=2.798),
@@ -53,7 +53,7 @@ TABLE_9_3 = {
 
 
 def test_blade_50_percent_break_point():
-    # model.md 9.3: J1 per blade tip 565,983 kg m^2 at f = 0.50 (+-0.5 % as briefed); blade mass
+    # docs/model.md 9.3: J1 per blade tip 565,983 kg m^2 at f = 0.50 (+-0.5 % as briefed); blade mass
     # 4153 kg; whole-blade J about the rotor axis 853,943 kg m^2 (= J1 + J_root = 565,983 + 287,960)
     j1, j_root, mass = blade_inertias(read_blade_csv(BLADE_CSV), 31.7, 1.75, 0.5)
     assert j1 == pytest.approx(565_983, rel=5e-3)
@@ -62,7 +62,7 @@ def test_blade_50_percent_break_point():
 
 
 def test_blade_integrals_by_independent_quadrature():
-    # J = integral m(r) r^2 dr, r = 1.75 + 31.7 x, m linear between CSV stations (model.md 9.3);
+    # J = integral m(r) r^2 dr, r = 1.75 + 31.7 x, m linear between CSV stations (docs/model.md 9.3);
     # here on two 200,001-point grids with the trapezoid rule (error ~ (L/4e5)^2, far below 1e-6)
     csv = read_blade_csv(BLADE_CSV)
 
@@ -75,14 +75,14 @@ def test_blade_integrals_by_independent_quadrature():
     mass_q = quad(0.0, 0.5, 0) + quad(0.5, 1.0, 0)
     j1, j_root, mass = blade_inertias(csv, 31.7, 1.75, 0.5)
     assert (j1, j_root, mass) == pytest.approx((j_tip_q, j_root_q, mass_q), rel=1e-6)
-    # model.md 9.3 check of the method on the unmodified 33.25 m WindPACT blade: 976,110 kg m^2
+    # docs/model.md 9.3 check of the method on the unmodified 33.25 m WindPACT blade: 976,110 kg m^2
     j1w, jrw, _ = blade_inertias(csv, 33.25, 1.75, 0.5)
     assert j1w + jrw == pytest.approx(976_110, rel=5e-4)
 
 
 @pytest.mark.parametrize("pct", [43, 50, 56])
 def test_drive_train_columns_of_table_9_3(generator, pct):
-    # model.md 9.3 values are printed to 4-5 significant digits: compare within 0.1 %
+    # docs/model.md 9.3 values are printed to 4-5 significant digits: compare within 0.1 %
     ref = TABLE_9_3[pct]
     m = mechanical_inertias(turbine(pct), generator)
     h1, h2, k_pu, d_pu = drive_train_pu_values(turbine(pct), generator)
@@ -90,8 +90,8 @@ def test_drive_train_columns_of_table_9_3(generator, pct):
                h1=h1, h2=h2, k_pu=k_pu)
     for key, value in ref.items():
         assert got[key] == pytest.approx(value, rel=1e-3), key
-    assert d_pu == 0.0                                       # model.md 3: D = 0
-    # one-inertia H = H1 + H2 = 3.368 s for every break point (model.md 9.3)
+    assert d_pu == 0.0                                       # docs/model.md 3: D = 0
+    # one-inertia H = H1 + H2 = 3.368 s for every break point (docs/model.md 9.3)
     assert h1 + h2 == pytest.approx(3.368, abs=1e-3)
 
 
@@ -107,7 +107,7 @@ def test_pull_out_slip_is_the_thevenin_maximum(generator):
 
 def test_generator_derived_constants(generator):
     g = generator
-    # model.md 9.4: X' = 0.09 + 3.80 x 0.09 / 3.89 = 0.09 + 0.087918 = 0.177918 -> 0.1779
+    # docs/model.md 9.4: X' = 0.09 + 3.80 x 0.09 / 3.89 = 0.09 + 0.087918 = 0.177918 -> 0.1779
     assert transient_reactance(g.xs_pu, g.xm_pu, g.xr_pu) == pytest.approx(0.1779, abs=5e-5)
     # T0' = (0.09 + 3.80) / (376.991 x 0.0104) = 3.89 / 3.92071 = 0.99217 s -> 0.992 s
     assert open_circuit_time_constant(g.xm_pu, g.xr_pu, g.rr_pu) == pytest.approx(0.992, abs=5e-4)
@@ -121,15 +121,15 @@ def test_eq2_simple_numbers():
 
 
 def test_eq2_with_the_baseline_data():
-    # w_n = 2 pi 4 = 25.13274 rad/s, w_n^2 = 631.6547; J1 = 565,983, J2 = 1,417,247 (model.md 9.3);
+    # w_n = 2 pi 4 = 25.13274 rad/s, w_n^2 = 631.6547; J1 = 565,983, J2 = 1,417,247 (docs/model.md 9.3);
     # J2 + 3 J1 = 1,417,247 + 1,697,949 = 3,115,196; J1 J2 / 3,115,196 = 257,491.9;
-    # K = 631.6547 x 257,491.9 = 1.626460e8 N m/rad (model.md 9.3 prints 1.6265e8)
+    # K = 631.6547 x 257,491.9 = 1.626460e8 N m/rad (docs/model.md 9.3 prints 1.6265e8)
     k = stiffness_from_first_mode(2 * math.pi * 4.0, 565_983.0, 1_417_247.0, 3)
     assert k == pytest.approx(1.626460e8, rel=1e-5)
 
 
 def test_eq3_by_hand():
-    k_edge, k_flat = 1.0e8, 0.43e8        # K_flat/K_edge = 0.43 (model.md 4)
+    k_edge, k_flat = 1.0e8, 0.43e8        # K_flat/K_edge = 0.43 (docs/model.md 4)
     # beta = 0: K = K_edge; beta = 90 deg: K = K_flat (projection form)
     assert stiffness_vs_pitch(k_edge, k_flat, 0.0) == pytest.approx(1.0e8, rel=1e-12)
     assert stiffness_vs_pitch(k_edge, k_flat, math.pi / 2) == pytest.approx(0.43e8, rel=1e-12)
@@ -137,7 +137,7 @@ def test_eq3_by_hand():
     # K = 1e8 (0.9698463 + 0.43 x 0.0301537) = 1e8 (0.9698463 + 0.0129661) = 0.9828124e8
     k10 = stiffness_vs_pitch(k_edge, k_flat, math.radians(10.0))
     assert k10 == pytest.approx(0.9828124e8, rel=1e-6)
-    # model.md 4: K(10 deg)/K(0) = 0.983, K(2.6 deg)/K(0) = 0.999 (1 - 0.57 sin^2(2.6 deg) = 0.998827)
+    # docs/model.md 4: K(10 deg)/K(0) = 0.983, K(2.6 deg)/K(0) = 0.999 (1 - 0.57 sin^2(2.6 deg) = 0.998827)
     assert k10 / k_edge == pytest.approx(0.983, abs=5e-4)
     assert stiffness_vs_pitch(k_edge, k_flat, math.radians(2.6)) / k_edge == pytest.approx(0.999, abs=5e-4)
 
@@ -154,18 +154,18 @@ def test_eq3_from_a_turbine_file(tmp_path, generator):
 
 
 def test_free_free_frequency_of_derived_pu_data(generator):
-    # physical data (model.md 9.3): K/J1 + N K/J2 = 1.6265e8/565,983 + 3 x 1.6265e8/1,417,247
+    # physical data (docs/model.md 9.3): K/J1 + N K/J2 = 1.6265e8/565,983 + 3 x 1.6265e8/1,417,247
     # = 287.38 + 344.29 = 631.67 rad^2/s^2 -> sqrt = 25.133 rad/s = 4.000 Hz (eq. 2 with f_n = 4 Hz)
     h1, h2, k_pu, _ = drive_train_pu_values(turbine(50), generator)
     assert two_inertia_natural_frequency_hz(h1, h2, k_pu) == pytest.approx(4.0, rel=1e-9)
-    # closed form of the pu model (model.md 2.4): w^2 = w_b K_pu (1/(2 H1) + 1/(2 H2))
+    # closed form of the pu model (docs/model.md 2.4): w^2 = w_b K_pu (1/(2 H1) + 1/(2 H2))
     assert math.sqrt(W_B * k_pu * (1 / (2 * h1) + 1 / (2 * h2))) / (2 * math.pi) == pytest.approx(4.0, rel=1e-9)
     # with the printed 9.3 pu values: 376.991 x 2.798 x (1/3.672 + 1/3.064) = 631.53 -> 3.9996 Hz
     assert two_inertia_natural_frequency_hz(1.836, 1.532, 2.798) == pytest.approx(3.9996, abs=2e-4)
 
 
 def test_reflection_to_pu_by_hand():
-    # N_g = w_b / W_T,rated = 376.991 / 1.905900 = 197.802 (model.md 1); S_B = 1.68 MVA;
+    # N_g = w_b / W_T,rated = 376.991 / 1.905900 = 197.802 (docs/model.md 1); S_B = 1.68 MVA;
     # H1 = N J1 w_b^2 / (2 S_B N_g^2) = 3 x 565,983 x 142,122 / (2 x 1.68e6 x 39,125.7) = 1.8356 s;
     # K_pu = N K_LSS / N_g^2 / (S_B / w_b) = 3 x 1.6265e8 / 39,125.7 / 4456.3 = 2.7986 (9.3: 2.798)
     n_g = W_B / (18.2 * 2 * math.pi / 60)
@@ -181,7 +181,7 @@ def test_reflection_to_pu_by_hand():
 
 
 def test_gearbox_and_hub_inertias_add_to_the_hub_side(generator):
-    # model.md 2.3: J2 = N J_root + J_hub + J_gear + n_gb^2 J_gen; the data have J_gear = 0: 1e5 kg m^2
+    # docs/model.md 2.3: J2 = N J_root + J_hub + J_gear + n_gb^2 J_gen; the data have J_gear = 0: 1e5 kg m^2
     # of gearing adds exactly 1e5 to J2 and nothing to J1
     t = turbine(50)
     geared = dataclasses.replace(t, drive_train_physical=dataclasses.replace(t.drive_train_physical,
@@ -192,7 +192,7 @@ def test_gearbox_and_hub_inertias_add_to_the_hub_side(generator):
 
 
 # =============================================================================== (c) steady state
-# model.md 5 table (operating-point rule, V = 1 pu at the terminals, 50 % break, 1.68 MVA base)
+# docs/model.md 5 table (operating-point rule, V = 1 pu at the terminals, 50 % break, 1.68 MVA base)
 STEADY = [  # v [m/s], P_aero [MW], slip [%], P_e [MW], Q absorbed [pu]
     (15.0, 1.500, -0.9825, 1.4778, 0.4079),
     (14.0, 1.438, -0.9405, 1.4176, 0.3956),
@@ -217,7 +217,7 @@ def steady(generator):
 def test_aerodynamic_power_of_the_table(steady):
     # 15 m/s by hand: A = pi 33.45^2 = 3515.14 m^2, W_T = 18.2 x 2 pi / 60 = 1.905900 rad/s,
     # lambda = 33.45 x 1.9059 / 15 = 4.25016, Cp = 0.2064 + (0.00016/0.30)(0.2430 - 0.2064) = 0.206420,
-    # P = 0.5 x 1.225 x 3515.14 x 15^3 x 0.206420 = 1.49993 MW (model.md 5: 1.500)
+    # P = 0.5 x 1.225 x 3515.14 x 15^3 x 0.206420 = 1.49993 MW (docs/model.md 5: 1.500)
     assert steady["p_aero"][0] * S_B_MVA == pytest.approx(1.49993, rel=2e-5)
     for (v, p_aero_mw, *_), got in zip(STEADY, steady["p_aero"] * S_B_MVA):
         assert got == pytest.approx(p_aero_mw, rel=1e-3), v
@@ -231,7 +231,7 @@ def test_steady_state_table(steady, k):
     assert 100 * slip == pytest.approx(slip_pct, abs=0.005), v            # 0.005 % absolute
     assert s_out[k].real * S_B_MVA == pytest.approx(p_e_mw, rel=1e-3), v  # 0.1 %
     assert -s_out[k].imag == pytest.approx(q_abs_pu, rel=5e-3), v         # 0.5 %
-    assert x0[wg.W1, k] == x0[wg.W2, k]                                   # model.md 2.4: w1 = w2 = 1 - s0
+    assert x0[wg.W1, k] == x0[wg.W2, k]                                   # docs/model.md 2.4: w1 = w2 = 1 - s0
 
 
 def test_steady_state_invariants(steady, generator):
@@ -239,15 +239,15 @@ def test_steady_state_invariants(steady, generator):
     out = wg.outputs(x0, v, u, p)
     s = out["slip"]
     te = out["electrical_torque_pu"]
-    # style guide 7 / model.md 2.4: P_aero = T_e (1 - s) in steady state
+    # docs/model.md 2.4: P_aero = T_e (1 - s) in steady state
     np.testing.assert_allclose(te * (1.0 - s), steady["p_aero"], rtol=1e-10)
-    # T_w = T_e (the D term is zero) and shaft twist = T_e / K_pu (model.md 2.4)
+    # T_w = T_e (the D term is zero) and shaft twist = T_e / K_pu (docs/model.md 2.4)
     np.testing.assert_allclose(out["aero_torque_pu"], te, rtol=1e-10)
     np.testing.assert_allclose(out["shaft_twist_rad"], te / p.drive.k_pu, rtol=1e-12)
     # MW and Mvar on the 1.68 MVA rating: the table's P_e [MW] and Q absorbed [pu] x 1.68
     np.testing.assert_allclose(out["p_mw"], [row[3] for row in STEADY], rtol=1e-3)
     np.testing.assert_allclose(out["q_mvar"], [-row[4] * S_B_MVA for row in STEADY], rtol=5e-3)
-    # electrical output = P_aero - copper losses (model.md 5): stator R_s |i|^2 and rotor R_r |i_r|^2
+    # electrical output = P_aero - copper losses (docs/model.md 5): stator R_s |i|^2 and rotor R_r |i_r|^2
     # with i_r from the flux linkages: psi_r = -j (X_r + X_m)/X_m E', i_r = (psi_r - X_m i)/(X_r + X_m)
     i = out["i_re_pu"] + 1j * out["i_im_pu"]
     e = out["e_d_pu"] + 1j * out["e_q_pu"]
@@ -280,12 +280,12 @@ FLAT_FIELDS = ("generator_speed_pu", "blade_tip_speed_pu", "e_d_pu", "e_q_pu", "
 
 
 @pytest.mark.parametrize("network, bus, wind, v_terminal", [
-    ("infinite_bus", "1", 15.0, 1.0),             # terminals on the 1.0 pu infinite bus (model.md 10)
-    ("infinite_bus_xe0065", "gen", 12.0, 0.976),  # model.md 12: |V_t| = 0.976 behind X_e at 12 m/s
+    ("infinite_bus", "1", 15.0, 1.0),             # terminals on the 1.0 pu infinite bus (docs/model.md 10)
+    ("infinite_bus_xe0065", "gen", 12.0, 0.976),  # docs/model.md 12: |V_t| = 0.976 behind X_e at 12 m/s
 ])
 def test_run_without_events_stays_flat(tmp_path, network, bus, wind, v_terminal):
     # example 1 (and the X_e = 0.065 case) without events: every recorded state stays at its
-    # initial value (a steady state of the model, model.md 2.4 / 5) within 1e-9 over 5 s
+    # initial value (a steady state of the model, docs/model.md 2.4 / 5) within 1e-9 over 5 s
     path = tmp_path / "flat.yaml"
     path.write_text(f"""scenario:
   name: flat_{network}
@@ -305,7 +305,7 @@ def test_run_without_events_stays_flat(tmp_path, network, bus, wind, v_terminal)
 
 
 # =============================================================================== (e) modes
-# model.md 12 table: (frequency Hz, damping ratio) of the oscillatory modes, high to low
+# docs/model.md 12 table: (frequency Hz, damping ratio) of the oscillatory modes, high to low
 MODES_12 = [
     ("example1_infinite_bus", [(4.87, 0.16), (1.98, 0.48)]),
     ("example1_one_inertia", [(2.07, 0.67)]),
@@ -319,7 +319,7 @@ MODES_12 = [
 @pytest.mark.parametrize("name, expected", MODES_12, ids=[m[0] for m in MODES_12])
 def test_modes_of_section_12(name, expected):
     """Error budget: the table prints 0.01 Hz and 0.01 in damping ratio (rounding +-0.005) and was
-    computed at an operating point that moves the modes by less than 0.1 % (model.md 12), so a
+    computed at an operating point that moves the modes by less than 0.1 % (docs/model.md 12), so a
     mode may differ by 0.005 Hz + 0.1 % of f and 0.006 in zeta. Measured over the ten modes: at
     most 0.0056 Hz (example 1 one-inertia, 2.0756 Hz: the table's 2.07 is what a linearisation with
     the wind torque held constant gives, 2.066 Hz; test_one_inertia_limit.py derives the 2.0756 Hz
@@ -435,7 +435,7 @@ def stieltjes(i_r, psi_r, parts):
 def test_energy_balance(runs, generator, name, p_aero_mw):
     """Power balance of the model, integrated over the run (pu-seconds on the device base).
 
-    Mechanical (eq. 1 in the pu form of model.md 2.4, D = 0, no brake): multiplying the w1 and
+    Mechanical (eq. 1 in the pu form of docs/model.md 2.4, D = 0, no brake): multiplying the w1 and
     w2 equations by w1 and w2 and adding, with d(theta1 - theta2)/dt = w_b (w1 - w2):
         T_w w1 - T_e w2 = d/dt [H1 w1^2 + H2 w2^2 + K_pu (theta1 - theta2)^2 / (2 w_b)]
     Electrical, stator (eq. 6c, V = E' + (R_s + jX') i, motor convention current i):
@@ -483,7 +483,7 @@ def test_energy_balance(runs, generator, name, p_aero_mw):
           f"residuals / int P_aero: mechanical {mech / e_aero:.2e}, rotor {rotor / e_aero:.2e}, "
           f"total {total / e_aero:.2e} (without the field term {(total + e_field) / e_aero:.2e})")
 
-    # P_aero is held (no wind change): int P_aero = P_aero x 5 s with the model.md 5 table power
+    # P_aero is held (no wind change): int P_aero = P_aero x 5 s with the docs/model.md 5 table power
     assert e_aero == pytest.approx(p_aero_mw / S_B_MVA * 5.0, rel=1e-3)
     assert e_tw == pytest.approx(e_aero, rel=1e-12)             # T_w w1 = P_aero (eq. 4)
     # stator identity at every record (algebraic, eq. 6c)

@@ -2,13 +2,13 @@
 
 1. Bad network cases (small YAML files written into tmp_path) stop the foundation loader
    (grid_bus.network.case.load_case) with a ConfigError naming the file and the element id;
-   the expected texts follow the message formats of the style guide (section 4: file, field
+   the expected texts follow the project's message format (file, field
    path, value, unit, allowed range) and of the case module's validate().
 2. The PST two-area case of the book "Power System Oscillations" (config/networks/
-   two_area_book.yaml): the published power flow quoted in model.md 10 and in the file header,
+   two_area_book.yaml): the published power flow quoted in docs/model.md 10 and in the file header,
    and power balance at every bus (KCL with branch flows computed here by hand from the pi model).
 3. Kundur's textbook variant (config/networks/two_area_kundur.yaml): the published power flow
-   and Table E12.3 modes quoted in model.md 10 and in the file header. The textbook machines have
+   and Table E12.3 modes quoted in docs/model.md 10 and in the file header. The textbook machines have
    saturation, which the project does not model; the differences are printed.
 
 Run with `pytest -s` to see the measured numbers.
@@ -31,7 +31,7 @@ BOOK = CONFIG / "networks" / "two_area_book.yaml"
 KUNDUR = CONFIG / "networks" / "two_area_kundur.yaml"
 KUNDUR_SCENARIO = CONFIG / "scenarios" / "two_area_kundur.yaml"
 
-# a synchronous machine entry (the two-area data of model.md 10), for the machine-at-pq-bus case
+# a synchronous machine entry (the two-area data of docs/model.md 10), for the machine-at-pq-bus case
 MACHINE = ('{name: G7, bus: "2", mva: 900.0, xl_pu: 0.2, ra_pu: 0.0, xd_pu: 1.8, xd_tr_pu: 0.3, '
            'xd_st_pu: 0.25, td0_tr_s: 8.0, td0_st_s: 0.03, xq_pu: 1.7, xq_tr_pu: 0.55, xq_st_pu: 0.25, '
            'tq0_tr_s: 0.4, tq0_st_s: 0.05, h_s: 6.5}')
@@ -219,7 +219,7 @@ def kundur():
 
 
 # ================================================================== 2. book case power flow
-# model.md 10 / two_area_book.yaml header: published power flow of d2asbeg.m [pu, 100 MVA]
+# docs/model.md 10 / two_area_book.yaml header: published power flow of d2asbeg.m [pu, 100 MVA]
 BOOK_GEN = {"1": 7.0721 + 1.5166j, "2": 7.00 + 1.5001j, "11": 7.16 + 1.5363j, "12": 7.00 + 1.4978j}
 BOOK_VM = {"3": 0.9862, "13": 0.9866, "4": 0.9799, "14": 0.9774}
 BOOK_ANGLE_DEG = {"1": 18.5, "2": 8.653, "11": -6.632, "12": -16.690}
@@ -240,7 +240,7 @@ def test_book_bus_101_reactive_support(book):
     s = grid.generation_pu[grid.bus_ids.index("101")]
     print(f"book Q(101) = {s.imag:.4f} pu (published 0.9859), P = {s.real:.2e}")
     assert s.imag == pytest.approx(0.9859, rel=5e-3)
-    assert abs(s.real) < 1e-9                                    # P set point 0 (model.md 10)
+    assert abs(s.real) < 1e-9                                    # P set point 0 (docs/model.md 10)
     assert 0.0 <= s.imag <= 2.0                                  # within its limits, stays PV
     assert grid.power_flow_result.pv_to_pq == []
 
@@ -303,7 +303,7 @@ def test_power_balance_after_the_solve(which, request):
 
 
 # ================================================================== 3. Kundur's textbook case
-# model.md 10 / two_area_kundur.yaml header: Kundur Example 12.6 published power flow
+# docs/model.md 10 / two_area_kundur.yaml header: Kundur Example 12.6 published power flow
 KUNDUR_GEN_MW = {"1": (700.0, 185.0), "2": (700.0, 235.0), "11": (719.0, 176.0), "12": (700.0, 202.0)}
 KUNDUR_ANGLE_DEG = {"1": 20.2, "2": 10.5, "11": -6.8, "12": -17.0}
 # Kundur Table E12.3 (constant field voltage): inter-area, then the two local modes [1/s]

@@ -3,8 +3,8 @@
 4. Every scenario whose network has machines or a branch, run 10 s without its events, stays
    at its initial point (devices, bus voltages, branch flows, machine states) within 1e-6.
 5. Example 3 offline: matrix-pencil fit of P(17->16) against the eigenvalues of the same
-   scenario; eigenvalues against model.md 12 (X_e = 0.065 pu stand-in for the network); the
-   one-inertia model's smaller first swing and higher damping (paper, model.md 11).
+   scenario; eigenvalues against docs/model.md 12 (X_e = 0.065 pu stand-in for the network); the
+   one-inertia model's smaller first swing and higher damping (paper, docs/model.md 11).
 6. Lockstep against the monolithic DAE reference on example 3.
 7. Impedance and bolted faults at several buses, and a trip with reclosing: finite records.
 8. Loss of stability of a machine (fault held 0.7 s) and of a wind generator (long bolted
@@ -42,8 +42,8 @@ GENERATOR = CONFIG / "generators" / "ig_1p68.yaml"
 FIG7_ONE = CONFIG / "networks" / "fig7_one_turbine.yaml"
 XE0065 = CONFIG / "networks" / "infinite_bus_xe0065.yaml"
 
-T_CLEAR = 1.0 + 1.0 / 12.0          # model.md 10: fault at 1.0 s cleared after 5 cycles
-PULL_OUT_SLIP = -0.058              # model.md 9.4: generating pull-out torque at s = -5.8 %
+T_CLEAR = 1.0 + 1.0 / 12.0          # docs/model.md 10: fault at 1.0 s cleared after 5 cycles
+PULL_OUT_SLIP = -0.058              # docs/model.md 9.4: generating pull-out torque at s = -5.8 %
 UNSTABLE_MACHINE = r"unstable: G\d lost synchronism at t = [\d.]+ s"
 
 
@@ -232,7 +232,7 @@ def ex3_fits(ex3_runs):
     return out
 
 
-MECH_BAND = (4.0, 5.5)   # Hz, the drive-train mode (model.md 12: 4.6-5.3 Hz over the cases)
+MECH_BAND = (4.0, 5.5)   # Hz, the drive-train mode (docs/model.md 12: 4.6-5.3 Hz over the cases)
 # the wind generator's electromechanical mode; grid modes lie outside: local 1.16-1.18 Hz and
 # exciter modes 2.40/2.79 Hz (eig of two_area_book); the exciter pair at 1.52-1.55 Hz is inside but
 # hardly seen in P(17->16) (the wind mode is the largest in the band)
@@ -240,16 +240,16 @@ EM_BAND = (1.3, 2.3)
 
 
 def test_example3_eig_against_model_md_12(ex3_eig):
-    # model.md 12, X_e = 0.065 pu stand-in at 12 m/s: two-inertia 4.70 Hz (zeta 0.10) and
+    # docs/model.md 12, X_e = 0.065 pu stand-in at 12 m/s: two-inertia 4.70 Hz (zeta 0.10) and
     # 1.76 Hz (zeta 0.47); one-inertia 1.90 Hz (zeta 0.60). The stand-in neglects the 230-kV
-    # Thevenin impedance and the network's resistance (model.md 10): measured 0.3 %, 0.9 % and
+    # Thevenin impedance and the network's resistance (docs/model.md 10): measured 0.3 %, 0.9 % and
     # 1.3 % lower in frequency, 0.003, 0.001 and 0.005 in zeta (the table's rounding is 0.005).
     # Limits: 2.5 % and 0.015.
     two, one = ex3_eig["two_inertia"], ex3_eig["one_inertia"]
     assert len(two) == 2 and len(one) == 1, ([m.eigenvalue for m in two], [m.eigenvalue for m in one])
     for md, (f, zeta) in zip(two + one, [(4.70, 0.10), (1.76, 0.47), (1.90, 0.60)]):
         print(f"eig {md.eigenvalue.real:+.4f} {md.eigenvalue.imag:+.4f}j: {md.frequency_hz:.3f} Hz zeta "
-              f"{md.damping_ratio:.3f} (model.md 12: {f} Hz, zeta {zeta})")
+              f"{md.damping_ratio:.3f} (docs/model.md 12: {f} Hz, zeta {zeta})")
         assert md.frequency_hz == pytest.approx(f, rel=0.025)
         assert md.damping_ratio == pytest.approx(zeta, abs=0.015)
 
@@ -300,7 +300,7 @@ def test_one_inertia_fit_matches_eig(ex3_fits, ex3_eig):
 
 
 def test_one_inertia_smaller_first_swing_and_more_damping(ex3_runs, ex3_fits, ex3_eig):
-    # paper (model.md 11): the one-inertia model gives "lower first-swing deviation and more damping"
+    # paper (docs/model.md 11): the one-inertia model gives "lower first-swing deviation and more damping"
     swing, zeta_fit = {}, {}
     for m, r in ex3_runs.items():
         t, p = p17(r)
@@ -394,7 +394,7 @@ def test_faults_on_example3_network(name, tmp_path):
     assert during.any() and not r.faulted[-1].any()
     assert np.max(vm[during]) < 0.9 * vm[0]
     if name.startswith("bolted"):
-        assert np.all(vm[during] == 0.0)                   # model.md 10: exactly 0 at a bolted fault
+        assert np.all(vm[during] == 0.0)                   # docs/model.md 10: exactly 0 at a bolted fault
     if "reclosed" in name:
         b = r.branch_ids.index("L15-16_2")
         t = r.t_s

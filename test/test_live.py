@@ -1,4 +1,4 @@
-"""The live emulator as real OS processes over DDS (architecture sections 3-5).
+"""The live emulator as real OS processes over DDS (docs/architecture.md sections 3-5).
 
 Each test starts `wind-emulator run` (grid-bus node, device process(es), recorder) or the
 grid node alone, on this session's ROS_DOMAIN_ID (conftest), and ends every process it started
@@ -13,7 +13,7 @@ What is shown (the issue's must-show list):
    one process per device;
 2. the grid-bus process never imports wind_emulator (a start-up hook in a live run, a fresh
    interpreter, and a static check of src/grid_bus);
-3. set_wind on wt03 during a run changes wt03's P_aero to the model.md 5 table value at the
+3. set_wind on wt03 during a run changes wt03's P_aero to the docs/model.md 5 table value at the
    new wind from the applied step on; the others' P_aero never change, their P changes only
    through the network; the event names the requester;
 4. a fault by service call appears in /grid/bus_voltages at applied_at_s (bolted: exactly 0)
@@ -48,14 +48,14 @@ WIND_EMULATOR = VENV / "bin" / "wind-emulator"
 SCENARIOS = ROOT / "config" / "scenarios"
 EXAMPLE1 = SCENARIOS / "example1_infinite_bus.yaml"
 PARK7 = SCENARIOS / "park7_fig7.yaml"
-H = 1.0 / 240.0                      # the scenarios' step h [s] (architecture 3)
+H = 1.0 / 240.0                      # the scenarios' step h [s] (docs/architecture.md section 3)
 
-LIVE_OFFLINE_TOL = 1e-9              # architecture 3-4: same algorithm, float64 messages
+LIVE_OFFLINE_TOL = 1e-9              # docs/architecture.md section 3-4: same algorithm, float64 messages
 STARTUP_S = 30.0                     # bound of a start-up wait (discovery, a loaded VM)
 RUN_TIMEOUT_S = 180.0                # bound of one whole `wind-emulator run`
 CALL_TIMEOUT_S = 10.0                # bound of one service call
 
-# model.md 5, PROPOSED Cp table and operating points (rho 1.225 kg/m^3, A 3515.1 m^2,
+# docs/model.md 5, PROPOSED Cp table and operating points (rho 1.225 kg/m^3, A 3515.1 m^2,
 # R 33.45 m, 18.2 rpm); P_aero given to 3 decimals in MW
 CP_LAMBDA = [3.0, 3.98, 4.25, 4.55, 4.90, 5.31, 5.80, 6.375, 7.08, 7.97, 9.10, 10.6, 12.75, 15.0]
 CP_VALUE = [0.100, 0.174, 0.2064, 0.243, 0.280, 0.320, 0.360, 0.400, 0.430, 0.440, 0.420, 0.360,
@@ -65,7 +65,7 @@ TABLE_TOL_MW = 0.5e-3                # the table's rounding to 3 decimals
 
 
 def closed_form_p_aero_mw(wind_mps):
-    """0.5 rho A v^3 Cp(lambda(v, 18.2 rpm)) from the model.md 5 data (independent of the code)."""
+    """0.5 rho A v^3 Cp(lambda(v, 18.2 rpm)) from the docs/model.md 5 data (independent of the code)."""
     rho, radius, rpm = 1.225, 33.45, 18.2
     area = math.pi * radius ** 2
     lam = radius * rpm * 2 * math.pi / 60 / wind_mps
@@ -536,7 +536,7 @@ def test_set_wind_changes_only_that_devices_aerodynamic_power(service_run):
     w3 = select_signal(rec, "wt03.wind_mps")
     before, after = p3.step < k_w, p3.step >= k_w
     assert before.sum() == k_w and after.any()
-    # model.md 5 table: 14 m/s -> 1.438 MW before, 11 m/s -> 1.031 MW from the applied step on
+    # docs/model.md 5 table: 14 m/s -> 1.438 MW before, 11 m/s -> 1.031 MW from the applied step on
     assert np.all(np.abs(p3.values[before] - TABLE_P_AERO_MW[14.0]) <= TABLE_TOL_MW)
     assert np.all(np.abs(p3.values[after] - TABLE_P_AERO_MW[NEW_WIND_MPS]) <= TABLE_TOL_MW)
     # and the closed form 0.5 rho A v^3 Cp(lambda) (A, lambda from R; 1e-3 relative: data rounding)

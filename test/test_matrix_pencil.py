@@ -2,7 +2,7 @@
 
 Every expected frequency, damping ratio and amplitude below is one that the test itself put
 into the signal (closed-form damped sinusoids), not a number the fit printed. The two modes
-resemble those of model.md section 12 (a ~4.8 Hz, zeta ~0.15 mechanical mode and a ~1.9 Hz,
+resemble those of docs/model.md section 12 (a ~4.8 Hz, zeta ~0.15 mechanical mode and a ~1.9 Hz,
 zeta ~0.45 electromechanical mode).
 """
 import numpy as np

@@ -1,6 +1,6 @@
-"""ROS 2 packaging: executables, entry points, launch files, colcon build (architecture s. 4, 7).
+"""ROS 2 packaging: executables, entry points, launch files, colcon build (docs/architecture.md section 4, 7).
 
-ros2cli and launch are not installable here (docs ros2_toolchain.md), so `ros2 run` is proven
+ros2cli and launch are not installable here (docs/toolchain.md), so `ros2 run` is proven
 the way it works: `ament_index_python.get_package_prefix(pkg)` finds the package's index entry
 under a prefix on AMENT_PREFIX_PATH, and the executable is the single executable file named
 `<exe>` anywhere under `<prefix>/lib/<pkg>/` (ros2run.api.get_executable_path). Launch files are
@@ -25,13 +25,13 @@ SRC = REPO / "src"
 VENV = Path(sys.prefix)
 PY_SITE = f"lib/python{sys.version_info.major}.{sys.version_info.minor}/site-packages"
 
-#: The executables architecture section 4 and the CLI promise, per ament_python package.
+#: The executables docs/architecture.md section 4 and the CLI promise, per ament_python package.
 EXECUTABLES = {
     "wind_emulator": ["turbine", "park", "recorder", "player", "wind-emulator"],
     "grid_bus": ["grid_bus"],
 }
 #: real nodes started without their parameters: they must stop at once with exit status 2 and
-#: an error naming the missing parameter (style guide 4: bad input stops with a precise error)
+#: an error naming the missing parameter (bad input stops with a precise error)
 CONFIGURED_NODES = [("wind_emulator", "turbine", "bus"), ("wind_emulator", "park", "devices"),
                     ("wind_emulator", "recorder", "bag_dir"), ("wind_emulator", "player", "bag_dir"),
                     ("grid_bus", "grid_bus", "network_file")]

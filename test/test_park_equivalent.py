@@ -1,8 +1,8 @@
-"""Park equivalent (paper Section V; model.md 7): the aggregation steps, the written files, bad
+"""Park equivalent (paper Section V; docs/model.md 7): the aggregation steps, the written files, bad
 input, example 4's detailed park against its equivalent, and the mixed park's finding.
 
 Expected values name their source: closed forms (sums, parallel combinations, an identity),
-model.md's tables (9.3 drive train, 9.4 generator, 5 operating points, 12 infinite-bus modes),
+docs/model.md's tables (9.3 drive train, 9.4 generator, 5 operating points, 12 infinite-bus modes),
 or, for the thresholds, the issue's limits. The example-4 and mixed-park numbers are also
 checked against docs/example4_equivalent.md, so that the document reports the current runs.
 """
@@ -58,7 +58,7 @@ def single_pu():
 # --- the steps -----------------------------------------------------------------------------
 
 def test_aggregating_one_turbine_is_the_identity():
-    """Every step with one member returns that member (eq. 7, 8, model.md 7.3, 7.4)."""
+    """Every step with one member returns that member (eq. 7, 8, docs/model.md 7.3, 7.4)."""
     (h1, h2, k_pu, d_pu), circuit = single_pu()
     s_va = 1.68e6
     sums = park.equivalent_drive_train(*park.reflected_from_pu(h1, h2, k_pu, d_pu, 3, s_va))
@@ -94,9 +94,9 @@ def test_one_turbine_equivalent_runs_like_the_turbine(tmp_path):
 
 def test_identical_machines_give_the_single_machine_pu_on_the_summed_base():
     """Example 4's 21 identical turbines: eq. (7) sums are 21 x one turbine's reflected values
-    (model.md 9.3: J1 14.466, J2 36.223 kg m^2, K 4157.0 N m/rad_e), the pu values on
-    S_eq = 21 x 1.68 MVA are the single machine's (model.md 9.3: H1 1.836, H2 1.532, K_pu 2.798;
-    9.4: the circuit), and P_aero is the sum of model.md 5's operating points (7 x (1.438 +
+    (docs/model.md 9.3: J1 14.466, J2 36.223 kg m^2, K 4157.0 N m/rad_e), the pu values on
+    S_eq = 21 x 1.68 MVA are the single machine's (docs/model.md 9.3: H1 1.836, H2 1.532, K_pu 2.798;
+    9.4: the circuit), and P_aero is the sum of docs/model.md 5's operating points (7 x (1.438 +
     1.031 + 0.485) MW)."""
     (g,) = plan_equivalent(load_scenario(EX4)).groups
     (h1, h2, k_pu, d_pu), circuit = single_pu()
@@ -110,7 +110,7 @@ def test_identical_machines_give_the_single_machine_pu_on_the_summed_base():
     assert g.wind["p_aero_w"] / 1e6 == pytest.approx(7 * (1.438 + 1.031 + 0.485), abs=0.01)
     w = g.wind
     assert 0.5 * w["rho_kg_m3"] * w["area_m2"] * w["wind_mps"] ** 3 * w["cp"] == pytest.approx(w["p_aero_w"], rel=1e-12)
-    # eq. (8) in closed form for equal rho and A: Cp_i = P_i / (0.5 rho A v_i^3) with model.md 5's
+    # eq. (8) in closed form for equal rho and A: Cp_i = P_i / (0.5 rho A v_i^3) with docs/model.md 5's
     # P_i and A = pi 33.45^2 = 3515.14 m^2: 0.243403, 0.359776, 0.439971 (14, 11, 8 m/s); Cp_eq =
     # their mean 0.347717; v_eq = (sum v_i^3 Cp_i / sum Cp_i)^(1/3) = 10.9565 m/s. The table's 4-digit
     # powers bound the error at about 3e-4; measured 7e-6 (v) and 1.2e-4 (Cp); limits 1e-4, 5e-4.
@@ -140,7 +140,7 @@ def test_steps_on_unlike_members_against_closed_forms():
     for value in (park.collector_parallel([z] * 4), park.collector_power_weighted([z] * 4, [1.0] * 4),
                   park.collector_loss_preserving([z] * 4, [0.01 - 0.005j] * 4)):
         assert value == pytest.approx(z / 4, rel=1e-14)
-    # eq. (7) sums, and the free-free frequency of the sum equals the members' (model.md 7.1)
+    # eq. (7) sums, and the free-free frequency of the sum equals the members' (docs/model.md 7.1)
     (h1, h2, k_pu, d_pu), _ = single_pu()
     r = park.reflected_from_pu(h1, h2, k_pu, d_pu, 3, 1.68e6)
     sums = park.equivalent_drive_train(*([x, 2 * x] for x in r))
@@ -159,7 +159,7 @@ def test_grouping_by_frequency():
 
 @pytest.mark.parametrize("break_pct, hz", [(43, 5.26), (50, 4.87), (56, 4.60)])
 def test_mechanical_mode_on_an_infinite_bus(break_pct, hz):
-    """model.md 12: infinite bus at the terminals, 15 m/s: 5.26 / 4.87 / 4.60 Hz."""
+    """docs/model.md 12: infinite bus at the terminals, 15 m/s: 5.26 / 4.87 / 4.60 Hz."""
     spec = wg.DeviceSpec("wt", "1", "two_inertia", 1, load_turbine(CONFIG / "turbines" / f"windpact_break{break_pct}.yaml"),
                          load_generator(GEN))
     assert park.mechanical_mode_hz(spec, 15.0) == pytest.approx(hz, abs=0.006)
@@ -373,7 +373,7 @@ def test_mixed_park_groups_by_break_point(mixed):
     for g in plan.groups:
         assert len({m.spec.turbine.name for m in g.members}) == 1 and len(g.members) == 10
     assert {g.members[0].spec.turbine.name for g in plan.groups} == {"windpact_break43", "windpact_break56"}
-    # the free-free frequency is 4 Hz for every break point (model.md 9.3 calibrates K by eq. 2)
+    # the free-free frequency is 4 Hz for every break point (docs/model.md 9.3 calibrates K by eq. 2)
     assert len(out["free_free"].groups) == 1
 
 

@@ -1,5 +1,5 @@
 """Recording live runs into rosbag2 MCAP bags, and bags that say how they were made (issue 7;
-architecture sections 4-6).
+docs/architecture.md sections 4-6).
 
 Every test that starts ROS processes uses a ROS domain of its own (101-232, so never one of
 conftest's session domains 1-100), bounds every wait, and kills by PID in a `finally` whatever
@@ -43,9 +43,9 @@ EXAMPLE1_SHORT = SCENARIOS / "example1_short.yaml"
 EXAMPLE3 = SCENARIOS / "example3_two_inertia.yaml"
 EXAMPLE4 = SCENARIOS / "example4_detailed.yaml"
 PARK7 = SCENARIOS / "park7_fig7.yaml"
-H = 1.0 / 240.0                      # the scenarios' step h [s] (architecture 3)
+H = 1.0 / 240.0                      # the scenarios' step h [s] (docs/architecture.md section 3)
 
-LIVE_OFFLINE_TOL = 1e-9              # architecture 3-4: same algorithm, float64 messages
+LIVE_OFFLINE_TOL = 1e-9              # docs/architecture.md section 3-4: same algorithm, float64 messages
 SYSTEM_MVA = 100.0                   # MW and Mvar fields are pu x 100 MVA: their 1e-9 pu is 1e-7
 STARTUP_S = 60.0                     # bound of a start-up wait (discovery, a loaded VM)
 RUN_TIMEOUT_S = 240.0                # bound of one whole `wind-emulator run`
@@ -312,7 +312,7 @@ def compare_live_offline(live, offline, tol=LIVE_OFFLINE_TOL, relabel=None):
 
 def expected_keys(scenario_path, n_steps):
     """(step, stage) every lockstep topic must hold once: stage 0 at every step 0..n, and
-    stage 2 at each step with grid events (architecture 3)."""
+    stage 2 at each step with grid events (docs/architecture.md section 3)."""
     from grid_bus.lockstep import DEVICE_EVENT_KINDS
     from wind_emulator.events import expand_events
     from wind_emulator.scenario import load_scenario

@@ -1,4 +1,4 @@
-"""Replay and analysis of bags (issue 7; architecture sections 5-6).
+"""Replay and analysis of bags (issue 7; docs/architecture.md sections 5-6).
 
 1. The reference bag bags/reference/example1_short/ is what `wind-emulator simulate
    config/scenarios/example1_short.yaml` makes today (every decoded field, every log time).
@@ -208,7 +208,7 @@ def test_replay_errors(env, tmp_path):
 _EIG_ROW = re.compile(r"^\s*([-+][\d.]+)\s+([-+][\d.]+)j\s+([\d.]+)\s+(-?[\d.]+)\s+(\S+) ")
 _MODE_ROW = re.compile(r"^\s*\d+\s+([\d.]+)\s+(-?[\d.]+|nan)\s+([-\d.eE+]+)\s+")
 # search bands, not expected values (the expected values come from `eig` of the same scenario)
-MECH_BAND_HZ = (4.0, 5.5)    # the drive-train mode (model.md 12: 4.6-5.3 Hz over the cases)
+MECH_BAND_HZ = (4.0, 5.5)    # the drive-train mode (docs/model.md 12: 4.6-5.3 Hz over the cases)
 EM_BAND_HZ = (1.3, 2.3)      # the wind generator's electromechanical mode (grid modes: 1.16-1.18 Hz,
                              # exciters 2.40/2.79 Hz; test_grid_dynamics.py)
 

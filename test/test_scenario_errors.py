@@ -2,7 +2,7 @@
 
 Each bad file is a copy of a good one in tmp_path with one value changed; relative data paths of
 the copy are made absolute so that it still finds the real network, turbine, generator and blade
-files. Expected texts: the message formats of the style guide (section 4: file, field path,
+files. Expected texts: the project's message format (file, field path,
 value, unit, allowed range) and of the scenario module (event times a multiple of h within
 1e-9 s, naming the two nearest valid times); the ranges are those declared in the code's
 schemas (quoted next to each check).
@@ -24,7 +24,7 @@ GENERATOR = CONFIG / "generators" / "ig_1p68.yaml"
 
 EX1_FAULT = 'kind: apply_fault, target: "1", at_s: 1.0, duration_s: 0.1, r_pu: 0.0, x_pu: 0.0'
 
-# drive train in pu of model.md 9.3 (50 % break): H1 = 1.836 s, H2 = 1.532 s, K_pu = 2.798
+# drive train in pu of docs/model.md 9.3 (50 % break): H1 = 1.836 s, H2 = 1.532 s, K_pu = 2.798
 PU_BLOCK = """  drive_train_pu:
     h1_s: 1.836
     h2_s: 1.532

@@ -1,9 +1,9 @@
 """The configuration loader (grid_bus.schema) on small schemas defined here.
 
 Every problem must stop loading with a ConfigError that says where (file, field path), what
-(value), the unit and what is allowed (style guide section 4); a valid file loads into the
+(value), the unit and what is allowed; a valid file loads into the
 frozen dataclass with the declared types and defaults. The expected texts below are the message
-formats stated in the style guide (section 4) and the loader's module docstring; the ranges are
+formats stated in the loader's module docstring; the ranges are
 the ones declared in the example schemas of this file.
 """
 import dataclasses
@@ -266,7 +266,7 @@ def test_nested_error_names_the_file_once(tmp_path):
     path = write(tmp_path, changed(limits=dict(v_min_pu=0.3)))
     with pytest.raises(ConfigError) as err:
         load_yaml(Machine, path, section="machine")
-    # style guide section 4: 'FILE: section.field = VALUE is outside [lo, hi] unit (doc)'
+    # the message format: 'FILE: section.field = VALUE is outside [lo, hi] unit (doc)'
     assert str(err.value) == f"{path}: machine.limits.v_min_pu = 0.3 is outside [0.5, 1] pu (lowest voltage)"
 
 

@@ -2,7 +2,7 @@
 
 Readers: `rosbags` (pure-Python rosbag2 reader; custom types registered from the bag's own
 schema text) and `mcap_ros2` (mcap-ros2-support). Expected values come from the RunResult of the
-same offline run (the bag must hold exactly what was simulated) and from model.md section 5
+same offline run (the bag must hold exactly what was simulated) and from docs/model.md section 5
 (steady state at 15 m/s, V = 1 pu: P_e = 1.4778 MW).
 """
 import pathlib
@@ -54,7 +54,7 @@ def test_mcap_ros2_decodes_device_states(bag):
     steps = np.array([m.step for m in msgs])
     assert np.array_equal(steps, ref.step)
     assert np.allclose(p, ref.devices["p_mw"][:, 0], rtol=0, atol=1e-12)
-    assert msgs[0].p_mw[0] == pytest.approx(1.4778, abs=5e-4)     # model.md section 5 table
+    assert msgs[0].p_mw[0] == pytest.approx(1.4778, abs=5e-4)     # docs/model.md section 5 table
     assert all(m.devices == ["wt01"] and m.header.frame_id == "park" for m in msgs)
     (group,) = [m.ros_msg for m in read_ros2_messages(mcap, topics=["/device_hosts"])]
     assert (group.host, group.devices, group.models, list(group.n_turbines)) == ("park", ["wt01"], ["two_inertia"], [1])

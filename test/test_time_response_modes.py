@@ -1,9 +1,9 @@
 """The time response agrees with the linearisation (issue: wind-generator core).
 
-A small brake pulse (5 % of rated torque for 50 ms, model.md 12: small enough that the
+A small brake pulse (5 % of rated torque for 50 ms, docs/model.md 12: small enough that the
 nonlinear response is the linear one) on example 1: the matrix-pencil fit of the generator
 speed finds both modes of `eig`. For the bolted terminal fault of example 1 the fitted modes are
-printed beside `eig` (model.md 12 expects the large disturbance to shift the modes by up to 5 %).
+printed beside `eig` (docs/model.md 12 expects the large disturbance to shift the modes by up to 5 %).
 
 Error budgets (fit against eig, measured with these windows): brake pulse 0.0 % and 0.6 % in
 frequency, 0.000 and 0.003 in damping ratio; bolted fault +0.0 % and -0.4 %, 0.001 and 0.002.
@@ -77,7 +77,7 @@ def test_bolted_fault_fit_printed_beside_eig():
         shift = 100 * (g.frequency_hz / w.frequency_hz - 1)
         print(f"bolted fault: fit {g.frequency_hz:.3f} Hz zeta {g.damping_ratio:.3f} | eig {w.frequency_hz:.3f} Hz "
               f"zeta {w.damping_ratio:.3f} ({shift:+.1f} %)")
-        assert abs(shift) < 2.0                                  # model.md 12 allows up to 5 %
+        assert abs(shift) < 2.0                                  # docs/model.md 12 allows up to 5 %
         assert g.damping_ratio == pytest.approx(w.damping_ratio, abs=0.01)
 
 
@@ -91,7 +91,7 @@ def test_brake_pulse_first_step_slows_the_hub_at_minus_tb_over_2h2(tmp_path):
     sc = brake_pulse_scenario(tmp_path)
     r = simulate(sc)
     h2 = wg.build_params(sc.devices).packed[wg.H2, 0]
-    assert h2 == pytest.approx(1.532, abs=5e-4)                 # the 50 % break point's H2 (model.md 9.3)
+    assert h2 == pytest.approx(1.532, abs=5e-4)                 # the 50 % break point's H2 (docs/model.md 9.3)
     k0, k1 = (np.flatnonzero((r.step == k) & (r.stage == 0))[0] for k in (240, 241))    # t = 1.0 s, one step on
     slope = {f: (r.devices[f][k1, 0] - r.devices[f][k0, 0]) / r.h for f in ("generator_speed_pu", "blade_tip_speed_pu")}
     want = -0.05 / (2 * h2)

@@ -1,4 +1,4 @@
-# Equivalent induction generator of group 1 of example4_detailed (paper Sec. V.B; model.md 7.3):
+# Equivalent induction generator of group 1 of example4_detailed (paper Sec. V.B; docs/model.md 7.3):
 # weighted admittance averaging of the stator, magnetising and rotor (s = 1) branches of 21 devices,
 # weights = rated MVA / S_eq, S_eq = 35.28 MVA. pu on the device base n_turbines x rated_mva = S_eq;
 # rated_mva is the mean rating; the rotor inertia (mean) is informational, it is inside H2.

@@ -1,4 +1,4 @@
-# PROPOSED 1.68 MVA squirrel-cage induction generator (model.md 9.4): pu on 1.68 MVA.
+# PROPOSED 1.68 MVA squirrel-cage induction generator (docs/model.md 9.4): pu on 1.68 MVA.
 # Derived: X = 3.890, X' = 0.1779, T0' = 0.992 s; generator rotor H = 0.561 s (inside H2).
 generator:
   rated_mva: 1.68

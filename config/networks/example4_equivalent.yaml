@@ -1,4 +1,4 @@
-# Network of the park equivalent example4_equivalent (model.md 7.4): fig7_park21.yaml
+# Network of the park equivalent example4_equivalent (docs/model.md 7.4): fig7_park21.yaml
 # without the lumped turbines' terminal buses and feeders, with one bus and one branch per group:
 #   F1700: 1700 -> 17, loss_preserving of the feeders of 21 devices, Z = 0.0320146 + j0.186669 pu (100 MVA)
 # Written by: wind-emulator equivalent example4_detailed.yaml -o example4_equivalent.yaml

@@ -1,4 +1,4 @@
-# The paper's Fig. 7 test system (model.md 10, PROPOSED reconstruction): the PST two-area base
+# The paper's Fig. 7 test system (docs/model.md 10, PROPOSED reconstruction): the PST two-area base
 # case plus a 69 kV double circuit to the wind park's 34.5 kV collector bus 17. The paper's
 # "P 17->16" is the from-end flow of branch T17-16. Turbines attach at bus 17 through their own
 # feeders (fig7_one_turbine.yaml, fig7_park21.yaml). 100 MVA base.

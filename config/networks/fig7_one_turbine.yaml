@@ -1,4 +1,4 @@
-# Example 3 (model.md 10): one turbine at bus 18 (0.69 kV) on the Fig. 7 system through its
+# Example 3 (docs/model.md 10): one turbine at bus 18 (0.69 kV) on the Fig. 7 system through its
 # 1.75 MVA, 1 % + j6 % pad-mount transformer (0.5714 + j3.4286 pu on 100 MVA) to bus 17.
 network:
   name: fig7_one_turbine

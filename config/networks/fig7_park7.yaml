@@ -1,4 +1,4 @@
-# 7 turbines at buses 1701-1707 (0.69 kV) on the Fig. 7 system (model.md 10), each through
+# 7 turbines at buses 1701-1707 (0.69 kV) on the Fig. 7 system (docs/model.md 10), each through
 # its pad-mount transformer (0.5714 + j3.4286 pu) in series with a 34.5 kV line of l km
 # (0.0168 l + j0.0336 l pu on 100 MVA): turbines 1-7 l = 1 km, 8-14 l = 2 km, 15-21 l = 3 km.
 # One branch per turbine (feeder + pad-mount, no line charging). Written by scripts/make_park_cases.py.

@@ -1,4 +1,4 @@
-# Wind park park_mixed20 on the Fig. 7 system (model.md 10), written by wind_emulator.park_generator: 20 turbines,
+# Wind park park_mixed20 on the Fig. 7 system (docs/model.md 10), written by wind_emulator.park_generator: 20 turbines,
 # each: 0.69 kV terminal bus, pad-mount 0.5714 + j3.4286 pu, 34.5 kV line 0.0168 l + j0.0336 l pu (l km) to bus 17.
 network:
   name: fig7_park_mixed20

@@ -1,4 +1,4 @@
-# Example 1/2 (model.md 10): the generator terminals directly on a 1.0 pu, 60 Hz infinite bus.
+# Example 1/2 (docs/model.md 10): the generator terminals directly on a 1.0 pu, 60 Hz infinite bus.
 network:
   name: infinite_bus
   buses:

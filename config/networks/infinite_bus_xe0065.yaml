@@ -1,5 +1,5 @@
 # One turbine behind a pure reactance X_e = 0.065 pu on its 1.68 MVA base (= 3.869 pu on 100 MVA)
-# from a 1.0 pu infinite bus: the Fig. 7 network seen from one turbine (model.md 10 and 12).
+# from a 1.0 pu infinite bus: the Fig. 7 network seen from one turbine (docs/model.md 10 and 12).
 network:
   name: infinite_bus_xe0065
   buses:

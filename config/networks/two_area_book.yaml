@@ -1,11 +1,11 @@
 # The PST two-area system (Kundur Example 12.6 as PST codes it) in the version of the book
 # "Power System Oscillations" (Rogers, Elliott, Trudnowski, Wilches-Bernal, Osipov, Chow, 2nd ed.,
 # Springer 2025), data/chapter3/cases/d2asbeg.m: four 900 MVA subtransient machines (no
-# saturation) with type-0 exciters and tg governors, no PSS (model.md section 10, PROPOSED base
+# saturation) with type-0 exciters and tg governors, no PSS (docs/model.md section 10, PROPOSED base
 # case of the paper's Fig. 7 system). 100 MVA base. Bus 101 is a PV bus with no machine
 # (P = 0, Q in [0, 2] pu): its solved Q becomes a constant-impedance capacitor for the dynamics.
 # Loads: P 50 % constant current + 50 % constant impedance, Q constant impedance.
-# Published power flow (model.md 10): G1 7.0721 + j1.5166, G2 7.00 + j1.5001, G3 7.16 + j1.5363,
+# Published power flow (docs/model.md 10): G1 7.0721 + j1.5166, G2 7.00 + j1.5001, G3 7.16 + j1.5363,
 # G4 7.00 + j1.4978 pu; Q(101) 0.9859; |V| 3: 0.9862, 13: 0.9866, 4: 0.9799, 14: 0.9774;
 # generator bus angles 18.5, 8.653, -6.632, -16.690 deg.
 definitions: &machine

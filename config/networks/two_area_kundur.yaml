@@ -1,5 +1,5 @@
 # Kundur's textbook two-area system, Example 12.6 of P. Kundur, "Power System Stability and
-# Control", McGraw-Hill 1994 (model.md 10): kept as its own case for the checks against the
+# Control", McGraw-Hill 1994 (docs/model.md 10): kept as its own case for the checks against the
 # textbook, named as such. 100 MVA, 230 kV; lines r = 0.0001, x = 0.001, b = 0.00175 pu/km (25 km
 # generator-side links, 10 km, 2 x 110 km double-circuit tie); step-up transformers j0.15 on
 # 900 MVA (j0.0167 on 100 MVA); G1, G2, G4 PV at 700 MW, G3 the swing bus at 1.03 pu, -6.8 deg;

@@ -1,4 +1,4 @@
-# Example 1 (paper Figs. 4-5, model.md 10): one ONE-inertia turbine (eq. 9) (50 % break point) at 15 m/s
+# Example 1 (paper Figs. 4-5, docs/model.md 10): one ONE-inertia turbine (eq. 9) (50 % break point) at 15 m/s
 # with its terminals on an infinite bus; bolted three-phase terminal fault on [1.0, 1.1) s
 # (the paper's "brake pulse designed to mimic a 0.1 s three-phase short circuit"); 5 s.
 scenario:

@@ -1,4 +1,4 @@
-# Example 2 (paper Fig. 6, model.md 10-12): as example 1 (infinite bus, 15 m/s, bolted terminal
+# Example 2 (paper Fig. 6, docs/model.md 10-12): as example 1 (infinite bus, 15 m/s, bolted terminal
 # fault on [1.0, 1.1) s, 5 s) with the blade break point at 43 % of the blade length.
 scenario:
   name: example2_break43

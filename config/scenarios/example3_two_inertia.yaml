@@ -1,4 +1,4 @@
-# Example 3 (paper Fig. 8, model.md 10): one two_inertia turbine (50 % break point) at 12 m/s at bus 18
+# Example 3 (paper Fig. 8, docs/model.md 10): one two_inertia turbine (50 % break point) at 12 m/s at bus 18
 # of the Fig. 7 system; three-phase fault at bus 15 on circuit 1 of 15-16 at t = 1.0 s, cleared
 # after 5 cycles (t = 1 + 1/12 s) by opening that circuit at both ends; 10 s.
 scenario:

@@ -1,4 +1,4 @@
-# Example 4 (paper Figs. 9-10, model.md 10): the 126th-order detailed park: 21 two-inertia
+# Example 4 (paper Figs. 9-10, docs/model.md 10): the 126th-order detailed park: 21 two-inertia
 # turbines (50 % break point) at buses 1701-1721 of the Fig. 7 system: 1-7 at 14 m/s on 1 km
 # feeders, 8-14 at 11 m/s on 2 km, 15-21 at 8 m/s on 3 km; the bus-15 fault of example 3; 10 s.
 # Written by scripts/make_park_cases.py.

@@ -1,4 +1,4 @@
-# Park equivalent of example4_detailed.yaml (paper Sec. V, eq. (7)-(8); model.md 7),
+# Park equivalent of example4_detailed.yaml (paper Sec. V, eq. (7)-(8); docs/model.md 7),
 # grouping by mechanical mode on an infinite bus (paper's w_n), tolerance 2 %; collector: loss_preserving. Written by
 #   wind-emulator equivalent example4_detailed.yaml -o example4_equivalent.yaml
 # Do not edit: regenerate with that command. Each group of turbines with the same mechanical
@@ -11,7 +11,7 @@
 #   grouping frequency of the members 4.8757-4.9149 Hz (spread 0.80 %); of the equivalent 4.9005 Hz
 #   turbine, eq. (7): J1, J2, K, D summed with N = 3, N_g = 197.802: H1 = 1.83563 s, H2 = 1.53217 s, K_pu = 2.79849, D_pu = 0 (on S_eq)
 #   wind, eq. (8): P_aero = sum of the members' = 20.6752 MW; A_eq = 73817.9 m^2, Cp_eq = 0.347677 (held), v_eq = 10.9564 m/s
-#   generator, model.md 7.3 (admittances averaged, weights S_i / S_eq): R_s 0.0048, X_s 0.09, X_m 3.8, R_r 0.0104, X_r 0.09 pu on S_eq
+#   generator, docs/model.md 7.3 (admittances averaged, weights S_i / S_eq): R_s 0.0048, X_s 0.09, X_m 3.8, R_r 0.0104, X_r 0.09 pu on S_eq
 #   collector: branch F1700 1700 -> 17, Z = 0.0320146 + j0.186669 pu (100 MVA), replacing 21 feeder branches
 #   members: wt01, wt02, wt03, wt04, wt05, wt06, wt07, wt08, wt09, wt10, wt11, wt12, wt13,
 #            wt14, wt15, wt16, wt17, wt18, wt19, wt20, wt21

@@ -1,4 +1,4 @@
-# The PST two-area base case alone (model.md 10): no wind, no event, 10 s.
+# The PST two-area base case alone (docs/model.md 10): no wind, no event, 10 s.
 scenario:
   name: two_area_book
   network: ../networks/two_area_book.yaml

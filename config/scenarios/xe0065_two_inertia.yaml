@@ -1,5 +1,5 @@
 # One turbine (two_inertia) at 12 m/s behind X_e = 0.065 pu (its own base) from an infinite bus: the
-# Fig. 7 network seen from one turbine (model.md 12); bolted fault at the generator terminals for
+# Fig. 7 network seen from one turbine (docs/model.md 12); bolted fault at the generator terminals for
 # 5 cycles at t = 1 s, so the network solution depends on E'.
 scenario:
   name: xe0065_two_inertia

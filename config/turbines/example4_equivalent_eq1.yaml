@@ -1,4 +1,4 @@
-# Equivalent turbine of group 1 of example4_detailed (paper Sec. V.A; model.md 7.1-7.2):
+# Equivalent turbine of group 1 of example4_detailed (paper Sec. V.A; docs/model.md 7.1-7.2):
 # 21 devices, 21 turbines (wt01, wt02, wt03, wt04, wt05, ... wt21 (21 devices)).
 # Eq. (7), reflected through N_g = 197.802: J1 = 303.781 kg m^2 (sum per blade tip), J2 = 760.681 kg m^2,
 # K = 87297.2 N m/rad_e, D = 0 N m s/rad_e; below in pu on S_eq = 35.28 MVA (= the device base).

@@ -1,6 +1,6 @@
 # PROPOSED turbine of the paper (three 31.7 m blades, 18.2 rpm, 1.5 MW at 15 m/s) built from the
-# public NREL WindPACT 1.5 MW blade mapped onto a 31.7 m blade (model.md 9.3), break point 50 %
-# of the blade length from the root. Cp table: model.md 5(a), PROPOSED stall-turbine curve.
+# public NREL WindPACT 1.5 MW blade mapped onto a 31.7 m blade (docs/model.md 9.3), break point 50 %
+# of the blade length from the root. Cp table: docs/model.md 5(a), PROPOSED stall-turbine curve.
 turbine:
   name: windpact_break50
   n_blades: 3

@@ -1,4 +1,4 @@
-# CALIBRATED variant of windpact_break50.yaml (model.md 12, "calibration option"): every inertia
+# CALIBRATED variant of windpact_break50.yaml (docs/model.md 12, "calibration option"): every inertia
 # scaled by 0.7 (H1 + H2 = 2.36 s instead of 3.37 s), stiffness unchanged, so that the modes move
 # toward the paper's 4.5 / 2.0 Hz (two-inertia) and 2.4 Hz (one-inertia) of example 3. Not the
 # default data: the paper's Appendix values are lost and this scaling has no physical source; it

@@ -1,4 +1,4 @@
-"""The grid half of one lockstep step (architecture section 3).
+"""The grid half of one lockstep step (docs/architecture.md section 3).
 
 Owns the network topology (branches, faults, devices in service), the synchronous machines and
 the loads; solves the network from every Norton source at each exchange and gives each device

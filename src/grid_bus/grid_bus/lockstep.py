@@ -1,4 +1,4 @@
-"""The lockstep step sequence of architecture section 3, on the grid side.
+"""The lockstep step sequence of docs/architecture.md section 3, on the grid side.
 
 One step k: solve the network at t_k from every source; if grid events fall on k, send stage 0
 (the pre-switch solution; devices output but do not integrate), apply the events, solve again

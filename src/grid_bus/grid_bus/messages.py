@@ -1,4 +1,4 @@
-"""Grid-side messages (architecture section 4) built from the grid half's arrays.
+"""Grid-side messages (docs/architecture.md section 4) built from the grid half's arrays.
 
 Used by the grid-bus node and by the offline bag writer, so that live and offline bags hold the
 same fields. Powers in MW/Mvar = pu x 100 MVA (system base), generator convention at sources.

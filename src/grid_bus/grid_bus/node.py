@@ -1,4 +1,4 @@
-"""`ros2 run grid_bus grid_bus --ros-args --params-file FILE`: the grid-bus node (architecture 3-4).
+"""`ros2 run grid_bus grid_bus --ros-args --params-file FILE`: the grid-bus node (docs/architecture.md section 3-4).
 
 Owns the network, the synchronous machines and sim time. It calls the grid half of the step
 (GridHalf through LockstepDriver, the same sequence the offline simulator runs), publishes
@@ -609,7 +609,7 @@ class GridBusNode(Node):
             except (SolveError, EventError) as err:
                 self.state = "failed"
                 return f"failed at t = {k * self.h:.4f} s: {err}"
-            # step latency (architecture 3): first exchange sent -> last reply received
+            # step latency (docs/architecture.md section 3): first exchange sent -> last reply received
             latency = self.last_reply - self.first_send
             self.latencies.add(latency)
             if self.rtf > 0 and latency > self.h / self.rtf:

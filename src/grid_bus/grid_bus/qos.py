@@ -1,4 +1,4 @@
-"""QoS of every emulator topic, chosen once (architecture section 4) and used by nodes and bags.
+"""QoS of every emulator topic, chosen once (docs/architecture.md section 4) and used by nodes and bags.
 
 * Lockstep topics (`/grid/_step` and each device host's `/<host>/_sources`): RELIABLE, KEEP_LAST,
   depth 8, so no exchange is dropped (one sources topic per process: a reader never holds more

@@ -8,7 +8,7 @@ names the file, the field, the value and what is allowed, e.g.::
     config/generators/ig_1p68.yaml: generator.rs_pu = -0.01 is outside [0, 0.2] pu (stator resistance R_s)
 
 This module lives in `grid_bus` because both packages load configuration and `grid_bus` must
-never import `wind_emulator` (architecture section 2); it imports the standard library and
+never import `wind_emulator` (docs/architecture.md section 2); it imports the standard library and
 PyYAML only.
 """
 from __future__ import annotations

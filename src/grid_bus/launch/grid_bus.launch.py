@@ -1,6 +1,6 @@
-"""Launch the grid-bus node alone (architecture section 4).
+"""Launch the grid-bus node alone (docs/architecture.md section 4).
 
-    ros2 launch grid_bus grid_bus.launch.py params_file:=config/....yaml
+    ros2 launch grid_bus grid_bus.launch.py params_file:=FILE   (wind-emulator params SCENARIO -o FILE)
 
 The devices (park or turbine nodes of wind_emulator, or any other node speaking the
 interfaces) are started separately; `wind_emulator`'s emulator.launch.py starts both halves.

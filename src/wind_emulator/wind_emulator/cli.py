@@ -1,4 +1,4 @@
-"""The `wind-emulator` command line (architecture section 5).
+"""The `wind-emulator` command line (docs/architecture.md section 5).
 
 Each subcommand lives in its own module `wind_emulator.commands.<name>` with two functions,
 `add_arguments(parser)` and `run(args) -> int`; this module only dispatches.

@@ -1,4 +1,4 @@
-"""Park equivalent of a scenario (paper Section V; model.md 7): plan it, then write it as a
+"""Park equivalent of a scenario (paper Section V; docs/model.md 7): plan it, then write it as a
 runnable scenario with its own turbine, generator and network files.
 
 `plan_equivalent(scenario)` groups the scenario's devices by mechanical natural frequency
@@ -7,11 +7,11 @@ runnable scenario with its own turbine, generator and network files.
 * the equivalent turbine: eq. (7) sums of the reflected J1, J2, K, D, written as pu drive-train
   data on the group's base S_eq = sum of the members' device MVA;
 * the equivalent wind: eq. (8), as one turbine file with a constant Cp_eq and one wind v_eq
-  (model.md 7.2), so that the device's table power at t = 0 is the members' summed P_aero;
-* the equivalent generator: model.md 7.3 admittance averaging, pu on S_eq;
+  (docs/model.md 7.2), so that the device's table power at t = 0 is the members' summed P_aero;
+* the equivalent generator: docs/model.md 7.3 admittance averaging, pu on S_eq;
 * the equivalent collector: the members' radial feeders (the chain of branches from each
   terminal bus to the bus where they join, the collector bus) replaced by one branch from a new
-  bus to the collector bus (model.md 7.4 or an alternative, `COLLECTOR_METHODS`), with the
+  bus to the collector bus (docs/model.md 7.4 or an alternative, `COLLECTOR_METHODS`), with the
   members' initial feeder flows from the detailed scenario's power flow.
 
 Representation: a group of n turbines (a member device standing for m turbines counts m) is
@@ -79,7 +79,7 @@ class Member:
     spec: wg.DeviceSpec
     wind_mps: float
     device_mva: float      # n_turbines x S_gen
-    p_aero_w: float        # table power of all its turbines at t = 0 (model.md 5 rule)
+    p_aero_w: float        # table power of all its turbines at t = 0 (docs/model.md 5 rule)
     cp: float              # Cp at its initial tip-speed ratio
     frequency_hz: float    # the grouping frequency
     feeder: Feeder
@@ -162,7 +162,7 @@ def plan_equivalent(scenario, tolerance=park.DEFAULT_TOLERANCE, frequency="infin
     tolerance : relative spread of the grouping frequency within a group [-]
     frequency : 'infinite_bus' (the paper's w_n, `park.mechanical_mode_hz`) or 'free_free'
     collector : one of park.COLLECTOR_METHODS
-    generator : 'rated' (model.md 7.3: rotor branch at s = 1) or 'running_slip' (its variant)
+    generator : 'rated' (docs/model.md 7.3: rotor branch at s = 1) or 'running_slip' (its variant)
     one_group : lump every device into one group (per model), whatever its frequency
 
     Raises EquivalentError when a group mixes blade counts, gear ratios, pole pairs, rated
@@ -272,7 +272,7 @@ def _group(number, device, bus, members, collector_method, frequency_method, gen
     _same(label, members, "generator pole pairs p", lambda m: m.spec.generator.pole_pairs,
           "With one N_g a different p is a different gearbox ratio n_gb = N_g / p.")
     _same(label, members, "generator rated voltage [kV]", lambda m: m.spec.generator.rated_kv,
-          "The admittances are averaged on one voltage base (model.md 7.3).")
+          "The admittances are averaged on one voltage base (docs/model.md 7.3).")
     _same(label, members, "collector bus", lambda m: m.feeder.collector,
           "The equivalent connects to one collector bus.")
     no_feeder = [m for m in members if not m.feeder.branches]
@@ -569,7 +569,7 @@ def group_summary(g: Group) -> list:
              f"H1 = {h1:.6g} s, H2 = {h2:.6g} s, K_pu = {k_pu:.6g}, D_pu = {d_pu:.6g} (on S_eq)",
              f"  wind, eq. (8): P_aero = sum of the members' = {mw:.6g} MW; A_eq = {g.wind['area_m2']:.6g} m^2, "
              f"Cp_eq = {g.wind['cp']:.6g} (held), v_eq = {g.wind['wind_mps']:.6g} m/s",
-             f"  generator, model.md 7.3 (admittances averaged, weights S_i / S_eq): R_s {rs:.6g}, X_s {xs:.6g}, "
+             f"  generator, docs/model.md 7.3 (admittances averaged, weights S_i / S_eq): R_s {rs:.6g}, X_s {xs:.6g}, "
              f"X_m {xm:.6g}, R_r {rr:.6g}, X_r {xr:.6g} pu on S_eq"]
     if g.new_bus:
         lines.append(f"  collector: branch {g.branch_id} {g.bus} -> {g.collector}, Z = {_z(g.z_collector_pu)} pu "
@@ -585,7 +585,7 @@ def render_equivalent(plan: EquivalentPlan, out_path) -> dict:
     sc = plan.scenario
     command = _command(plan, paths)
     files = {}
-    header = [f"# Park equivalent of {_rel(sc.path, paths.scenario.parent)} (paper Sec. V, eq. (7)-(8); model.md 7),",
+    header = [f"# Park equivalent of {_rel(sc.path, paths.scenario.parent)} (paper Sec. V, eq. (7)-(8); docs/model.md 7),",
               f"# {_method_text(plan)}. Written by",
               f"#   {command}",
               "# Do not edit: regenerate with that command. Each group of turbines with the same mechanical",
@@ -673,7 +673,7 @@ def _render_network(plan, paths, command) -> str:
             z = g.z_collector_pu
             own["branches"].append(Branch(id=g.branch_id, from_bus=g.bus, to_bus=g.collector,
                                           r_pu=float(z.real), x_pu=float(z.imag), b_pu=g.b_collector_pu))
-    lines = [f"# Network of the park equivalent {paths.scenario.stem} (model.md 7.4): {_rel(net_path, here)}",
+    lines = [f"# Network of the park equivalent {paths.scenario.stem} (docs/model.md 7.4): {_rel(net_path, here)}",
              "# without the lumped turbines' terminal buses and feeders, with one bus and one branch per group:"]
     for g in plan.groups:
         if g.new_bus:
@@ -693,7 +693,7 @@ def _render_turbine(plan, g, paths, command) -> str:
     h1, h2, k_pu, d_pu = g.drive_pu
     j1, j2, k, d = g.reflected
     w = g.wind
-    lines = [f"# Equivalent turbine of group {g.number} of {plan.scenario.data.name} (paper Sec. V.A; model.md 7.1-7.2):",
+    lines = [f"# Equivalent turbine of group {g.number} of {plan.scenario.data.name} (paper Sec. V.A; docs/model.md 7.1-7.2):",
              f"# {len(g.members)} devices, {g.n_turbines} turbines ({_names(g.members, 6)}).",
              f"# Eq. (7), reflected through N_g = {g.gear_ratio:.6g}: J1 = {j1:.6g} kg m^2 (sum per blade tip), "
              f"J2 = {j2:.6g} kg m^2,",
@@ -716,7 +716,7 @@ def _render_turbine(plan, g, paths, command) -> str:
 def _render_generator(plan, g, paths, command) -> str:
     rs, xs, xm, rr, xr = g.generator_pu
     lines = [f"# Equivalent induction generator of group {g.number} of {plan.scenario.data.name} "
-             f"(paper Sec. V.B; model.md 7.3):",
+             f"(paper Sec. V.B; docs/model.md 7.3):",
              f"# weighted admittance averaging of the stator, magnetising and rotor (s = 1) branches of "
              f"{len(g.members)} devices,",
              f"# weights = rated MVA / S_eq, S_eq = {g.s_mva:.6g} MVA. pu on the device base n_turbines x rated_mva "

@@ -1,4 +1,4 @@
-"""Device-side messages (architecture section 4, wind_emulator_interfaces) from the device
+"""Device-side messages (docs/architecture.md section 4, wind_emulator_interfaces) from the device
 half's output arrays.
 
 The device hosts publish these and the offline bag writer records the same, so live and

@@ -1,9 +1,9 @@
-"""Scenario generator for wind parks on the Fig. 7 system (model.md 10): any mix of turbine
+"""Scenario generator for wind parks on the Fig. 7 system (docs/model.md 10): any mix of turbine
 types, wind speeds and collector line lengths, so that the park equivalent (Section V) can be
 tested beyond the paper's identical turbines.
 
 Each turbine k (1-based) gets a 0.69 kV terminal bus `17Tkk`, a 1.75 MVA, 1 % + j6 % pad-mount
-transformer to a 34.5 kV bus `17Hkk` (0.5714 + j3.4286 pu on 100 MVA, model.md 10) and a 34.5 kV
+transformer to a 34.5 kV bus `17Hkk` (0.5714 + j3.4286 pu on 100 MVA, docs/model.md 10) and a 34.5 kV
 line of l km (0.2 + j0.4 ohm/km: 0.0168 l + j0.0336 l pu) to the collector bus 17; with
 `separate_transformers=False` the two are one branch as in config/networks/fig7_park21.yaml.
 The disturbance is example 4's: bolted fault at bus 15 at 1 s, cleared after 5 cycles by opening
@@ -19,9 +19,9 @@ import pathlib
 
 import numpy as np
 
-#: pad-mount transformer 0.69/34.5 kV, 1.75 MVA, 1 % + j6 %, on 100 MVA [pu] (model.md 10)
+#: pad-mount transformer 0.69/34.5 kV, 1.75 MVA, 1 % + j6 %, on 100 MVA [pu] (docs/model.md 10)
 PAD_MOUNT_PU = complex(0.5714, 3.4286)
-#: 34.5 kV line 0.2 + j0.4 ohm/km on 100 MVA [pu/km] (model.md 10)
+#: 34.5 kV line 0.2 + j0.4 ohm/km on 100 MVA [pu/km] (docs/model.md 10)
 LINE_PU_PER_KM = complex(0.0168, 0.0336)
 FIG7_EVENTS = ("    - {kind: apply_fault, target: \"15\", at_s: 1.0}",
                "    - {kind: clear_fault, target: \"15\", at_cycles: 65}",
@@ -62,7 +62,7 @@ def render_park(sites, scenario_path, network_path, fig7_path, name=None, durati
     scenario_path, network_path = pathlib.Path(scenario_path), pathlib.Path(network_path)
     name = name or scenario_path.stem
     ndir, sdir = network_path.parent, scenario_path.parent
-    net = [f"# Wind park {name} on the Fig. 7 system (model.md 10), written by "
+    net = [f"# Wind park {name} on the Fig. 7 system (docs/model.md 10), written by "
            f"wind_emulator.park_generator: {len(sites)} turbines,",
            "# each: 0.69 kV terminal bus, pad-mount 0.5714 + j3.4286 pu, 34.5 kV line 0.0168 l + j0.0336 l pu "
            "(l km) to bus 17.",
@@ -105,7 +105,7 @@ def write_park(sites, scenario_path, network_path, fig7_path, **kwargs):
 
 
 #: the mixed park of docs/example4_equivalent.md: 20 turbines alternating between the 43 % and
-#: 56 % break points (model.md 9.3), winds 7-15 m/s, lines 0.5-6 km; seed fixed before any run
+#: 56 % break points (docs/model.md 9.3), winds 7-15 m/s, lines 0.5-6 km; seed fixed before any run
 MIXED20 = dict(n_turbines=20, turbines=("windpact_break43.yaml", "windpact_break56.yaml"),
                generator="ig_1p68.yaml", winds_mps=(7.0, 15.0), lines_km=(0.5, 6.0), seed=2004)
 

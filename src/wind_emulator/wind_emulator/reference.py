@@ -1,5 +1,5 @@
 """Monolithic DAE reference: every state in one vector, the network solved inside the right-hand
-side, integrated by scipy's Radau (rtol 1e-8) between events (architecture section 3).
+side, integrated by scipy's Radau (rtol 1e-8) between events (docs/architecture.md section 3).
 
 It calls the same equation functions as the lockstep (device derivatives, Y-bus) but none of
 its coupling or integration code: no Thevenin equivalents, no extrapolation, no RK4. Inputs

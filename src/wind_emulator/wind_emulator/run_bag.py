@@ -1,5 +1,5 @@
 """Write an offline run (RunResult) as a bag with the layout of a live `wind-emulator run --record`
-with one park process (architecture section 4): `/grid/bus_voltages`, `/grid/branch_flows`,
+with one park process (docs/architecture.md section 4): `/grid/bus_voltages`, `/grid/branch_flows`,
 `/grid/events`, `/device_hosts` (one DeviceGroup, host ``park``: every device's bus, model, turbines
 and rating) and `/park/states` (one DeviceStates per recorded exchange: every device's outputs as
 one array per field, header.frame_id ``park``). A live bag also has /clock and /grid/status.

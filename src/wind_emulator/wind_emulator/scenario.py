@@ -3,7 +3,7 @@
 Times may be given in seconds (`at_s`, `duration_s`) or in cycles of 60 Hz (`at_cycles`,
 `duration_cycles`, exact). Every event time must be a multiple of the step h within 1e-9 s;
 otherwise loading stops with an error naming the event and the two nearest valid times
-(architecture section 3).
+(docs/architecture.md section 3).
 """
 from dataclasses import dataclass
 import math

@@ -1,5 +1,5 @@
 """Offline lockstep simulation: the grid half (grid_bus) and the device half (wind_emulator)
-called in one process, exactly as the live nodes call them over ROS 2 (architecture 3).
+called in one process, exactly as the live nodes call them over ROS 2 (docs/architecture.md section 3).
 
 The stepper holds the step index, both halves and counters; the loop applies events at step
 boundaries (stage 0 before a switch, stage 2 after it) and records. A run returns a
@@ -33,7 +33,7 @@ class StabilityMonitor:
 
     A machine whose rotor is more than 180 deg from the centre of inertia
     (GridHalf.lost_synchronism); or a device running away: over the last PULL_OUT_HOLD_S its
-    slip stayed beyond the generating pull-out slip (steady state at 1 pu, model.md 9.4: -5.8 %
+    slip stayed beyond the generating pull-out slip (steady state at 1 pu, docs/model.md 9.4: -5.8 %
     for the default generator) with its terminal voltage back above HEALTHY_V_PU, and the slip
     moved further away over that window (net, so that the drive-train oscillation riding on it
     does not matter). During a fault the voltage is low and the slip always grows; after clearing
@@ -212,7 +212,7 @@ def _progress(k, n, t0, stream=sys.stderr):
 
 
 def initialise(scenario, params, grid: GridHalf):
-    """Power flow with every device's own P and Q (model.md 5 rule), then devices at steady state."""
+    """Power flow with every device's own P and Q (docs/model.md 5 rule), then devices at steady state."""
     winds = np.array(scenario.winds_mps, dtype=float)
     p_aero = wg.aerodynamic_power_pu(winds, params)
 
@@ -225,7 +225,7 @@ def initialise(scenario, params, grid: GridHalf):
 
 
 def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
-    """Run a scenario offline with the lockstep of architecture section 3."""
+    """Run a scenario offline with the lockstep of docs/architecture.md section 3."""
     t_start = time.perf_counter()
     h = scenario.h if h is None else h
     n_steps = int(round((duration_s or scenario.data.duration_s) / h))

@@ -272,7 +272,7 @@ def rates_and_power(x, v, pk, refs, dx, s_e):
         dx[:, j] = dj
 
 
-#: rows of `output_columns`, the Machines message fields (architecture 4)
+#: rows of `output_columns`, the Machines message fields (docs/architecture.md section 4)
 OUTPUT_FIELDS = ("angle_rad", "speed_pu", "p_mw", "q_mvar", "efd_pu", "pm_pu")
 
 

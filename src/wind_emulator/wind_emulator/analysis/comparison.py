@@ -1,5 +1,5 @@
 """Error metrics between two runs of the same disturbance (a reference A, e.g. the detailed
-park, and a candidate B, e.g. its equivalent), signal by signal (architecture section 5).
+park, and a candidate B, e.g. its equivalent), signal by signal (docs/architecture.md section 5).
 
 Definitions (the numbers `wind-emulator compare` and docs/example4_equivalent.md print):
 

@@ -1,8 +1,8 @@
 """A recorded run as time-major arrays, and its signals by name.
 
-``load_recording(DIR)`` reads a bag directory (architecture section 6) in one pass over its MCAP
+``load_recording(DIR)`` reads a bag directory (docs/architecture.md section 6) in one pass over its MCAP
 file (bag/reader.py) and sorts each source's records by time, then stage. It knows these topics
-(architecture section 4; the .msg files of wind_emulator_interfaces are the reference for the
+(docs/architecture.md section 4; the .msg files of wind_emulator_interfaces are the reference for the
 fields):
 
 - ``DeviceStates`` (``/<host>/states``, bags of ``wind-emulator run --record`` and ``simulate``):
@@ -74,7 +74,7 @@ BRANCH_FIELDS = ("p_from_mw", "q_from_mvar", "p_to_mw", "q_to_mvar")
 MACHINE_FIELDS = ("angle_rad", "speed_pu", "p_mw", "q_mvar", "efd_pu", "pm_pu")
 BUS_FIELDS = ("v_pu", "angle_rad")
 
-#: name suffix -> unit (boundary names carry their unit, style guide section 6)
+#: name suffix -> unit (boundary names carry their unit)
 _UNITS = (("_mw", "MW"), ("_mvar", "Mvar"), ("_pu", "pu"), ("_rad", "rad"), ("_deg", "deg"),
           ("_mps", "m/s"), ("_s", "s"), ("slip", "pu"))
 #: times closer than this are the same instant [s] (stamps are integer nanoseconds)

@@ -1,6 +1,6 @@
 """Which steps a bag holds, topic by topic, and which are missing.
 
-Every output message of a run carries its step index k (architecture section 4): the grid
+Every output message of a run carries its step index k (docs/architecture.md section 4): the grid
 topics and DeviceState start ``Time stamp; uint64 step; uint8 stage``, DeviceStates ``Header
 header; uint64 step; uint8 stage``, and /clock is sim time t = k h (h from the bag's run record).
 A run records stage 0 of every step 0 ... N, N its last step: the end record's ``last_step``

@@ -1,4 +1,4 @@
-"""The bag writer used by everything that records (architecture section 6).
+"""The bag writer used by everything that records (docs/architecture.md section 6).
 
 A bag is a rosbag2 directory ``DIR/`` holding ``DIR/<name>_0.mcap`` (name = basename of DIR)
 and ``DIR/metadata.yaml``. The MCAP file has header profile ``ros2``; one schema per message

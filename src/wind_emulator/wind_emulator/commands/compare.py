@@ -1,5 +1,5 @@
 """`wind-emulator compare DIR_A DIR_B [--signals ...] [--plot FILE.png]`: error metrics and
-overlay plots of two recorded runs of the same disturbance (architecture section 5), A the
+overlay plots of two recorded runs of the same disturbance (docs/architecture.md section 5), A the
 reference (e.g. the detailed park), B the candidate (e.g. its equivalent).
 
 For each signal: NRMSE (RMS of B - A over the window, default [0, 10] s, divided by the range

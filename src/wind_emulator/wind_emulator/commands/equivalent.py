@@ -1,5 +1,5 @@
 """`wind-emulator equivalent SCENARIO.yaml -o EQUIVALENT.yaml`: the paper's park equivalent
-(Section V; model.md 7) written as a runnable scenario, one device per group of turbines with
+(Section V; docs/model.md 7) written as a runnable scenario, one device per group of turbines with
 the same mechanical natural frequency, with its turbine, generator and network files
 (wind_emulator.equivalent). Prints what was lumped and how; the same text heads the scenario.
 """
@@ -30,7 +30,7 @@ def add_arguments(p):
                    help=f"equivalent collector branch (default {DEFAULT_COLLECTOR}; see "
                         f"docs/example4_equivalent.md)")
     p.add_argument("--generator", choices=GENERATOR_METHODS, default=DEFAULT_GENERATOR,
-                   help="rotor-branch averaging: at s = 1 (model.md 7.3, default) or at the running slip")
+                   help="rotor-branch averaging: at s = 1 (docs/model.md 7.3, default) or at the running slip")
 
 
 def run(args) -> int:

@@ -1,5 +1,5 @@
 """`wind-emulator replay DIR [--rate X] [--clock] [--topics ...]`: republishes a bag onto its
-topics with the recorded timing, scaled (like `ros2 bag play`; architecture section 5).
+topics with the recorded timing, scaled (like `ros2 bag play`; docs/architecture.md section 5).
 
 Runs the player node (wind_emulator.nodes.player, also `ros2 run wind_emulator player`) in this
 process, on the ROS domain of the environment (ROS_DOMAIN_ID; if unset, the lowest domain no live

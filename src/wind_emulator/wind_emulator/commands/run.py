@@ -1,6 +1,6 @@
 """`wind-emulator run SCENARIO.yaml [--record DIR] [--real-time-factor X] [--duration S]
 [--device-processes K | --process-per-device] [--role grid|devices ...]`: a live emulation over
-ROS 2 (architecture section 5), on this host or spread over several (docs/deploy.md)."""
+ROS 2 (docs/architecture.md section 5), on this host or spread over several (docs/deploy.md)."""
 import math
 import pathlib
 import re

@@ -1,6 +1,6 @@
 """`wind-emulator scenario DIR [--out FILE.yaml]`: the scenario a bag was made from.
 
-A bag says how it was made (architecture section 6; wind_emulator.bag.provenance): an offline
+A bag says how it was made (docs/architecture.md section 6; wind_emulator.bag.provenance): an offline
 bag stores its scenario file; a live bag also the events injected while it ran (service calls,
 devices lost), appended to the scenario's own by the recorder at the end of the run (or rebuilt
 from the bag's /grid/events if the recorder was killed). Without --out the scenario text is

@@ -1,4 +1,4 @@
-"""The device half of one lockstep step (architecture section 3), for any number of devices.
+"""The device half of one lockstep step (docs/architecture.md section 3), for any number of devices.
 
 The grid sends, at t_k, each device's terminal voltage and the Thevenin equivalent of the rest
 of the network at its bus (Vth, Zth, and dVth/dt for a linear extrapolation of Vth over the
@@ -107,7 +107,7 @@ class DeviceHalf:
 
     def inputs_at(self, k: int) -> wg.DeviceInputs:
         """Inputs held over step k: wind (ramps evaluated at t_k), P_aero by the table rule
-        (model.md 5), brake torque of the pulses in force."""
+        (docs/model.md 5), brake torque of the pulses in force."""
         if self._held is not None:
             return self._held
         for r in self.ramps:

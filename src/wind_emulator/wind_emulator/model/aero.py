@@ -1,7 +1,7 @@
 """Aerodynamic power and wind torque, eq. (4)-(5) of [1] with the operating-point rule of
-model.md section 5 (MANDATED).
+docs/model.md section 5 (MANDATED).
 
-Cp(lambda) comes from a table (model.md 5(a), PROPOSED stall-turbine curve, linear
+Cp(lambda) comes from a table (docs/model.md 5(a), PROPOSED stall-turbine curve, linear
 interpolation). P_aero is the table's aerodynamic power at the rated rotor speed,
 P_aero(v) = 0.5 rho A v^3 Cp(lambda(v, W_T,rated)); it is held during a run, T_w = P_aero / w1,
 and only a wind change re-evaluates it.
@@ -44,23 +44,23 @@ def tip_speed_ratio(rotor_speed_rad_s, rotor_radius_m, wind_mps):
 
 
 def power_coefficient(lam, table: CpTable):
-    """Cp(lambda) by linear interpolation of the table (model.md 5(a)); held at the end values."""
+    """Cp(lambda) by linear interpolation of the table (docs/model.md 5(a)); held at the end values."""
     return np.interp(lam, table.tip_speed_ratio, table.cp)
 
 
 def aerodynamic_power_w(wind_mps, cp, air_density_kg_m3, area_m2):
-    """P_aero = 0.5 rho A v^3 Cp [W] (ideal rotor disk, model.md 5)."""
+    """P_aero = 0.5 rho A v^3 Cp [W] (ideal rotor disk, docs/model.md 5)."""
     return 0.5 * air_density_kg_m3 * area_m2 * np.asarray(wind_mps) ** 3 * cp
 
 
 def rated_speed_aerodynamic_power_w(wind_mps, table: CpTable, rated_speed_rad_s, rotor_radius_m,
                                     air_density_kg_m3):
-    """The operating-point rule of model.md 5: P_aero(v) at the rated rotor speed [W]."""
+    """The operating-point rule of docs/model.md 5: P_aero(v) at the rated rotor speed [W]."""
     lam = tip_speed_ratio(rated_speed_rad_s, rotor_radius_m, np.asarray(wind_mps, dtype=float))
     return aerodynamic_power_w(wind_mps, power_coefficient(lam, table), air_density_kg_m3,
                                swept_area_m2(rotor_radius_m))
 
 
 def wind_torque_pu(p_aero_pu, w1_pu):
-    """T_w = P_aero / w1, eq. (4) in pu (model.md 2.4) [pu torque, device base]."""
+    """T_w = P_aero / w1, eq. (4) in pu (docs/model.md 2.4) [pu torque, device base]."""
     return p_aero_pu / w1_pu

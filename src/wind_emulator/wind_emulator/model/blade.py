@@ -1,4 +1,4 @@
-"""Blade mass distribution -> blade-tip and blade-root inertias (model.md 9.3, PROPOSED).
+"""Blade mass distribution -> blade-tip and blade-root inertias (docs/model.md 9.3, PROPOSED).
 
 The paper's turbine (three 31.7 m blades) has no public blade data; the NREL WindPACT 1.5 MW
 baseline blade (S3, `config/turbines/windpact_1p5mw_blade.csv`) is mapped onto it by span
@@ -50,7 +50,7 @@ def blade_inertias(blade: BladeMass, blade_length_m: float, hub_radius_m: float,
     """Second mass moments about the rotor axis of the blade outboard and inboard of the break.
 
     J = integral of m(r) r^2 dr, r = r_hub + L x (x span fraction), m linear between stations;
-    model.md 9.3 (PROPOSED mapping). Returns (J1 tip, J_root, blade mass) [kg m^2, kg m^2, kg]
+    docs/model.md 9.3 (PROPOSED mapping). Returns (J1 tip, J_root, blade mass) [kg m^2, kg m^2, kg]
     for one blade, on the low-speed shaft.
     """
     x = blade.span_fraction

@@ -1,7 +1,7 @@
 """Two-inertia turbine drive train, eq. (1)-(3) and the one-inertia model, eq. (9), of [1].
 
 Blade tips (all N together, inertia H1) against the hub + blade roots + gearing + generator
-rotor (H2) through the blade spring K and damper D, in the per-unit form of model.md 2.4
+rotor (H2) through the blade spring K and damper D, in the per-unit form of docs/model.md 2.4
 (DERIVED): angles in electrical radians reflected through the effective gear ratio
 N_g = w_b / W_T,rated, speeds in pu of synchronous speed, torques in pu of T_B = S_B / w_b.
 
@@ -19,13 +19,13 @@ from grid_bus.schema import ConfigError, param
 from wind_emulator.model.per_unit import W_BASE, inertia_constant_s, torque_base_nm
 
 #: Drive-train state layout per device: blade-tip angle, blade-tip speed, generator-side
-#: angle, generator-side speed [rad_e, pu, rad_e, pu] (model.md 2.4).
+#: angle, generator-side speed [rad_e, pu, rad_e, pu] (docs/model.md 2.4).
 THETA1, W1, THETA2, W2 = range(4)
 
 
 @dataclass(frozen=True)
 class DriveTrainPuData:
-    """Drive-train data given directly in pu on the generator base (model.md 2.4)."""
+    """Drive-train data given directly in pu on the generator base (docs/model.md 2.4)."""
     h1_s: float = param("s", "blade-tip inertia constant H1 (all N tips)", (0.0, 20.0), open_low=True)
     h2_s: float = param("s", "hub + roots + gearing + generator inertia constant H2", (0.0, 20.0), open_low=True)
     k_pu: float = param("pu torque/rad_e", "blade stiffness K_pu = N K / T_B", (0.0, 1000.0), open_low=True)
@@ -48,7 +48,7 @@ class StiffnessFromPitch:
 
 @dataclass(frozen=True)
 class DriveTrainPhysicalData:
-    """Drive-train data from the blade mass distribution and data-sheet inertias (model.md 9.3)."""
+    """Drive-train data from the blade mass distribution and data-sheet inertias (docs/model.md 9.3)."""
     blade_csv: str = param("", "blade mass distribution CSV, relative to the turbine file")
     break_fraction: float = param("-", "blade break point, fraction of blade length from the root", (0.0, 1.0), open_low=True, open_high=True)
     hub_inertia_kgm2: float = param("kg m^2", "hub inertia about the rotor axis (low-speed shaft)", (0.0, 1e8))
@@ -65,7 +65,7 @@ class DriveTrainPhysicalData:
 
 
 def stiffness_from_first_mode(w_n, j1, j2, n_blades):
-    """K = w_n^2 J1 J2 / (J2 + N J1), eq. (2) (model.md 3, DERIVED).
+    """K = w_n^2 J1 J2 / (J2 + N J1), eq. (2) (docs/model.md 3, DERIVED).
 
     Undamped free-free lead-lag frequency of eq. (1) with T_e frozen:
     w_n^2 = K / J1 + N K / J2. Per blade; J1 per blade tip, J2 the whole inner inertia,
@@ -75,13 +75,13 @@ def stiffness_from_first_mode(w_n, j1, j2, n_blades):
 
 
 def stiffness_vs_pitch(k_edge, k_flat, pitch_rad):
-    """K(beta) = K_edge cos^2(beta) + K_flat sin^2(beta), eq. (3) (model.md 4, DERIVED) [N m/rad]."""
+    """K(beta) = K_edge cos^2(beta) + K_flat sin^2(beta), eq. (3) (docs/model.md 4, DERIVED) [N m/rad]."""
     return k_edge * np.cos(pitch_rad) ** 2 + k_flat * np.sin(pitch_rad) ** 2
 
 
 @dataclass(frozen=True)
 class DriveTrainPu:
-    """Per-unit drive-train parameters, one array entry per device (style guide 3).
+    """Per-unit drive-train parameters, one array entry per device.
 
     h1_s, h2_s [s] on the device base; k_pu [pu torque / rad_e]; d_pu [pu torque / pu speed];
     one_inertia: eq. (9) instead of eq. (1) (H = H1 + H2, one speed).
@@ -94,7 +94,7 @@ class DriveTrainPu:
 
 
 def drive_train_pu_from_physical(j1_lss, j2_lss, k_lss, d_lss, n_blades, gear_ratio, s_base_va):
-    """Reflect low-speed-shaft data to the pu form of model.md 2.4 (section 1 reflection rules).
+    """Reflect low-speed-shaft data to the pu form of docs/model.md 2.4 (section 1 reflection rules).
 
     J = J_LSS / N_g^2, K = K_LSS / N_g^2, D = D_LSS / N_g^2; H1 = N J1 w_b^2 / (2 S_B),
     H2 = J2 w_b^2 / (2 S_B), K_pu = N K / T_B, D_pu = N D w_b^2 / S_B.

@@ -1,10 +1,10 @@
 """Squirrel-cage induction generator, two-axis transient (third-order) model, eq. (6)-(7) of [1].
 
-Written as PST codes it (S2 `mac_ind.m` / `mac_igen.m`, Brereton-Lewis-Young model; model.md 6,
+Written as PST codes it (S2 `mac_ind.m` / `mac_igen.m`, Brereton-Lewis-Young model; docs/model.md 6,
 FOUND): motor convention, i = i_d + j i_q flows INTO the machine, d = real and q = imaginary
 axis of the synchronously rotating network frame, E' = E'_d + j E'_q, all pu on the machine
 base (S_B, V_B). The rotor's swing equation is not here: the drive train supplies the slip
-s = 1 - w2 (model.md 2.4). Network interface: a Norton source E'/(R_s + jX') with shunt
+s = 1 - w2 (docs/model.md 2.4). Network interface: a Norton source E'/(R_s + jX') with shunt
 admittance 1/(R_s + jX') (S2 `red_ybus.m`).
 
 References
@@ -22,7 +22,7 @@ from wind_emulator.model.per_unit import W_BASE
 
 @dataclass(frozen=True)
 class GeneratorData:
-    """Equivalent-circuit data of one generator, pu on its own rating (model.md 9.4)."""
+    """Equivalent-circuit data of one generator, pu on its own rating (docs/model.md 9.4)."""
     rated_mva: float = param("MVA", "rated apparent power S_B of one generator", (0.001, 20.0))
     rated_kv: float = param("kV", "rated line-to-line voltage V_B", (0.1, 40.0))
     pole_pairs: int = param("-", "pole pairs p (2 = 1800 rpm at 60 Hz)", (1, 50))
@@ -86,13 +86,13 @@ def electrical_torque(e, i):
 
 
 def steady_state_impedance(s, rs, xs, xm, rr, xr):
-    """Z(s) = R_s + jX_s + jX_m (R_r/s + jX_r) / (R_r/s + j(X_m + X_r)) [pu] (model.md 6)."""
+    """Z(s) = R_s + jX_s + jX_m (R_r/s + jX_r) / (R_r/s + j(X_m + X_r)) [pu] (docs/model.md 6)."""
     rotor = rr / s + 1j * xr
     return rs + 1j * xs + 1j * xm * rotor / (rotor + 1j * xm)
 
 
 def steady_state(v, p_shaft_pu, rs, xs, xm, rr, xr, tol=1e-13, max_iter=50):
-    """Steady state at terminal voltage v delivering shaft power p_shaft_pu (model.md 5 and 6).
+    """Steady state at terminal voltage v delivering shaft power p_shaft_pu (docs/model.md 5 and 6).
 
     Newton-solves the slip s of T_e(s) (1 - s) = P_aero / S_B (the MANDATED operating-point
     rule: the shaft power balances the held aerodynamic power) with i = V / Z(s),

@@ -1,10 +1,10 @@
 """Wind-park equivalent, Section V of [1]: lump turbines of one mechanical natural frequency into
 one equivalent turbine (eq. 7), give it the summed wind power (eq. 8), connect it to an
 equivalent induction generator (weighted admittance averaging, [2] as [1] Sec. V.B describes
-it) and to an equivalent collector branch (model.md 7.4, PROPOSED).
+it) and to an equivalent collector branch (docs/model.md 7.4, PROPOSED).
 
-Pure numpy functions on arrays over the members of one group (style guide 2); the scenario
-and file handling lives in `wind_emulator.equivalent`. Conventions of model.md 1-2:
+Pure numpy functions on arrays over the members of one group; the scenario
+and file handling lives in `wind_emulator.equivalent`. Conventions of docs/model.md 1-2:
 reflected quantities in electrical radians through the effective gear ratio N_g = w_b /
 W_T,rated, per-unit values on the machine base S_B, network impedances on 100 MVA.
 
@@ -15,9 +15,9 @@ Order of the steps (each one function):
    eq. 2); `free_free_frequency_hz` is the generator-free alternative.
 2. `group_by_frequency` - groups within a relative tolerance.
 3. `reflected_from_pu` / `equivalent_drive_train` / `pu_from_reflected` - eq. (7).
-4. `equivalent_wind` - eq. (8) and the single equivalent wind of model.md 7.2.
-5. `equivalent_generator` - model.md 7.3.
-6. `collector_*` - model.md 7.4 and the alternatives compared in docs/example4_equivalent.md.
+4. `equivalent_wind` - eq. (8) and the single equivalent wind of docs/model.md 7.2.
+5. `equivalent_generator` - docs/model.md 7.3.
+6. `collector_*` - docs/model.md 7.4 and the alternatives compared in docs/example4_equivalent.md.
 
 References
 ----------
@@ -25,7 +25,7 @@ References
     Wind-Park Modeling for Transient Stability Studies", IEEE TPWRS 19(4):1911-1917, 2004,
     Sec. V, eq. (7)-(8).
 [2] F. Nozari, M. D. Kankam, W. W. Price, "Aggregation of induction motors for transient
-    stability load modeling", IEEE TPWRS PWRS-2(4), 1987 (text not retrieved; model.md 7.3).
+    stability load modeling", IEEE TPWRS PWRS-2(4), 1987 (text not retrieved; docs/model.md 7.3).
 """
 import math
 
@@ -36,8 +36,8 @@ from wind_emulator.model.drive_train import W1, W2, two_inertia_natural_frequenc
 from wind_emulator.model.per_unit import W_BASE
 
 #: default relative tolerance of the frequency grouping [-]: one turbine type at 6-15 m/s
-#: spreads its infinite-bus mechanical mode by < 1 %; the 43/50/56 % break points of model.md
-#: 9.3 are 6-8 % apart (model.md 12)
+#: spreads its infinite-bus mechanical mode by < 1 %; the 43/50/56 % break points of docs/model.md
+#: 9.3 are 6-8 % apart (docs/model.md 12)
 DEFAULT_TOLERANCE = 0.02
 COLLECTOR_METHODS = ("parallel", "power_weighted", "split", "loss_preserving", "flow_matching")
 
@@ -48,8 +48,8 @@ def mechanical_mode_hz(spec: wg.DeviceSpec, wind_mps: float, v_pu: float = 1.0) 
     """First-mode mechanical lead-lag frequency of one device on an infinite bus [Hz].
 
     The paper's w_n of eq. (2) "with the system connected to infinite bus" ([1] Sec. II;
-    model.md 3, 12): the 6th-order model of eq. (1), (4), (6) linearised (central differences)
-    at its own operating point (model.md 5 rule at `wind_mps`) with the terminals on an
+    docs/model.md 3, 12): the 6th-order model of eq. (1), (4), (6) linearised (central differences)
+    at its own operating point (docs/model.md 5 rule at `wind_mps`) with the terminals on an
     infinite bus of `v_pu`; the mode is the oscillatory eigenvalue whose blade-tip and hub
     speeds w1, w2 swing in antiphase (the blade-tip/hub torsion; the electromechanical
     mode moves them in phase). Returns the damped frequency
@@ -87,9 +87,9 @@ def mechanical_mode_hz(spec: wg.DeviceSpec, wind_mps: float, v_pu: float = 1.0) 
 
 
 def free_free_frequency_hz(h1_s, h2_s, k_pu) -> float:
-    """Free-free frequency of eq. (1) with T_e frozen, eq. (2) inverted [Hz] (model.md 3).
+    """Free-free frequency of eq. (1) with T_e frozen, eq. (2) inverted [Hz] (docs/model.md 3).
 
-    Note: the default data (model.md 9.3) calibrate K by eq. (2) to 4 Hz for every break point,
+    Note: the default data (docs/model.md 9.3) calibrate K by eq. (2) to 4 Hz for every break point,
     so this frequency does not tell the 43 / 50 / 56 % turbines apart; the infinite-bus one does.
     """
     return two_inertia_natural_frequency_hz(h1_s, h2_s, k_pu)
@@ -135,7 +135,7 @@ def group_by_frequency(frequency_hz, tolerance=DEFAULT_TOLERANCE, keys=None):
 # --- 3. equivalent turbine, eq. (7) --------------------------------------------------------
 
 def reflected_from_pu(h1_s, h2_s, k_pu, d_pu, n_blades, s_base_va):
-    """Per-blade J1, K, D and the inner J2, reflected, from pu drive-train data (model.md 2.4).
+    """Per-blade J1, K, D and the inner J2, reflected, from pu drive-train data (docs/model.md 2.4).
 
     Inverse of H1 = N J1 w_b^2 / (2 S_B), H2 = J2 w_b^2 / (2 S_B), K_pu = N K / T_B,
     D_pu = N D w_b^2 / S_B, T_B = S_B / w_b.
@@ -155,7 +155,7 @@ def equivalent_drive_train(j1, j2, k, d):
 
         J1,eq = sum_i J1,i    J2,eq = sum_i J2,i    K_eq = sum_i K_i    D_eq = sum_i D_i
 
-    (model.md 7.1, FOUND rule). All reflected with one N_g and one N (the caller checks).
+    (docs/model.md 7.1, FOUND rule). All reflected with one N_g and one N (the caller checks).
     Arrays over turbines (a member standing for n turbines appears with n times its values).
     Returns the four sums.
     """
@@ -163,7 +163,7 @@ def equivalent_drive_train(j1, j2, k, d):
 
 
 def pu_from_reflected(j1, j2, k, d, n_blades, s_base_va):
-    """(H1, H2, K_pu, D_pu) on S_B from reflected per-blade J1, K, D and inner J2 (model.md 2.4)."""
+    """(H1, H2, K_pu, D_pu) on S_B from reflected per-blade J1, K, D and inner J2 (docs/model.md 2.4)."""
     return (n_blades * j1 * W_BASE**2 / (2.0 * s_base_va), j2 * W_BASE**2 / (2.0 * s_base_va),
             n_blades * k * W_BASE / s_base_va, n_blades * d * W_BASE**2 / s_base_va)
 
@@ -171,11 +171,11 @@ def pu_from_reflected(j1, j2, k, d, n_blades, s_base_va):
 # --- 4. equivalent wind, eq. (8) -----------------------------------------------------------
 
 def equivalent_wind(air_density_kg_m3, area_m2, wind_mps, cp):
-    """Equivalent wind of one group, eq. (8) of [1] with the single wind of model.md 7.2.
+    """Equivalent wind of one group, eq. (8) of [1] with the single wind of docs/model.md 7.2.
 
     Eq. (8): T_w,eq = 1 / (2 w1,eq) sum_i rho_i A_i v_i^3 Cp_i, i.e. the equivalent turbine
     delivers the summed aerodynamic power P_eq = sum_i 0.5 rho_i A_i v_i^3 Cp_i, each Cp_i at
-    the member's own initial tip-speed ratio, held constant ([1] Sec. IV, model.md 5). As one
+    the member's own initial tip-speed ratio, held constant ([1] Sec. IV, docs/model.md 5). As one
     turbine of area A_eq = sum_i A_i:
 
         rho_eq = sum_i rho_i A_i / A_eq
@@ -194,12 +194,12 @@ def equivalent_wind(air_density_kg_m3, area_m2, wind_mps, cp):
     return dict(rho_kg_m3=rho_eq, area_m2=area, cp=cp_eq, wind_mps=float(v_eq), p_aero_w=p_w)
 
 
-# --- 5. equivalent generator (model.md 7.3) ------------------------------------------------
+# --- 5. equivalent generator (docs/model.md 7.3) ------------------------------------------------
 
 def equivalent_generator(s_mva, rs, xs, xm, rr, xr, slips=None):
     """Equivalent induction generator by weighted admittance averaging ([1] Sec. V.B, [2]).
 
-    model.md 7.3 (DERIVED): weights w_i = S_i / S_eq, S_eq = sum_i S_i (rated power); each
+    docs/model.md 7.3 (DERIVED): weights w_i = S_i / S_eq, S_eq = sum_i S_i (rated power); each
     branch of the equivalent circuit averaged as an admittance, pu on each member's own base:
 
         1 / (R_s,eq + j X_s,eq) = sum_i w_i / (R_s,i + j X_s,i)      stator branch
@@ -208,7 +208,7 @@ def equivalent_generator(s_mva, rs, xs, xm, rr, xr, slips=None):
 
     i.e. the branches of the members in parallel, re-expressed in pu on S_eq (same voltage
     base). Identical members give back their own values. With `slips` (each member's initial
-    slip s_i), the rotor branch is averaged at the running slip instead (model.md 7.3 variant):
+    slip s_i), the rotor branch is averaged at the running slip instead (docs/model.md 7.3 variant):
     Y_r = sum_i w_i / (R_r,i / s_i + j X_r,i), s_eq = sum_i w_i s_i, R_r,eq = s_eq Re(1 / Y_r),
     X_r,eq = Im(1 / Y_r); members at different loadings then give a larger X_r,eq.
     Arrays over members. Returns (rs, xs, xm, rr, xr) [pu on S_eq] and S_eq [MVA].
@@ -227,7 +227,7 @@ def equivalent_generator(s_mva, rs, xs, xm, rr, xr, slips=None):
     return (float(z_s.real), float(z_s.imag), float(x_m), float(z_r.real), float(z_r.imag)), s_eq
 
 
-# --- 6. equivalent collector (model.md 7.4) ------------------------------------------------
+# --- 6. equivalent collector (docs/model.md 7.4) ------------------------------------------------
 
 def collector_parallel(z_pu):
     """Z_eq = 1 / sum_i (1 / Z_i): the members' feeders in parallel [pu, system base].
@@ -239,7 +239,7 @@ def collector_parallel(z_pu):
 
 
 def collector_power_weighted(z_pu, p):
-    """Z_eq = sum_i P_i^2 Z_i / (sum_i P_i)^2 (model.md 7.4 line rule) [pu, system base].
+    """Z_eq = sum_i P_i^2 Z_i / (sum_i P_i)^2 (docs/model.md 7.4 line rule) [pu, system base].
 
     Loss-preserving if each feeder current were proportional to its P_i (unity power factor);
     P_i the initial electrical output of member i [any unit].
@@ -249,7 +249,7 @@ def collector_power_weighted(z_pu, p):
 
 
 def collector_split(z_transformer_pu, z_line_pu, p):
-    """model.md 7.4 (PROPOSED): the transformers in parallel, in series with the power-weighted
+    """docs/model.md 7.4 (PROPOSED): the transformers in parallel, in series with the power-weighted
     lines, Z_eq = 1 / sum_i (1 / Z_t,i) + sum_i P_i^2 Z_l,i / (sum_i P_i)^2 [pu, system base].
 
     A feeder branch between buses of different base kV counts as a transformer, one between

@@ -1,4 +1,4 @@
-"""Per-unit conventions and bases of the whole project (model.md section 1), stated once.
+"""Per-unit conventions and bases of the whole project (docs/model.md section 1), stated once.
 
 * Electrical base frequency f_b = 60 Hz, w_b = 2 pi 60 rad/s (electrical). Speeds in pu of
   synchronous speed; angles in electrical radians (rad_e).

@@ -2,7 +2,7 @@
 
 A turbine file (`config/turbines/*.yaml`) gives the drive train either directly in pu
 (`drive_train_pu`) or from physical data (`drive_train_physical`: blade mass distribution and a
-break point -> J1, J2; hub, gearing and generator inertia; K by eq. (2) or eq. (3)); model.md 9.3.
+break point -> J1, J2; hub, gearing and generator inertia; K by eq. (2) or eq. (3)); docs/model.md 9.3.
 """
 from dataclasses import dataclass
 import math
@@ -19,14 +19,14 @@ from wind_emulator.model.per_unit import W_BASE
 
 @dataclass(frozen=True)
 class TurbineData:
-    """One turbine's rotor and drive train (model.md 9.1-9.3)."""
+    """One turbine's rotor and drive train (docs/model.md 9.1-9.3)."""
     name: str = param("", "turbine type name")
     n_blades: int = param("-", "number of blades N", (1, 6))
     blade_length_m: float = param("m", "blade length L", (1.0, 150.0))
     hub_radius_m: float = param("m", "hub radius (blade root radius)", (0.0, 10.0))
     rated_speed_rpm: float = param("rpm", "rated rotor (low-speed shaft) speed W_T,rated", (1.0, 100.0))
     air_density_kg_m3: float = param("kg/m^3", "air density rho", (0.5, 1.5))
-    cp_table: CpTable = param(doc="power coefficient versus tip-speed ratio (model.md 5a)")
+    cp_table: CpTable = param(doc="power coefficient versus tip-speed ratio (docs/model.md 5a)")
     drive_train_pu: DriveTrainPuData | None = param(doc="drive train in pu on the generator base", default=None)
     drive_train_physical: DriveTrainPhysicalData | None = param(doc="drive train from physical data", default=None)
     source_path: str = param("", "file the data came from (set by the loader)", default="")
@@ -47,7 +47,7 @@ class TurbineData:
 
     @property
     def gear_ratio(self):
-        """Effective gear ratio N_g = w_b / W_T,rated [rad_e per turbine rad] (model.md 2.1)."""
+        """Effective gear ratio N_g = w_b / W_T,rated [rad_e per turbine rad] (docs/model.md 2.1)."""
         return W_BASE / self.rated_speed_rad_s
 
 
@@ -64,7 +64,7 @@ def load_generator(path) -> GeneratorData:
 
 @dataclass(frozen=True)
 class MechanicalInertias:
-    """Low-speed-shaft inertias and stiffness derived from physical data (model.md 9.3)."""
+    """Low-speed-shaft inertias and stiffness derived from physical data (docs/model.md 9.3)."""
     j1_lss_kgm2: float      # per blade tip
     j_root_lss_kgm2: float  # per blade root
     j2_lss_kgm2: float      # N roots + hub + gearing + n_gb^2 J_gen
@@ -75,7 +75,7 @@ class MechanicalInertias:
 def mechanical_inertias(turbine: TurbineData, generator: GeneratorData) -> MechanicalInertias:
     """J1, J2 and K on the low-speed shaft from the blade CSV, break point and data-sheet inertias.
 
-    J2 = N J_root + J_hub + J_gear + n_gb^2 J_gen, n_gb = N_g / p (model.md 2.3, 9.3); K from
+    J2 = N J_root + J_hub + J_gear + n_gb^2 J_gen, n_gb = N_g / p (docs/model.md 2.3, 9.3); K from
     eq. (2) with the first-mode frequency, or eq. (3) with edge/flat stiffness and pitch.
     """
     phys = turbine.drive_train_physical

@@ -1,7 +1,7 @@
 """A set of fixed-speed wind generators (turbine + induction generator) as arrays over devices.
 
-Struct of arrays (style guide 3): every parameter and state is a 1-D array over devices, so one
-call advances 1 or 1,000 of them. State layout per device (6 rows, model.md 2.4 and 6):
+Struct of arrays: every parameter and state is a 1-D array over devices, so one
+call advances 1 or 1,000 of them. State layout per device (6 rows, docs/model.md 2.4 and 6):
 theta1 [rad_e], w1 [pu], theta2 [rad_e], w2 [pu], E'_d [pu], E'_q [pu]; for a one-inertia
 device (eq. 9) w1 = w2 and theta1 = theta2 throughout. Device quantities are in pu on the
 device base n x S_gen (n turbines of rating S_gen), network quantities on the 100 MVA system
@@ -31,7 +31,7 @@ MODELS = ("two_inertia", "one_inertia")
 H1, H2, K, D, ONE_INERTIA, X_SYN, X_TR, T0_TR, YTR_RE, YTR_IM, Y_RE, Y_IM = range(12)
 N_PACKED = 12
 
-#: rows of the output array (DeviceState fields, architecture 4, then the terminal voltage and
+#: rows of the output array (DeviceState fields, docs/architecture.md section 4, then the terminal voltage and
 #: current): what `outputs` returns, one column per device
 OUTPUT_FIELDS = ("p_mw", "q_mvar", "p_pu", "q_pu", "v_pu", "generator_speed_pu", "blade_tip_speed_pu",
                  "slip", "electrical_torque_pu", "aero_torque_pu", "shaft_twist_rad", "e_d_pu", "e_q_pu",
@@ -133,7 +133,7 @@ def build_params(specs) -> WindGeneratorParams:
 
 
 def aerodynamic_power_pu(wind_mps, p: WindGeneratorParams):
-    """P_aero per device by the operating-point rule of model.md 5, pu on the device base.
+    """P_aero per device by the operating-point rule of docs/model.md 5, pu on the device base.
 
     Each turbine's table power at its rated speed, times n, over n x S_gen.
     """
@@ -247,13 +247,13 @@ def output_array(x, v, u: DeviceInputs, p: WindGeneratorParams):
 
 
 def outputs(x, v, u: DeviceInputs, p: WindGeneratorParams) -> dict:
-    """The DeviceState fields (architecture 4) as a dict of arrays (n,), generator convention."""
+    """The DeviceState fields (docs/architecture.md section 4) as a dict of arrays (n,), generator convention."""
     out = output_array(x, v, u, p)
     return {name: out[row] for row, name in enumerate(OUTPUT_FIELDS)}
 
 
 def initial_state(v, p_aero_pu, p: WindGeneratorParams):
-    """Steady state at terminal voltage v delivering P_aero (model.md 2.4 and 5).
+    """Steady state at terminal voltage v delivering P_aero (docs/model.md 2.4 and 5).
 
     w1 = w2 = 1 - s0, shaft twist theta1 - theta2 = T_e0 / K_pu (theta2 = 0), E' from the
     equivalent circuit. Returns (x0 (6, n), s_out (complex (n,)) power delivered [pu, device base]).

@@ -1,6 +1,6 @@
 """`ros2 run wind_emulator park --ros-args --params-file FILE [-r __node:=NAME]`: many
 wind-generator nodes in one process and one EventsExecutor, advanced together as arrays by one
-device host (architecture 3-4; nodes/device_host.py).
+device host (docs/architecture.md section 3-4; nodes/device_host.py).
 
 The park node (`park`, or NAME: `wind-emulator run --device-processes K` starts park_1 ..
 park_K) lists the device names in its parameter `devices`; each device is its own node of that

@@ -5,7 +5,7 @@ Discovers topics as they appear (every `discovery_period_s`) and subscribes to e
 name has a part starting with "_", like the lockstep's own) with raw CDR (written
 unchanged) and the QoS its publishers offer (reliable if they all are, transient local if they
 all are; a deep reader history, `queue_depth`, so that a stall of this process loses nothing).
-Messages go through the project's BagWriter (architecture section 6): chunks are written as
+Messages go through the project's BagWriter (docs/architecture.md section 6): chunks are written as
 they fill and metadata.yaml is kept about a second fresh, so a `kill -9` loses at most the
 chunk in progress. The scenario file and the resolved parameters given as parameters are
 stored in the bag (the `wind_emulator` record).

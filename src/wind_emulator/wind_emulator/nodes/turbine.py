@@ -1,5 +1,5 @@
 """`ros2 run wind_emulator turbine --ros-args -r __node:=wt01 --params-file FILE`: one wind
-generator (two- or one-inertia, or a park equivalent) as a ROS 2 node (architecture 3-4).
+generator (two- or one-inertia, or a park equivalent) as a ROS 2 node (docs/architecture.md section 3-4).
 
 The node's name is the device's name (topics and services under /<name>/); its parameters
 (bus, model, n_turbines, turbine_file, generator_file, wind_mps) come from the params file.
