@@ -342,3 +342,23 @@ def test_colcon_build(tmp_path, ros_env, record_property):
         if executable in ("turbine", "grid_bus"):
             path = answer["resolved"][f"{package}/{executable}"]["paths"][0]
             run_unconfigured(path, parameter, run_env, tmp_path)
+
+    # The shipped data is in share/, and a recorded live run starts from the install by scenario
+    # name (the overlay of README: install first, the venv after it; kernels compiled once, as
+    # scripts/setup.sh does for the venv).
+    shipped = install / "share" / "wind_emulator" / "config"
+    for kind in ("scenarios", "networks", "turbines", "generators"):
+        assert sorted(f.name for f in (shipped / kind).iterdir()) == \
+            sorted(f.name for f in (REPO / "config" / kind).iterdir() if f.is_file()), kind
+    cli = install / "lib" / "wind_emulator" / "wind-emulator"
+    proc = run_bounded([sys.executable, "-m", "wind_emulator.warm_kernels", str(shipped)], env=run_env,
+                       cwd=tmp_path, timeout_s=COLCON_TIMEOUT_S)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    proc = run_bounded([sys.executable, str(cli), "run", "example1_short", "--real-time-factor", "0",
+                        "--record", str(tmp_path / "bag"), "--run-dir", str(tmp_path / "run")],
+                       env=run_env, cwd=tmp_path, timeout_s=COLCON_TIMEOUT_S)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out
+    assert "finished 480 steps" in out and "recorded: 481 of 481 steps" in out, out
+    params = (tmp_path / "run" / "params.yaml").read_text()
+    assert str(shipped / "networks" / "infinite_bus.yaml") in params          # the installed data, not the repository's

@@ -233,3 +233,17 @@ def test_power_coefficient_above_the_betz_limit(tmp_path):
     path = copy_with(tmp_path, TURBINE50, ("0.430, 0.440, 0.420", "0.430, 0.600, 0.420"))
     with raises_at(path, "turbine.cp_table.cp[9] = 0.6 is outside [0, 0.592593] (power coefficients Cp"):
         load_turbine(path)
+
+
+def test_a_shipped_scenario_by_name_and_an_unknown_name(tmp_path):
+    """A bare name is a shipped scenario (config/scenarios, or share/wind_emulator/config of an
+    install); an unknown one says so and lists them. Run from a directory without such a file."""
+    import subprocess
+    cli = pathlib.Path(__file__).resolve().parents[1] / ".venv" / "bin" / "wind-emulator"
+    ok = subprocess.run([str(cli), "eig", "example1_infinite_bus"], cwd=tmp_path, capture_output=True, text=True,
+                        timeout=120)
+    assert ok.returncode == 0 and "4.871" in ok.stdout, ok.stdout + ok.stderr
+    bad = subprocess.run([str(cli), "eig", "example9"], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2
+    assert "example9: cannot read" in bad.stderr and "nor a shipped scenario of that name" in bad.stderr
+    assert "example1_infinite_bus" in bad.stderr

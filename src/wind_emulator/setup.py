@@ -14,6 +14,9 @@ setup(
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
+        # the shipped data (config -> ../../config): scenarios, networks, turbines, generators, as in the repository
+        *[(f"share/{PACKAGE}/config/{kind}", sorted(glob(f"config/{kind}/*")))
+          for kind in ("scenarios", "networks", "turbines", "generators")],
     ],
     install_requires=["setuptools", "numpy", "scipy", "numba", "pyyaml", "mcap", "mcap-ros2-support", "matplotlib",
                       "zstandard", "lz4"],

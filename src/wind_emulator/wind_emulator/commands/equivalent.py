@@ -8,6 +8,7 @@ import pathlib
 import sys
 
 from grid_bus.schema import ConfigError
+from wind_emulator.commands import load_scenario_or_report
 from wind_emulator.model.park import COLLECTOR_METHODS, DEFAULT_TOLERANCE
 
 PROG = "wind-emulator equivalent"
@@ -35,12 +36,13 @@ def add_arguments(p):
 
 def run(args) -> int:
     from wind_emulator.equivalent import group_summary, plan_equivalent, write_equivalent
-    from wind_emulator.scenario import load_scenario
     if not (args.tolerance >= 0 and math.isfinite(args.tolerance)):
         print(f"{PROG}: error: --tolerance {args.tolerance} must be a finite number >= 0", file=sys.stderr)
         return 2
+    sc = load_scenario_or_report(args.scenario, "equivalent")
+    if sc is None:
+        return 2
     try:
-        sc = load_scenario(args.scenario)
         plan = plan_equivalent(sc, tolerance=args.tolerance, frequency=args.frequency,
                                collector=args.collector, one_group=args.one_group, generator=args.generator)
     except ConfigError as err:
