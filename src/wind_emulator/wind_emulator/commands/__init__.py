@@ -44,3 +44,13 @@ def load_scenario_or_report(path, command: str):
             hint = f"; nor a shipped scenario of that name ({len(names)} in {shipped / 'scenarios'}: {', '.join(names[:6])}, ...)"
         print(f"wind-emulator {command}: {err}{hint}", file=sys.stderr)
         return None
+
+
+def load_checked_scenario(args, command: str, check):
+    """load_scenario_or_report(args.scenario), then check(args, scenario) -> '' or the first bad
+    option; None after printing what is wrong (the caller exits 2)."""
+    sc = load_scenario_or_report(args.scenario, command)
+    error = check(args, sc) if sc is not None else ""
+    if error:
+        print(f"wind-emulator {command}: {error}", file=sys.stderr)
+    return None if sc is None or error else sc

@@ -12,7 +12,7 @@ process to have its control messages tagged.
 import pathlib
 import sys
 
-from wind_emulator.commands import load_scenario_or_report
+from wind_emulator.commands import load_checked_scenario
 from wind_emulator.commands.run import add_run_shape_arguments, check_run_shape
 
 PROG = "wind-emulator params"
@@ -27,12 +27,8 @@ def add_arguments(p):
 
 def run(args) -> int:
     from wind_emulator.live import launch_plan, run_params, write_params
-    sc = load_scenario_or_report(args.scenario, "params")
+    sc = load_checked_scenario(args, "params", check_run_shape)
     if sc is None:
-        return 2
-    error = check_run_shape(args, sc)
-    if error:
-        print(f"{PROG}: {error}", file=sys.stderr)
         return 2
     params, _ = run_params(sc, args.record, args.real_time_factor, args.duration, args.process_per_device,
                            args.device_processes, args.device_timeout, args.on_record_failure)

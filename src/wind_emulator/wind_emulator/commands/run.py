@@ -7,7 +7,7 @@ import re
 import sys
 import tempfile
 
-from wind_emulator.commands import load_scenario_or_report
+from wind_emulator.commands import load_checked_scenario
 from wind_emulator.domain import DISCOVERY_RANGES, requested_domain
 from wind_emulator.live import ROLES, TRANSPORTS, default_device_processes
 
@@ -180,12 +180,8 @@ def placement_of(args, n_devices):
 
 def run(args) -> int:
     from wind_emulator.live import run_live
-    sc = load_scenario_or_report(args.scenario, "run")
+    sc = load_checked_scenario(args, "run", check_arguments)
     if sc is None:
-        return 2
-    error = check_arguments(args, sc)
-    if error:
-        print(f"wind-emulator run: {error}", file=sys.stderr)
         return 2
     from wind_emulator.domain import DomainInUse
     try:
