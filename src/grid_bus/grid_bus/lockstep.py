@@ -25,6 +25,12 @@ INITIALISE_SERVICE = "_initialise_devices"       #: InitialiseDevices, /<host>/_
 RECORDER_READY_TOPIC = "recorder/_ready"         #: std_msgs/String, the recorder is subscribed
 RECORDER_PROGRESS_TOPIC = "recorder/_progress"   #: RecorderProgress, what the recorder holds
 
+#: allowed ranges of a run's settings, name -> (low, high, low excluded): the grid node's parameter
+#: descriptors, `wind-emulator run`'s option checks and the scenario's step_s all use these
+RUN_RANGES = {"step_s": (1e-5, 0.05, True), "duration_s": (0.0, 1e6, True),
+              "real_time_factor": (0.0, 1000.0, False), "device_timeout_s": (0.01, 600.0, False),
+              "startup_timeout_s": (1.0, 3600.0, False)}
+
 
 def name_list(names, most=10) -> str:
     """Names for a log line: all of them, or the first `most` and how many in all (a park may have 1,000)."""

@@ -32,8 +32,8 @@ from grid_bus import messages as gm
 from grid_bus import qos, run_key
 from grid_bus.grid_half import EventError, GridHalf
 from grid_bus.latency import LatencyStats
-from grid_bus.lockstep import (DEVICE_EVENT_KINDS, DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, SOURCES_TOPIC, STEP_TOPIC,
-                               LockstepDriver, TimedEvent, name_list)
+from grid_bus.lockstep import (DEVICE_EVENT_KINDS, DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, RUN_RANGES, SOURCES_TOPIC,
+                               STEP_TOPIC, LockstepDriver, TimedEvent, name_list)
 from grid_bus.network.case import load_case
 from grid_bus.network.power_flow import SolveError
 from grid_bus.schema import ConfigError, from_dict
@@ -81,21 +81,28 @@ def _fp(description, lo, hi, read_only=False):
                                floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi)])
 
 
+def _run_fp(name, description, read_only=False):
+    """The descriptor of a run setting, its range from lockstep.RUN_RANGES."""
+    lo, hi, _ = RUN_RANGES[name]
+    return _fp(description, lo, hi, read_only)
+
+
 class GridBusNode(Node):
     def __init__(self):
         super().__init__("grid_bus")
         ro = lambda d: ParameterDescriptor(description=d, read_only=True)
         self.declare_parameter("network_file", "", ro("network case file (config/networks/*.yaml)"))
         self.declare_parameter("devices", [""], ro("names of the devices the run waits for"))
-        self.declare_parameter("step_s", 1.0 / 240.0, _fp("integration and exchange step h [s]", 1e-4, 0.05, True))
-        self.declare_parameter("duration_s", 10.0, _fp("simulated time of the run [s]", 0.0, 1e6, True))
-        self.declare_parameter("real_time_factor", 1.0, _fp(
-            "sim seconds per wall second (0 = as fast as possible); may be changed while the run steps (slow "
-            "down, speed up): the pacing restarts from the next step", 0.0, 1000.0))
-        self.declare_parameter("device_timeout_s", 1.0, _fp(
-            "wall time after which a silent device is declared lost [s]; may be changed while the run steps",
-            0.01, 600.0))
-        self.declare_parameter("startup_timeout_s", 30.0, _fp("bound of every start-up wait [s]", 0.1, 3600.0, True))
+        self.declare_parameter("step_s", 1.0 / 240.0, _run_fp("step_s", "integration and exchange step h [s]", True))
+        self.declare_parameter("duration_s", 10.0, _run_fp("duration_s", "simulated time of the run [s]", True))
+        self.declare_parameter("real_time_factor", 1.0, _run_fp(
+            "real_time_factor", "sim seconds per wall second (0 = as fast as possible); may be changed while the "
+            "run steps (slow down, speed up): the pacing restarts from the next step"))
+        self.declare_parameter("device_timeout_s", 1.0, _run_fp(
+            "device_timeout_s", "wall time after which a silent device is declared lost [s]; may be changed "
+            "while the run steps"))
+        self.declare_parameter("startup_timeout_s", 30.0, _run_fp("startup_timeout_s", "bound of every start-up wait [s]",
+                                                                  True))
         self.declare_parameter("events_yaml", "[]", ro("scenario events: YAML list of {step, kind, target, ...}"))
         self.declare_parameter("wait_for_ready", [""], ro("topics (std_msgs/String) to hear from before stepping, e.g. /recorder/_ready"))
         self.declare_parameter("recorder_progress_topic", "", ro(

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import math
 import pathlib
 
+from grid_bus.lockstep import RUN_RANGES
 from grid_bus.network.case import NetworkCase, load_case
 from grid_bus.schema import ConfigError, load_yaml, param, resolve_path
 from wind_emulator.model.per_unit import F_BASE_HZ
@@ -77,9 +78,10 @@ class ScenarioData:
     """A scenario file (top-level key `scenario`)."""
     name: str = param("", "scenario name")
     network: str = param("", "network case file, relative to the scenario file")
-    duration_s: float = param("s", "simulated time", (0.0, 1e6), open_low=True)
+    duration_s: float = param("s", "simulated time", RUN_RANGES["duration_s"][:2], open_low=RUN_RANGES["duration_s"][2])
     devices: tuple[DeviceEntry, ...] = param(doc="wind generators and park equivalents", default=())
-    step_s: float = param("s", "integration and exchange step h", (1e-5, 0.05), open_low=True, default=1.0 / 240.0)
+    step_s: float = param("s", "integration and exchange step h", RUN_RANGES["step_s"][:2], open_low=RUN_RANGES["step_s"][2],
+                          default=1.0 / 240.0)
     description: str = param("", "what the scenario shows", default="")
     events: tuple[EventEntry, ...] = param(doc="timed events", default=())
 

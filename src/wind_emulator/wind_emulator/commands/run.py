@@ -7,6 +7,7 @@ import re
 import sys
 import tempfile
 
+from grid_bus.lockstep import RUN_RANGES
 from wind_emulator.commands import load_checked_scenario
 from wind_emulator.domain import DISCOVERY_RANGES, requested_domain
 from wind_emulator.live import ROLES, TRANSPORTS, default_device_processes
@@ -21,8 +22,9 @@ EXIT_STATUS = {0: "the run finished", 1: "the run failed or went unstable (the g
 #: a namespace `run --namespace` accepts (ROS 2 name rules, without the leading /)
 NAMESPACE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*")
 #: (option, attribute, low, high): ranges of the grid node's parameters
-RANGES = (("--real-time-factor", "real_time_factor", 0.0, 1000.0), ("--device-timeout", "device_timeout", 0.01, 600.0),
-          ("--duration", "duration", 0.0, 1e6), ("--startup-timeout", "startup_timeout", 1.0, 3600.0))
+RANGES = tuple((option, attribute, *RUN_RANGES[setting][:2]) for option, attribute, setting in (
+    ("--real-time-factor", "real_time_factor", "real_time_factor"), ("--device-timeout", "device_timeout", "device_timeout_s"),
+    ("--duration", "duration", "duration_s"), ("--startup-timeout", "startup_timeout", "startup_timeout_s")))
 
 
 def add_run_shape_arguments(p):
