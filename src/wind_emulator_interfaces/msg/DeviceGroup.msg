@@ -1,5 +1,5 @@
 # The devices one device process (a "host": the park process, or one turbine process) steps,
-# in the fixed order of that host's array messages (/<host>/sources, /<host>/states) and of its
+# in the fixed order of that host's array messages (/<host>/_sources, /<host>/states) and of its
 # /<host>/initialise service. Topic /device_hosts (reliable, transient local): every host
 # publishes one message at start-up; a late joiner (the grid, a recorder) gets every host's.
 

@@ -1,4 +1,4 @@
-# The lockstep reply of one device host, topic /<host>/sources: the Norton source current of
+# The lockstep reply of one device host, topic /<host>/_sources: the Norton source current of
 # every device it hosts after the exchange it answers (at t_(k+1) when the devices integrated,
 # at t_k otherwise), in the order of its DeviceGroup. One message per host per exchange.
 # pu on the 100 MVA system base: i = n E'/(Rs + jX') x (S_dev / 100 MVA), with S_dev one

@@ -1,4 +1,4 @@
-# What a recorder has written, topic /recorder/progress: about every 20 ms while messages arrive,
+# What a recorder has written, topic /recorder/_progress: about every 20 ms while messages arrive,
 # and at once when recording fails. A grid node recording a run holds its next step while the
 # recorder is more than a window of steps behind (back-pressure: nothing overflows a history).
 

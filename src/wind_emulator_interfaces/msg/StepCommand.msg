@@ -1,4 +1,4 @@
-# One exchange of the lockstep (grid -> devices), topic /grid/step. Its arrays hold one entry
+# One exchange of the lockstep (grid -> devices), topic /grid/_step. Its arrays hold one entry
 # per device, host after host: each device host's devices, in its DeviceGroup order, from the
 # step_offset the grid gave it when it committed (InitialiseDevices); no per-step names.
 # Network quantities in pu on the 100 MVA system base and each bus's base kV; angles referred to
