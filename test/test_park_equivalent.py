@@ -327,6 +327,10 @@ def test_example4_equivalent_meets_the_limits(example4):
     comparisons check that docs/example4_equivalent.md reports the current runs (a consistency
     check of the document, not of the physics)."""
     p, v = example4[P], example4[V]
+    # these are the product's acceptance limits, not a method error: measured NRMSE 0.33 % (P) and
+    # 0.35 % (V), peak value 1.8 %. The equivalent's own error has no closed form; the identity
+    # tests above bound what is exact (identical turbines reproduce the detailed park to the
+    # lockstep's error)
     assert p.nrmse <= 0.02
     assert v.nrmse <= 0.005
     assert abs(p.peak_value_error) <= 0.03
