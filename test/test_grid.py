@@ -420,6 +420,13 @@ def test_machine_damping_exciter_lead_lag_and_governor_off_equilibrium():
     sm.output_columns(x, v, damped.packed, refs.packed, 100.0, out)
     assert out[sm.OUTPUT_FIELDS.index("pm_pu"), 0] == pytest.approx(p_m, abs=1e-12)
     assert dx[sm.OMEGA, 0] - dx_free[sm.OMEGA, 0] == pytest.approx(-2.0 * 0.002 / (2 * 6.5), abs=1e-12)
+    # without a transducer (T_R = 0) the exciter reads |V| itself: err = V_ref - |V|
+    direct = sm.MachineArrays([dataclasses.replace(base, exciter=dataclasses.replace(exciter, tr_s=0.0))])
+    x_d, refs_d = sm.initial_state(v, np.array([7.0 + 1.8j]), direct)
+    x_d[sm.V_AS] += 0.003
+    dx_d, _ = sm.derivatives(x_d, v, direct, refs_d)
+    assert dx_d[sm.V_TR, 0] == 0.0
+    assert dx_d[sm.V_AS, 0] == pytest.approx((refs_d.v_ref[0] - abs(v[0]) - x_d[sm.V_AS, 0]) / 10.0, abs=1e-12)
     # the steady state delivers the generation it was built from, in MW and Mvar on 100 MVA
     sm.output_columns(x0, v, damped.packed, refs.packed, 100.0, out)
     assert (out[sm.OUTPUT_FIELDS.index("p_mw"), 0], out[sm.OUTPUT_FIELDS.index("q_mvar"), 0]) == \
@@ -518,3 +525,62 @@ def test_thevenin_impedance_of_a_turbine_behind_x_e():
     g1, g2 = i1 - y_n * s1.v_dev[0], i2 - y_n * s2.v_dev[0]
     assert (s2.v_dev[0] - s1.v_dev[0]) / (g2 - g1) == pytest.approx(s1.zth[0], rel=1e-9)
     assert s1.v_dev[0] == pytest.approx(s1.vth[0] + s1.zth[0] * g1, abs=1e-12)
+
+
+def test_branch_flows_are_the_pi_model(book):
+    """ybus.branch_flows at the book case's power flow against hand_flows (the pi model written
+    out above), every branch, both ends."""
+    from grid_bus.network.ybus import BranchArrays, branch_flows
+    case, grid, _ = book
+    v = grid.power_flow_result.v
+    s_from, s_to = branch_flows(v, BranchArrays(case), np.ones(len(case.branches), dtype=bool))
+    for k, (_, _, s_f, s_t) in enumerate(hand_flows(case, v)):
+        assert s_from[k] == pytest.approx(s_f, abs=1e-12) and s_to[k] == pytest.approx(s_t, abs=1e-12)
+
+
+def test_power_flow_jacobian_against_differences(book):
+    """power_flow._derivatives (MATPOWER's dSbus_dV in polar form) against central differences of
+    S = V conj(Y V) in the bus angles and magnitudes, at the book case's solution."""
+    from grid_bus.network.power_flow import _derivatives
+    from grid_bus.network.ybus import build_ybus
+    case, grid, _ = book
+    v = grid.power_flow_result.v
+    ybus = build_ybus(len(case.buses), grid.branches, grid.closed, np.zeros(len(case.buses), dtype=complex))
+    dva, dvm = (m.toarray() for m in _derivatives(ybus, v, ybus @ v))
+    s_of = lambda va, vm: (vm * np.exp(1j * va)) * np.conj(ybus @ (vm * np.exp(1j * va)))
+    va, vm, h = np.angle(v), np.abs(v), 1e-6
+    for k in range(0, len(v), 3):
+        e = np.zeros(len(v))
+        e[k] = h
+        np.testing.assert_allclose(dva[:, k], (s_of(va + e, vm) - s_of(va - e, vm)) / (2 * h), rtol=0, atol=1e-6)
+        np.testing.assert_allclose(dvm[:, k], (s_of(va, vm + e) - s_of(va, vm - e)) / (2 * h), rtol=0, atol=1e-6)
+
+
+def test_power_flow_without_reactive_limits_keeps_the_pv_voltage():
+    """A PV bus given no Q limits stays a PV bus: |V| at its set point, P as specified (by hand:
+    two buses through j0.1, the PV bus at 1.02 pu exporting 0.5 pu)."""
+    import scipy.sparse as sp
+    from grid_bus.network.power_flow import newton_raphson
+    y = 1.0 / 0.1j
+    ybus = sp.csr_matrix(np.array([[y, -y], [-y, y]]))
+    res = newton_raphson(ybus, ["slack", "pv"], np.array([1.0, 1.02]), np.array([0.0, 0.5]), tol=1e-12)
+    assert abs(res.v[1]) == pytest.approx(1.02, abs=1e-12) and res.s_bus[1].real == pytest.approx(0.5, abs=1e-10)
+    # P = |V1||V2| sin(d) / x: sin(d) = 0.5 x 0.1 / 1.02
+    assert np.angle(res.v[1]) == pytest.approx(np.arcsin(0.05 / 1.02), abs=1e-10)
+    assert res.pv_to_pq == []
+
+
+def test_load_shares_split_at_the_initial_voltage(tmp_path):
+    """convert_loads: P 1.0 = 20 % impedance + 30 % current + 50 % power, Q 0.4 = 50 % impedance +
+    50 % current, at |V0| = 0.95 pu (by hand): the impedance share is a shunt conj(S_z)/|V0|^2 =
+    (0.2 - 0.2j) / 0.9025; the current share 0.3 + 0.2j; the power share 0.5."""
+    from grid_bus.network.loads import convert_loads
+    path = write_case(tmp_path, "shares", [INF, PQ2], [L12], extra=(
+        '  loads:\n    - {id: LD2, bus: "2", p_pu: 1.0, q_pu: 0.4, p_impedance_share: 0.2, p_current_share: 0.3,'
+        ' q_impedance_share: 0.5, q_current_share: 0.5}\n'))
+    case = load_case(path)
+    y, loads = convert_loads(case, np.array([1.0, 0.95 * np.exp(-0.1j)]))
+    assert y[1] == pytest.approx((0.2 - 0.2j) / 0.9025, abs=1e-12) and y[0] == 0
+    assert loads.s_i[0] == pytest.approx(0.3 + 0.2j, abs=1e-12)
+    assert loads.s_p[0] == pytest.approx(0.5 + 0.0j, abs=1e-12)
+    assert loads.v0[0] == pytest.approx(0.95, abs=1e-12)
