@@ -673,8 +673,12 @@ def test_a_run_that_lost_a_device_is_reproduced_with_a_trip_device_event(env, tm
     live stage-0 record of step k + 1, without the device, is the offline stage-2 one)."""
     from wind_emulator.bag.provenance import END_RECORD, metadata_records
     duration = 3.0
+    # UDP, not shared memory: with Fast DDS's shared-memory transport a process killed with SIGKILL
+    # can hold up what other processes send for about a second (eProsima/Fast-DDS#5469; seen once
+    # in a full suite: 4 of the 6 surviving device processes silent for 0.9 s right after the kill,
+    # and declared lost too). docs/live.md says so.
     with LiveRun(PARK7, tmp_path, env, "--real-time-factor", "1", "--duration", str(duration),
-                 "--process-per-device", "--device-timeout", "1.0") as run:
+                 "--process-per-device", "--device-timeout", "1.0", "--transport", "udp") as run:
         # mid-run, after the scenario's fault is cleared (step 260): metadata.yaml is at most
         # about a second behind, so the run is then between 1.25 s and about 2.3 s of its 3 s
         wait_for(lambda: run.proc.poll() is not None or ((run.bag / "metadata.yaml").exists() and
