@@ -70,3 +70,19 @@ def test_every_cited_section_exists(doc):
                 elif "." in number and number not in have and any(h.startswith(number.split(".")[0] + ".") for h in have):
                     bad.append(f"{name}: {m.group(0)!r}: {doc} has no subsection {number}")
     assert not bad, "\n".join(bad[:40])
+
+
+def test_the_parameter_tables_are_generated_from_the_declarations():
+    """docs/parameters.md is what scripts/make_parameter_doc.py writes from the param()
+    declarations the loader checks (regenerate it after changing a field), and it lists the
+    fields a real file uses with the ranges the loader enforces."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("make_parameter_doc", ROOT / "scripts" / "make_parameter_doc.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    text = module.render()
+    assert (ROOT / "docs" / "parameters.md").read_text() == text, \
+        "docs/parameters.md is out of date: run .venv/bin/python scripts/make_parameter_doc.py"
+    assert "| `step_s` | float | s | (1e-05, 0.05] s |" in text                       # the scenario's, RUN_RANGES
+    assert "| `cp_table.cp` | list of float | - | [0, 0.592593] |" in text              # Betz
+    assert "| `machines[].exciter.tb_s` | float | s | [0, 100] s | 0 |" in text

@@ -254,3 +254,32 @@ def describe(cls) -> list[dict]:
                          unit=meta.get("unit", ""), range=range_text(meta) if meta else "",
                          default=default, doc=meta.get("doc", "")))
     return rows
+
+
+def field_rows(cls, prefix: str = "") -> list:
+    """Every field of a configuration dataclass, nested dataclasses (and lists of them) walked:
+    rows (path, type, unit, allowed values, default, meaning) as text, in declaration order; a
+    list of dataclasses is written `path[]`. The source of the generated parameter tables."""
+    rows = []
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):
+        meta, tp, path = f.metadata, hints[f.name], f"{prefix}{f.name}"
+        optional = typing.get_origin(tp) in (typing.Union, types.UnionType)
+        inner = next((a for a in typing.get_args(tp) if a is not type(None)), tp) if optional else tp
+        listed = typing.get_origin(inner) in (list, tuple)
+        item = (typing.get_args(inner) or (typing.Any,))[0] if listed else inner
+        if f.default is not dataclasses.MISSING:
+            default = "none" if f.default is None else ("()" if f.default == () else _fmt_num(f.default) if
+                                                         isinstance(f.default, (int, float)) else repr(f.default))
+        else:
+            default = "required"
+        name = getattr(item, "__name__", str(item))
+        if _is_dataclass_type(item):
+            rows.append((path + ("[]" if listed else ""), f"list of {name}" if listed else name, "", "", default,
+                         meta.get("doc", "")))
+            rows += field_rows(item, path + ("[]." if listed else "."))
+            continue
+        allowed = "" if meta.get("range") is None and not meta.get("choices") else range_text(meta)
+        rows.append((path, f"list of {name}" if listed else name, meta.get("unit", "") or "", allowed, default,
+                     meta.get("doc", "")))
+    return rows
