@@ -195,12 +195,12 @@ def launch_nodes(path):
                                         f"literals or come from wind_emulator.live.launch_plan")
             if literal:
                 nodes.append((kw["package"].value, kw["executable"].value))
-            else:                      # every process the plans of test_the_launch_plan_is_what_run_starts give
+            else:                      # every process the PLANS below give
                 from wind_emulator.live import launch_plan, run_params
                 from wind_emulator.scenario import load_scenario
                 sc = load_scenario(PARK7)
-                for options in ({}, dict(device_processes=2, record_dir="bag"), dict(process_per_device=True)):
-                    nodes += [(pkg, exe) for _, pkg, exe, _ in launch_plan(run_params(sc, **options)[0])]
+                for _, kwargs, _ in PLANS.values():
+                    nodes += [(pkg, exe) for _, pkg, exe, _ in launch_plan(run_params(sc, **kwargs)[0])]
     return nodes
 
 
@@ -227,11 +227,13 @@ def test_emulator_launch_starts_grid_and_park():
 
 
 PARK7 = REPO / "config" / "scenarios" / "park7_fig7.yaml"
-PLANS = {  # `wind-emulator params` options -> the processes of the file it writes, in start order
-    "one park": ([], ["park", "grid_bus"]),
+PLANS = {  # case -> (`wind-emulator params` options, the same as run_params arguments, the processes in start order)
+    "one park": ([], {}, ["park", "grid_bus"]),
     "three parks and the recorder": (["--device-processes", "3", "--record", "BAG"],
+                                     dict(device_processes=3, record_dir="BAG"),
                                      ["recorder", "park_1", "park_2", "park_3", "grid_bus"]),
-    "a process per device": (["--process-per-device"], [f"wt0{k}" for k in range(1, 8)] + ["grid_bus"]),
+    "a process per device": (["--process-per-device"], dict(process_per_device=True),
+                             [f"wt0{k}" for k in range(1, 8)] + ["grid_bus"]),
 }
 
 
@@ -254,7 +256,7 @@ def test_the_launch_plan_is_what_run_starts(tmp_path, case):
     remappings `run` gives them."""
     from wind_emulator.live import launch_plan, run_params
     from wind_emulator.scenario import load_scenario
-    options, processes = PLANS[case]
+    options, kwargs, processes = PLANS[case]
     plan = launch_plan(planned_params(tmp_path, options))
     assert [name for name, *_ in plan] == processes
     for name, package, executable, extra in plan:
@@ -263,9 +265,8 @@ def test_the_launch_plan_is_what_run_starts(tmp_path, case):
             assert extra == ([] if name == "park" else ["-r", f"park:__node:={name}"])
         if executable == "turbine":
             assert extra == ["-r", f"__node:={name}"]
-    run_mapping, _ = run_params(load_scenario(PARK7), **{
-        "one park": {}, "three parks and the recorder": dict(device_processes=3, record_dir=tmp_path / "BAG"),
-        "a process per device": dict(process_per_device=True)}[case])
+    kwargs = {k: (tmp_path / v if k == "record_dir" else v) for k, v in kwargs.items()}
+    run_mapping, _ = run_params(load_scenario(PARK7), **kwargs)
     assert launch_plan(run_mapping) == plan
 
 

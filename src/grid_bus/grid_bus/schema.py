@@ -268,11 +268,7 @@ def field_rows(cls, prefix: str = "") -> list:
         inner = next((a for a in typing.get_args(tp) if a is not type(None)), tp) if optional else tp
         listed = typing.get_origin(inner) in (list, tuple)
         item = (typing.get_args(inner) or (typing.Any,))[0] if listed else inner
-        if f.default is not dataclasses.MISSING:
-            default = "none" if f.default is None else ("()" if f.default == () else _fmt_num(f.default) if
-                                                         isinstance(f.default, (int, float)) else repr(f.default))
-        else:
-            default = "required"
+        default = _default_text(f.default)
         name = getattr(item, "__name__", str(item))
         if _is_dataclass_type(item):
             rows.append((path + ("[]" if listed else ""), f"list of {name}" if listed else name, "", "", default,
@@ -283,3 +279,14 @@ def field_rows(cls, prefix: str = "") -> list:
         rows.append((path, f"list of {name}" if listed else name, meta.get("unit", "") or "", allowed, default,
                      meta.get("doc", "")))
     return rows
+
+
+def _default_text(default) -> str:
+    """A field's default as field_rows writes it: required, none, (), a number, or a repr."""
+    if default is dataclasses.MISSING:
+        return "required"
+    if default is None:
+        return "none"
+    if default == ():
+        return "()"
+    return _fmt_num(default) if isinstance(default, (int, float)) else repr(default)

@@ -410,7 +410,8 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
             say(f"devices of {scenario.data.name} on this host: " + "; ".join(
                 f"{h} ({name_list(hosts[h])})" for h in here) + f"; the grid must run on another host; logs in {run_dir}")
             return _supervise_devices(live, here, say)
-        grid = live.start("grid_bus", [executable("grid_bus", "grid_bus"), *ros])
+        package, exe, extra = plan["grid_bus"]
+        grid = live.start("grid_bus", [executable(package, exe), *ros, *extra])
         where = "in" if role == "all" else "expected from other hosts, in"
         say(f"live run of {scenario.data.name}: {len(names)} devices {where} {len(hosts)} device process(es), grid, "
             f"{'recorder -> ' + str(record_dir) if record_dir else 'no recording'}; logs in {run_dir}")

@@ -289,12 +289,14 @@ def _host_records(states: _HostStates, metadata: dict) -> list:
 def _table_records(topic, messages, id_field, fields) -> TableRecords:
     """Columns of a grid topic; ids in order of first appearance, nan where a message lacks
     one."""
-    ids, index = [], {}
+    ids, index, ends = [], {}, {}
     for m in messages:
-        for i in getattr(m, id_field):
+        for j, i in enumerate(getattr(m, id_field)):
             if i not in index:
                 index[i] = len(ids)
                 ids.append(i)
+                if id_field == "branch_ids":
+                    ends[i] = (m.from_bus[j], m.to_bus[j])
     n = len(messages)
     t = np.array([_time_s(m.stamp) for m in messages])
     step = np.array([m.step for m in messages], dtype=np.int64)
@@ -305,10 +307,6 @@ def _table_records(topic, messages, id_field, fields) -> TableRecords:
         for f in fields:
             columns[f][r, cols] = getattr(m, f)
     order = _order(t, stage)
-    ends = {}
-    if id_field == "branch_ids":
-        for m in messages:
-            ends.update(zip(m.branch_ids, zip(m.from_bus, m.to_bus)))
     return TableRecords(t[order], step[order], stage[order], topic=topic, ids=tuple(ids),
                         columns={f: c[order] for f, c in columns.items()}, ends=ends)
 
@@ -436,9 +434,14 @@ def signal_labels(recording: Recording) -> dict:
     return labels
 
 
+def labels_by_name(recording: Recording) -> dict:
+    """Signal name -> its short label (signal_labels inverted: each name has at most one)."""
+    return {name: label for label, name in signal_labels(recording).items()}
+
+
 def signal_label(recording: Recording, name: str) -> str:
     """The short label of a signal name, or the name where it has none."""
-    return next((label for label, n in signal_labels(recording).items() if n == name), name)
+    return labels_by_name(recording).get(name, name)
 
 
 def signal_names(recording: Recording) -> list:

@@ -31,7 +31,7 @@ import numpy as np
 
 from wind_emulator.analysis import matrix_pencil as mp
 from wind_emulator.analysis.signals import (
-    SignalError, TIME_TOL_S, device_signal_names, load_recording, select_signal, signal_labels, signal_names,
+    SignalError, TIME_TOL_S, device_signal_names, load_recording, labels_by_name, select_signal, signal_names,
     stage0_table, uniform_window, unit_of,
 )
 from wind_emulator.bag.coverage import step_coverage
@@ -79,9 +79,7 @@ def add_arguments(parser) -> None:
 
 def signal_list(rec) -> str:
     """Every signal name of a recording with its unit and, for grid signals, its short label."""
-    labels = {}
-    for label, name in signal_labels(rec).items():
-        labels.setdefault(name, label)
+    labels = labels_by_name(rec)
     names = signal_names(rec)
     rows = [(n, unit_of(n) or "-", labels.get(n, "")) for n in names]
     return "\n".join([f"{len(names)} signals of {rec.bag_dir} (a name or its label selects it):"]

@@ -158,6 +158,7 @@ class RecorderNode(Node):
         self.bag.on_chunk_written = self._chunk_written
         self.subs = {}
         self.skipped = set()
+        self.own_topics = {self.resolve_topic_name(t) for t in (RECORDER_READY_TOPIC, RECORDER_PROGRESS_TOPIC)}
         self.ready_pub = self.create_publisher(String, RECORDER_READY_TOPIC, qos.LATCHED_INFO)
         self.progress_pub = self.create_publisher(RecorderProgress, RECORDER_PROGRESS_TOPIC, qos.PROGRESS)
         self.steps = {}               # topic -> TopicProgress, for the topics whose messages carry a step
@@ -189,7 +190,7 @@ class RecorderNode(Node):
         return name[len(ns):] if ns and name.startswith(ns + "/") else name
 
     def selected(self, name: str) -> bool:
-        if name in IGNORED:
+        if name in IGNORED or name in self.own_topics:      # never its own run-control topics, whatever the regex
             return False
         if not self.topics and self.pattern is None:      # every topic but hidden ones, as `ros2 bag record -a`
             return not any(part.startswith("_") for part in name.split("/"))
