@@ -75,7 +75,7 @@ def md_table(header, rows) -> list:
 
 
 def compare_runs(ra, rb, names, window=cmp.DEFAULT_WINDOW_S):
-    events = [e["t_s"] for e in ra.events]
+    events = [e.t_s for e in ra.events]
     return {n: cmp.compare_series(cmp.series_from_run(ra, n), cmp.series_from_run(rb, n), events, window)
             for n in names}
 

@@ -192,7 +192,7 @@ def section4():
         sc = load_scenario(SC / f"{name}.yaml")
         runs[name] = timed(f"{name} offline", lambda: simulate(sc))
     a, b = runs["example4_detailed"], runs["example4_equivalent"]
-    ev = sorted({e["t_s"] for e in a.events})
+    ev = sorted({e.t_s for e in a.events})
     rows = ["| signal | NRMSE [0, 10] s | max error | first-swing peak error (deviation) | (value) |",
             "|---|---|---|---|---|"]
     fig, ax = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)

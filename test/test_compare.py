@@ -110,7 +110,7 @@ def test_compare_command_table_and_plot(bags, tmp_path, capsys):
     assert names == ["branch.T17-16.p_from_mw", "bus.17.v_pu", "wt01.generator_speed_pu", "wt01.blade_tip_speed_pu"]
     results, _, _ = compare_recordings(rec_a, rec_b, names)
     # the bag's numbers are the in-memory run's numbers (same metric on the same records)
-    events = [e["t_s"] for e in run_a.events]
+    events = [e.t_s for e in run_a.events]
     direct = cmp.compare_series(cmp.series_from_run(run_a, names[0]), cmp.series_from_run(run_b, names[0]), events)
     assert results[0].nrmse == pytest.approx(direct.nrmse, rel=1e-9)
     row = re.search(r"P\(17->16\) \[MW\]\s+([\d.]+)\s+([\d.]+)", out)

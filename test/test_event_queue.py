@@ -1,4 +1,4 @@
-"""The rules a fault or switching request must pass (grid_bus.event_queue), on the Fig. 7 case at
+"""The rules a fault or switching request must pass (grid_bus.events.queue), on the Fig. 7 case at
 h = 1/240 s, without ROS: the step a request acts at, and the refusals, message by message."""
 import math
 import pathlib
@@ -6,9 +6,9 @@ import pathlib
 import numpy as np
 import pytest
 
-from grid_bus.event_queue import EventQueue, Refused
+from grid_bus.events.queue import EventQueue, Refused
 from grid_bus.grid_half import GridHalf
-from grid_bus.lockstep import TimedEvent
+from grid_bus.events import Event
 from grid_bus.network.case import load_case
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -19,8 +19,8 @@ N_STEPS = 2400                      # a 10 s run
 @pytest.fixture
 def queue():
     case = load_case(ROOT / "config" / "networks" / "fig7.yaml")
-    q = EventQueue(case, N_STEPS, H, [TimedEvent(240, "apply_fault", "17"), TimedEvent(240, "set_wind", "wt01"),
-                                      TimedEvent(264, "clear_fault", "17")])
+    q = EventQueue(case, N_STEPS, H, [Event.at(240, H, "apply_fault", "17"), Event.at(240, H, "set_wind", "wt01"),
+                                      Event.at(264, H, "clear_fault", "17")])
     q.grid = GridHalf(case, [], [], np.zeros(0, dtype=complex), H)
     return q
 

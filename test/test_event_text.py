@@ -1,7 +1,7 @@
-"""Event descriptions on /grid/events (grid_bus.event_text) read back to the values written, exactly."""
+"""Event descriptions on /grid/events (grid_bus.events.text) read back to the values written, exactly."""
 import pytest
 
-from grid_bus import event_text
+from grid_bus.events import text as event_text
 
 AWKWARD = [0.0, 0.01, 1e-05, 1 / 3, 12.5, 2.5e20, 30.0]
 

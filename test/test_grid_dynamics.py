@@ -26,6 +26,7 @@ import yaml
 from conftest import run_bounded
 from grid_bus.grid_half import GridHalf
 from grid_bus.network import sync_machine as sm
+import grid_bus.lockstep as lockstep
 import wind_emulator.simulator as simulator
 from wind_emulator.analysis.matrix_pencil import dominant_modes, matrix_pencil
 from wind_emulator.reference import simulate_reference
@@ -108,7 +109,7 @@ def recording_grid():
 def monitor_off():
     """simulate() without the stability monitor (to see what the equations do on their own)."""
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(simulator.StabilityMonitor, "check", lambda self, grid, slip, v, t_s: None)
+        mp.setattr(lockstep.StabilityMonitor, "check", lambda self, grid, slip, v, t_s: None)
         yield
 
 
@@ -401,7 +402,7 @@ def test_faults_on_example3_network(name, tmp_path):
         open_ = (t > 1.0) & (t < 1.5)
         assert not r.closed[open_, b].any() and np.all(r.s_from[open_, b] == 0)
         assert r.closed[t > 1.5, b].all() and r.closed[t < 1.0, b].all()
-        assert [e["kind"] for e in r.events] == ["apply_fault", "trip_branch", "clear_fault", "close_branch"]
+        assert [e.kind for e in r.events] == ["apply_fault", "trip_branch", "clear_fault", "close_branch"]
 
 
 # ================================================================== 8. loss of stability
@@ -428,7 +429,7 @@ def test_fault_held_07_s_loses_synchronism(held_dir):
     assert m, r.message
     t_msg = float(re.search(r"at t = ([\d.]+) s", r.message).group(1))
     assert r.t_s[-1] == pytest.approx(t_msg, abs=1e-4) and t_msg < 10.0   # the run stops there
-    assert r.events[-1]["kind"] == "unstable" and r.events[-1]["description"] == r.message
+    assert r.events[-1].kind == "unstable" and r.events[-1].description == r.message
 
 
 def test_fault_held_05_s_stays_stable(held_dir):

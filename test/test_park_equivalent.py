@@ -340,7 +340,7 @@ def _doc_percent(pattern):
 @pytest.fixture(scope="module")
 def example4():
     ra, rb = simulate(load_scenario(EX4)), simulate(load_scenario(EX4_EQ))
-    events = [e["t_s"] for e in ra.events]
+    events = [e.t_s for e in ra.events]
     return {n: cmp.compare_series(cmp.series_from_run(ra, n), cmp.series_from_run(rb, n), events) for n in (P, V)}
 
 
@@ -381,7 +381,7 @@ def mixed(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("mixed")
     sc = load_scenario(MIXED)
     rd = simulate(sc)
-    events = [e["t_s"] for e in rd.events]
+    events = [e.t_s for e in rd.events]
     out = {}
     for tag, kwargs in (("per_frequency", {}), ("one_group", dict(one_group=True))):
         plan = plan_equivalent(sc, **kwargs)

@@ -313,11 +313,10 @@ def compare_live_offline(live, offline, tol=LIVE_OFFLINE_TOL, relabel=None):
 def expected_keys(scenario_path, n_steps):
     """(step, stage) every lockstep topic must hold once: stage 0 at every step 0..n, and
     stage 2 at each step with grid events (docs/architecture.md section 3)."""
-    from grid_bus.event_kinds import DEVICE_EVENT_KINDS
-    from wind_emulator.events import expand_events
+    from grid_bus.events import DEVICE_EVENT_KINDS
     from wind_emulator.scenario import load_scenario
-    switch = {k for k, evs in expand_events(load_scenario(scenario_path)).items()
-              if k <= n_steps and any(ev.kind not in DEVICE_EVENT_KINDS for ev in evs)}
+    switch = {ev.step for ev in load_scenario(scenario_path).timed_events()
+              if ev.step <= n_steps and ev.kind not in DEVICE_EVENT_KINDS}
     return {(k, 0) for k in range(n_steps + 1)} | {(k, 2) for k in switch}
 
 

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grid_bus import event_text
-from grid_bus.event_kinds import GRID_EVENT_KINDS
+from grid_bus.events import text as event_text
+from grid_bus.events import GRID_EVENT_KINDS
 from grid_bus.jit import jit
 from grid_bus.network import sync_machine as sm
 from grid_bus.network.case import NetworkCase

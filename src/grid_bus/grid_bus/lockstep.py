@@ -9,9 +9,16 @@ simulator calls the device half directly, the grid-bus node publishes /grid/_ste
 every device host's /<host>/_sources. Both run this same sequence, so a live run and an offline run agree to
 round-off.
 """
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-from grid_bus.grid_half import GridHalf, Solution
+import numpy as np
+
+from grid_bus.events import Event
+from grid_bus.events.queue import EventQueue
+from grid_bus.grid_half import EventError, GridHalf, Solution
+from grid_bus.jit import jit
+from grid_bus.network.power_flow import SolveError
+from grid_bus.stability import StabilityMonitor
 
 STAGE_SOLUTION, STAGE_PREDICTOR, STAGE_POST_EVENT = 0, 1, 2
 #: where every device host announces its devices (DeviceGroup); its exchange is /<host>/_sources
@@ -38,22 +45,6 @@ def name_list(names, most=10) -> str:
     return ", ".join(names) if len(names) <= most else f"{', '.join(names[:most])} ... ({len(names)} in all)"
 
 
-@dataclass(frozen=True)
-class TimedEvent:
-    """An event at a step boundary. Grid kinds act on the network; set_wind and brake_pulse
-    are device inputs (forwarded to the device). Durations in steps."""
-    step: int
-    kind: str
-    target: str
-    r_pu: float = 0.0
-    x_pu: float = 0.0
-    wind_mps: float = 0.0
-    ramp_steps: int = 0
-    torque_pu: float = 0.0
-    duration_steps: int = 0
-    requester: str = "scenario"
-
-
 @dataclass
 class Exchange:
     """What the grid sends at one exchange (the content of a StepCommand)."""
@@ -64,42 +55,99 @@ class Exchange:
     solution: Solution
 
 
-@dataclass
-class LockstepDriver:
-    """Runs steps of the grid half against an exchange function.
+class LockstepRun:
+    """One run of the lockstep, steps 0 .. n_steps of the grid half against the devices, with the
+    run's events and its stop rules: the one loop of the offline simulator and the grid-bus node,
+    which keep only transport, recording and pacing.
 
-    exchange(Exchange) -> device Norton currents (complex (n_dev,), system base) after the
-    exchange; on_solution(Exchange) is called for every recorded exchange (stage 0, and 2 at
-    an event step), after the devices replied; on_event(step, TimedEvent, description) for
-    each applied grid event.
+    grid : GridHalf, initialised; queue : the run's EventQueue (its grid events act here; take the
+    device inputs off it first, queue.take_device_events: the device half applies them);
+    exchange(Exchange) -> the devices' Norton currents after it (complex (n_dev,), system base);
+    source_i : those currents at t_0; slip() -> the devices' slips at t_k (nan: a device out of
+    the run); pull_out_slip : (n_dev,) their generating pull-out slips (grid_bus.stability);
+    on_solution(Exchange) : each recorded exchange (stage 0, and 2 at an event step), after the
+    devices replied; on_event(Event) : each event that acted, with its description.
+
+    `status` is "running" until the run ends "finished", "failed" (a network that cannot be
+    solved, an event that cannot be applied, a state not finite) or "unstable" (a machine out of
+    step or a device beyond pull-out, grid_bus.stability); `message` says why it ended and when;
+    `events` holds every event that acted, then the end of a run that did not finish; `k` is the
+step being run (the last one once ended), `exchanges` counts the exchanges sent.
     """
-    grid: GridHalf
-    exchange: object
-    on_solution: object = None
-    on_event: object = None
-    source_i: object = None
-    log: list = field(default_factory=list)
 
-    def step(self, k: int, grid_events=(), last: bool = False):
-        """Advance from t_k to t_(k+1) (just the exchange at t_k when `last`)."""
+    def __init__(self, grid: GridHalf, queue: EventQueue, exchange, source_i, slip, pull_out_slip,
+                 on_solution=None, on_event=None):
+        self.grid, self.queue, self.exchange = grid, queue, exchange
+        self.source_i = source_i
+        self.slip = slip
+        self.monitor = StabilityMonitor(grid.device_names, pull_out_slip, grid.h)
+        self.on_solution, self.on_event = on_solution, on_event
+        self.n_steps = queue.n_steps
+        self.k = 0                     # the step to run next (the last one run, once ended)
+        self.status, self.message = "running", ""
+        self.events = []
+        self.exchanges = 0             # exchanges sent (one a step, two at a step with grid events)
+
+    @property
+    def running(self) -> bool:
+        return self.status == "running"
+
+    def step(self):
+        """Run step k: the exchange at t_k and, unless it is the last, the advance to t_(k+1); then
+        the stop rules. Returns the step's last Exchange (also when a stop rule then ended the
+        run), or None when the step itself failed (status "failed")."""
+        k, g = self.k, self.grid
+        t_s = k * g.h
+        try:
+            ex = self._exchanges(k, self.queue.pop(k), last=k == self.n_steps)
+        except (SolveError, EventError) as err:
+            self._end("failed", f"failed at t = {t_s:.4f} s: {err}")
+            return None
+        verdict = self.monitor.check(g, self.slip(), ex.solution.v_dev, t_s)
+        if verdict is not None:
+            self._end("unstable", verdict)
+        elif not (_all_finite(g.x_m) and _all_finite(self.source_i)):
+            self._end("failed", f"failed: a state is not finite after t = {t_s:.4f} s")
+        elif k == self.n_steps:
+            self.status, self.message = "finished", f"finished {self.n_steps} steps ({self.n_steps * g.h:g} s)"
+        else:
+            self.k += 1
+        return ex
+
+    def _end(self, status, message):
+        self.status, self.message = status, message
+        self.events.append(Event.at(self.k, self.grid.h, status, "", requester="lockstep", description=message))
+
+    def _exchanges(self, k: int, grid_events, last: bool) -> Exchange:
+        """The step sequence of the module docstring; the devices' sources after it in source_i."""
         g = self.grid
         sol = g.solve(self.source_i)
         stage = STAGE_SOLUTION
         if grid_events:
-            ex = Exchange(k, STAGE_SOLUTION, False, g.h, sol)
-            self.source_i = self.exchange(ex)
-            if self.on_solution:
-                self.on_solution(ex)
+            self._send(Exchange(k, STAGE_SOLUTION, False, g.h, sol))
             for ev in grid_events:
-                desc = g.apply(ev.kind, ev.target, ev.r_pu, ev.x_pu)
+                acted = ev.acted(g.apply(ev.kind, ev.target, ev.r_pu, ev.x_pu))
+                self.events.append(acted)
                 if self.on_event:
-                    self.on_event(k, ev, desc)
+                    self.on_event(acted)
             sol = g.solve(self.source_i)
             stage = STAGE_POST_EVENT
         ex = Exchange(k, stage, not last, g.h, sol)
-        self.source_i = self.exchange(ex)
-        if self.on_solution:
-            self.on_solution(ex)
+        self._send(ex)
         if not last:
             g.advance(sol)
         return ex
+
+    def _send(self, ex: Exchange):
+        self.exchanges += 1
+        self.source_i = self.exchange(ex)
+        if self.on_solution:
+            self.on_solution(ex)
+
+
+@jit
+def _all_finite(a):
+    for value in a.flat:
+        if not np.isfinite(value):
+            return False
+    return True

@@ -10,6 +10,7 @@ from builtin_interfaces.msg import Time
 import numpy as np
 from std_msgs.msg import Header
 from grid_bus import run_key
+from grid_bus.events import Event
 from wind_emulator_interfaces.msg import BranchFlows, BusVoltages, GridEvent, Machines
 
 from grid_bus.per_unit import NOMINAL_BASE_MVA
@@ -60,10 +61,11 @@ def branch_flows(t_s, step, stage, branch_ids, from_bus, to_bus, s_from, s_to, c
                        closed=[bool(c) for c in closed])
 
 
-def grid_event(t_s, step, kind, target, description, requester, key=None) -> GridEvent:
-    """A GridEvent tagged with the run key (grid_bus.run_key; untagged without one)."""
-    return GridEvent(header=header(t_s), step=int(step), kind=kind, target=target, description=description,
-                     requester=requester, run_tag=run_key.event_tag(key, step, kind, target, description, requester))
+def grid_event(ev: Event, key=None) -> GridEvent:
+    """The GridEvent of an event that acted, tagged with the run key (grid_bus.run_key; untagged without one)."""
+    return GridEvent(header=header(ev.t_s), step=int(ev.step), kind=ev.kind, target=ev.target,
+                     description=ev.description, requester=ev.requester,
+                     run_tag=run_key.event_tag(key, ev.step, ev.kind, ev.target, ev.description, ev.requester))
 
 
 def machines(t_s, step, stage, names, buses, out: dict) -> Machines:

@@ -1,7 +1,7 @@
 """`ros2 run grid_bus grid_bus --ros-args --params-file FILE`: the grid-bus node (docs/architecture.md section 3-4).
 
 Owns the network, the synchronous machines and sim time. It calls the grid half of the step
-(GridHalf through LockstepDriver, the same sequence the offline simulator runs), publishes
+(GridHalf through grid_bus.lockstep.LockstepRun, the run the offline simulator runs), publishes
 every grid topic, serves the fault and switching services, and exchanges /grid/_step with the
 device hosts (the processes that step devices), one reply per host on /<host>/_sources. It
 never imports wind_emulator: the devices are known only through their hosts' DeviceGroup
@@ -28,16 +28,16 @@ from std_msgs.msg import String
 
 from grid_bus import messages as gm
 from grid_bus import package_uri, qos, run_key
-from grid_bus.event_queue import EventQueue, Refused
-from grid_bus.grid_half import EventError, GridHalf
+from grid_bus.events import Event
+from grid_bus.events.queue import EventQueue, Refused
+from grid_bus.grid_half import GridHalf
 from grid_bus.latency import LatencyStats
 from grid_bus.lockstep import (DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, RUN_RANGES, SOURCES_TOPIC, STEP_TOPIC,
-                               LockstepDriver, TimedEvent, name_list)
+                               LockstepRun, name_list)
 from grid_bus.network.case import load_case
 from grid_bus.parameters import descriptor
 from grid_bus.network.power_flow import SolveError
 from grid_bus.schema import ConfigError, from_dict
-from grid_bus.stability import StabilityMonitor
 from grid_bus.supervision import (PROGRESS_PREFIX, recorder_ended, silent_process_cause, supervisor_gone,
                                   watch_for_recorder_end)
 from wind_emulator_interfaces.msg import (BusVoltages, BranchFlows, DeviceGroup, DeviceSources, GridEvent,
@@ -142,7 +142,7 @@ class GridBusNode(Node):
         self.pace_from = (time.monotonic(), 0)   # (wall time, step) the pacing counts from
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.queue = EventQueue(self.case, self.n_steps, self.h,
-                                [from_dict(TimedEvent, item, source="parameter events_yaml", prefix=f"[{k}]")
+                                [from_dict(Event, item, source="parameter events_yaml", prefix=f"[{k}]")
                                  for k, item in enumerate(yaml.safe_load(g("events_yaml")) or [])])
         # publishers (QoS from grid_bus.qos, chosen once)
         self.step_pub = self.create_publisher(StepCommand, STEP_TOPIC, qos.LOCKSTEP)
@@ -281,8 +281,8 @@ class GridBusNode(Node):
             raise RunFailed(f"{what} failed: " + "; ".join(f"{n}: {m}" for n, m in bad.items()))
         return out
 
-    def publish_event(self, step, kind, target, description, requester):
-        self.event_pub.publish(gm.grid_event(step * self.h, step, kind, target, description, requester, self.key))
+    def publish_event(self, ev: Event):
+        self.event_pub.publish(gm.grid_event(ev, self.key))
 
     def status(self, message=""):
         lat = self.latencies
@@ -369,7 +369,7 @@ class GridBusNode(Node):
             raise RunFailed(f"devices committed with derivatives up to {worst:.3g} (allowed {COMMIT_DERIVATIVE_TOL:g})")
         self.source_i = column("i_re_pu") + 1j * column("i_im_pu")
         self.slip = np.zeros(len(order))                   # the devices' slips of the latest replies
-        self.monitor = StabilityMonitor(order, column("pull_out_slip"), self.h)
+        self.pull_out_slip = column("pull_out_slip")
         for t in self.ready_topics:
             self.spin_until(executor, lambda t=t: t in self.ready_seen, self.startup_s, lambda t=t: f"a message on {t}")
         self.get_logger().info(f"initialised {len(names)} devices on {len(self.hosts)} host(s) (largest |dx/dt| "
@@ -498,7 +498,7 @@ class GridBusNode(Node):
             text = (f"device {name} did not answer step {step} (t = {step * self.h:.4f} s; host {host.name}): "
                     f"{cause}; declared lost and tripped")
             self.get_logger().warning(text)
-            self.publish_event(step, "device_lost", name, text, "grid_bus")
+            self.publish_event(Event.at(step, self.h, "device_lost", name, requester="grid_bus", description=text))
 
     def publish_solution(self, ex):
         g, sol, k, st = self.grid, ex.solution, ex.step, ex.stage
@@ -516,33 +516,29 @@ class GridBusNode(Node):
     def run(self, executor):
         self.start(executor)
         self.forward_device_events(executor)
-        driver = LockstepDriver(self.grid, lambda ex: self.exchange(ex, executor), None,
-                                lambda k, ev, desc: self.publish_event(k, ev.kind, ev.target, desc, ev.requester),
-                                source_i=self.source_i)
+        run = LockstepRun(self.grid, self.queue, lambda ex: self.exchange(ex, executor), self.source_i,
+                          lambda: self.slip, self.pull_out_slip, on_event=self.publish_event)
         self.state = "running"
         self.t_start = time.monotonic()
         self.pace_from = (self.t_start, 0)
         next_status = self.t_start + 1.0
         next_progress = self.t_start + PROGRESS_EVERY_S
-        for k in range(self.n_steps + 1):
-            self.k = k
+        while run.running:
+            k = self.k = run.k
             self.first_send = None
             self.hold_for_recorder(executor, k)
-            try:
-                ex = driver.step(k, self.queue.pop(k), last=k == self.n_steps)
-            except (SolveError, EventError) as err:
-                self.state = "failed"
-                return f"failed at t = {k * self.h:.4f} s: {err}"
+            if run.step() is None:                             # the network could not be solved, ...
+                self.state = run.status
+                return run.message
             # step latency (docs/architecture.md section 3): first exchange sent -> last reply received
             latency = self.last_reply - self.first_send
             self.latencies.add(latency)
             if self.rtf > 0 and latency > self.h / self.rtf:
                 self.overruns += 1
             self.clock_pub.publish(Clock(clock=gm.stamp(k * self.h)))
-            verdict = self.monitor.check(self.grid, self.slip, ex.solution.v_dev, k * self.h)
-            if verdict is not None:                            # the offline simulator's rule (grid_bus.stability)
-                self.state = "unstable"
-                return verdict
+            if run.status in ("unstable", "failed"):          # the stop rules of grid_bus.lockstep
+                self.state = run.status
+                return run.message
             if self.rtf > 0:                                   # pace to the wall clock
                 t0, k0 = self.pace_from
                 deadline = t0 + (k + 1 - k0) * self.h / self.rtf
@@ -565,7 +561,7 @@ class GridBusNode(Node):
         # spread run end on the final status, and samples of theirs still in flight would be lost)
         self.hold_for_recorder(executor, self.n_steps + self.window)
         self.state = "finished"
-        return (f"finished {self.n_steps} steps ({self.n_steps * self.h:g} s)" +
+        return (run.message +
                 "".join(f"; devices lost at t = {k * self.h:.4f} s: {name_list(h.devices)} ({cause})"
                         for h, k, cause in self.lost_hosts))
 

@@ -24,7 +24,6 @@ from grid_bus import package_uri, run_key
 from grid_bus.lockstep import RECORDER_PROGRESS_TOPIC, RECORDER_READY_TOPIC, name_list
 from grid_bus.supervision import PROGRESS_PREFIX, RECORDER_ENDED_SIGNAL, SUPERVISOR_ENV
 from wind_emulator import domain
-from wind_emulator.events import expand_events
 from wind_emulator.run_bag import resolved_parameters
 
 STOP_WAIT_S = 10.0
@@ -120,8 +119,7 @@ def executable(package: str, name: str) -> str:
 
 def grid_events_yaml(scenario) -> str:
     """The scenario's events expanded to steps (grid and device events), for the grid node."""
-    expanded = expand_events(scenario)
-    items = [dataclasses.asdict(ev) for k in sorted(expanded) for ev in expanded[k]]
+    items = [dataclasses.asdict(ev) for ev in scenario.timed_events()]
     return yaml.safe_dump(items, sort_keys=False)
 
 

@@ -56,16 +56,16 @@ def write_run_bag(result, bag_dir, scenario, extra: dict | None = None):
             bag.add_topic(HOSTS_TOPIC, IFACE + "DeviceGroup", (qos.LATCHED_HOSTS,))
             bag.add_topic(STATES_TOPIC, IFACE + "DeviceStates", (qos.OUTPUT,))
             bag.write(HOSTS_TOPIC, _device_group(result), 0)
-        events = sorted(result.events, key=lambda e: e["step"])
+        events = sorted(result.events, key=lambda e: e.step)
         ev_i, start = 0, 0
         for r in range(result.step.size + 1):      # rows [start, r) go out before the events due at row r
             due = r < result.step.size and result.stage[r] == 0 and ev_i < len(events) \
-                and events[ev_i]["step"] <= result.step[r]
+                and events[ev_i].step <= result.step[r]
             if not due and r < result.step.size:
                 continue
             if r > start:
                 _write_rows(bag, result, has_branches, has_devices, start, r)
-            while due and ev_i < len(events) and events[ev_i]["step"] <= result.step[r]:
+            while due and ev_i < len(events) and events[ev_i].step <= result.step[r]:
                 _write_event(bag, events[ev_i])
                 ev_i += 1
             start = r
@@ -82,8 +82,7 @@ def _device_group(result):
 
 
 def _write_event(bag, e):
-    bag.write("/grid/events", gm.grid_event(e["t_s"], e["step"], e["kind"], e["target"], e["description"],
-                                             e["requester"]), gm.stamp_ns(e["t_s"]))
+    bag.write("/grid/events", gm.grid_event(e), gm.stamp_ns(e.t_s))
 
 
 ROWS_PER_BATCH = 256   #: rows encoded together (bounds the memory of a large park's batch)

@@ -16,7 +16,7 @@ from grid_bus.network.case import NetworkCase, load_case
 from grid_bus.schema import ConfigError, load_yaml, param, resolve_path
 from wind_emulator.model.per_unit import F_BASE_HZ
 from wind_emulator.model.turbine import load_generator, load_turbine
-from grid_bus.event_kinds import DEVICE_TARGET_KINDS, SCENARIO_EVENT_KINDS
+from grid_bus.events import DEVICE_TARGET_KINDS, SCENARIO_EVENT_KINDS, Event, steps_of
 from wind_emulator.model.wind_generator import MODELS, DeviceSpec
 
 TIME_TOL_S = 1e-9
@@ -124,7 +124,27 @@ class Scenario:
         return int(round(self.data.duration_s / self.data.step_s))
 
     def step_of(self, t_s: float) -> int:
-        return int(round(t_s / self.data.step_s))
+        return steps_of(t_s, self.data.step_s)
+
+    def timed_events(self, h=None) -> list:
+        """The scenario's events at steps of h (default its own step): timed_events(self.data, h)."""
+        return timed_events(self.data, self.h if h is None else h)
+
+
+def timed_events(data: ScenarioData, h: float) -> list:
+    """A scenario's events as grid_bus.events.Event at steps of h, by step and in file order
+    within a step; a fault with a duration also gives its clearing (clear_fault) that many steps
+    later, in the order it is met."""
+    out = []
+    for ev in data.events:
+        k = steps_of(ev.time_s, h)
+        dur = 0 if ev.duration is None else steps_of(ev.duration, h)
+        out.append(Event.at(k, h, ev.kind, ev.target, r_pu=ev.r_pu, x_pu=ev.x_pu, wind_mps=ev.wind_mps,
+                            ramp_steps=steps_of(ev.ramp_s, h), torque_pu=ev.torque_pu, duration_steps=dur,
+                            requester=ev.requester))
+        if ev.kind == "apply_fault" and dur:
+            out.append(Event.at(k + dur, h, "clear_fault", ev.target, requester=ev.requester))
+    return sorted(out, key=lambda e: e.step)
 
 
 def load_scenario(path) -> Scenario:

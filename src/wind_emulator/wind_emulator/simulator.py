@@ -1,8 +1,9 @@
 """Offline lockstep simulation: the grid half (grid_bus) and the device half (wind_emulator)
 called in one process, exactly as the live nodes call them over ROS 2 (docs/architecture.md section 3).
 
-The stepper holds the step index, both halves and counters; the loop applies events at step
-boundaries (stage 0 before a switch, stage 2 after it) and records. A run returns a
+The lockstep run (grid_bus.lockstep.LockstepRun: the step sequence, the events at step
+boundaries, the stop rules), the one the grid-bus node runs, against the device half called
+directly; this module records. A run returns a
 :class:`RunResult` with time-major arrays.
 """
 from collections.abc import Mapping
@@ -13,25 +14,15 @@ import time
 
 import numpy as np
 
-from grid_bus import event_text
+from grid_bus.events import text as event_text
+from grid_bus.events.queue import EventQueue
 from grid_bus.grid_half import GridHalf
 from grid_bus.jit import jit
-from grid_bus.event_kinds import DEVICE_EVENT_KINDS
-from grid_bus.lockstep import LockstepDriver
-from grid_bus.stability import StabilityMonitor
+from grid_bus.lockstep import LockstepRun
+from grid_bus.per_unit import NOMINAL_BASE_MVA
 from wind_emulator.coupling.device_half import DeviceHalf, StepInput
-from wind_emulator.events import expand_events
 from wind_emulator.model import wind_generator as wg
 from wind_emulator.model.drive_train import W2
-from grid_bus.network.power_flow import SolveError
-from grid_bus.per_unit import NOMINAL_BASE_MVA
-
-@jit
-def _all_finite(a):
-    for value in a.flat:
-        if not np.isfinite(value):
-            return False
-    return True
 
 
 @dataclass
@@ -55,7 +46,7 @@ class RunResult:
     s_to: np.ndarray
     closed: np.ndarray               # (n_rec, n_branch) bool
     faulted: np.ndarray              # (n_rec, n_bus) bool
-    events: list = field(default_factory=list)   # dicts: step, t_s, kind, target, description, requester
+    events: list = field(default_factory=list)   # grid_bus.events.Event that acted, by step (then the end of a run that did not finish)
     counters: dict = field(default_factory=dict)
     device_meta: dict = field(default_factory=dict)   # name -> (bus, model, n_turbines, rated_mva)
     base_mva: float = NOMINAL_BASE_MVA   # the case's system base S_sys of every system-base pu array [MVA]
@@ -182,20 +173,18 @@ def start_up(scenario, h=None) -> StartUp:
 
 
 def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
-    """Run a scenario offline with the lockstep of docs/architecture.md section 3."""
+    """Run a scenario offline with the lockstep of docs/architecture.md section 3 (grid_bus.lockstep.LockstepRun)."""
     t_start = time.perf_counter()
     h = scenario.h if h is None else h
     n_steps = int(round((duration_s or scenario.data.duration_s) / h))
     start = start_up(scenario, h)
     params, grid, dev = start.params, start.grid, start.devices
-    scale = scenario.h / h
-    events = {}
-    for k, evs in expand_events(scenario).items():
-        events.setdefault(int(round(k * scale)), []).extend(evs)
-    name_idx = {n: i for i, n in enumerate(params.names)}
-    n_rows = n_steps + 1 + sum(1 for evs in events.values() if any(e.kind not in DEVICE_EVENT_KINDS for e in evs))
+    queue = EventQueue(scenario.case, n_steps, h, scenario.timed_events(h))
+    queue.grid = grid
+    device_events = schedule_device_events(dev, queue.take_device_events(), h)
+    n_rows = n_steps + 1 + len({k for k, evs in queue.by_step.items() if evs and k <= n_steps})
     t0 = time.perf_counter()                             # wall_s counts from here: recording, stepping, result
-    log, rec = [], Recorder(n_rows, len(grid.bus_ids), params.n)
+    rec = Recorder(n_rows, len(grid.bus_ids), params.n)
 
     def exchange(ex):
         sol = ex.solution
@@ -203,65 +192,54 @@ def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
         return dev.exchange(StepInput(ex.step, ex.stage, ex.integrate, h, sol.v_dev, sol.vth, sol.zth, sol.dvth),
                             outputs=False)[1]
 
-    def on_solution(ex):
-        rec.add(ex.step, ex.stage, grid, ex.solution)
-
-    def on_event(k, ev, desc):
-        log.append(_event(k, h, ev, desc))
-
-    driver = LockstepDriver(grid, exchange, on_solution, on_event, source_i=dev.sources()[0])
+    run = LockstepRun(grid, queue, exchange, dev.sources()[0], lambda: 1.0 - rec.last_states()[W2],
+                      params.pull_out_slip, on_solution=lambda ex: rec.add(ex.step, ex.stage, grid, ex.solution))
     every = max(n_steps // 100, 1)
-    monitor = StabilityMonitor(params.names, params.pull_out_slip, h)
-    status, message = "finished", ""
-    for k in range(n_steps + 1):
-        evs = events.get(k, [])
-        for ev in evs:
-            if ev.kind == "set_wind":
-                dev.schedule_wind(name_idx[ev.target], ev.wind_mps, int(round(ev.ramp_steps * scale)), k)
-                log.append(_event(k, h, ev, event_text.set_wind(ev.target, ev.wind_mps, ev.ramp_steps * scenario.h)))
-            elif ev.kind == "brake_pulse":
-                dev.schedule_brake(name_idx[ev.target], ev.torque_pu, int(round(ev.duration_steps * scale)), k)
-                log.append(_event(k, h, ev, event_text.brake_pulse(ev.target, ev.torque_pu, ev.duration_steps * scenario.h)))
-        try:
-            ex = driver.step(k, [ev for ev in evs if ev.kind not in DEVICE_EVENT_KINDS] if evs else (), last=k == n_steps)
-        except SolveError as err:
-            status, message = "failed", f"failed at t = {k * h:.4f} s: {err}"
-        else:
-            verdict = monitor.check(grid, 1.0 - rec.last_states()[W2], ex.solution.v_dev, k * h)
-            if verdict is not None:
-                status, message = "unstable", verdict
-            elif not (_all_finite(dev.x) and _all_finite(grid.x_m)):
-                status, message = "failed", f"failed: a state is not finite after t = {k * h:.4f} s"
-        if status != "finished":
-            log.append(dict(step=k, t_s=k * h, kind=status, target="", description=message, requester="simulator"))
-            break
-        if progress and (k % every == 0 or k == n_steps):
+    while run.running:
+        k = run.k
+        run.step()
+        if progress and run.status in ("running", "finished") and (k % every == 0 or k == n_steps):
             _progress(k, n_steps, t0)
-    counters = dict(steps=n_steps, initialise_s=t0 - t_start, factorisations=grid.solver.factorisations,
-                    device_rhs_evaluations=dev.rhs_evaluations)
-    result = _result(scenario, params, grid, h, rec, log, counters, status, message)
+    counters = dict(steps=n_steps, exchanges=run.exchanges, initialise_s=t0 - t_start,
+                    factorisations=grid.solver.factorisations, device_rhs_evaluations=dev.rhs_evaluations)
+    acted = [e for e in device_events if e.step <= run.k] + run.events    # a run that ended early: not the later inputs
+    result = _result(scenario, params, grid, h, rec, sorted(acted, key=lambda e: e.step), counters, run.status,
+                     run.message)
     counters["wall_s"] = time.perf_counter() - t0
     return result
 
 
-def _event(k, h, ev, desc):
-    return dict(step=k, t_s=k * h, kind=ev.kind, target=ev.target, description=desc, requester=ev.requester)
+def schedule_device_events(dev: DeviceHalf, events, h: float) -> list:
+    """Schedule the device inputs (set_wind, brake_pulse Events at steps of h [s]) on the device
+    half; the events as they acted, described as the device nodes describe them
+    (grid_bus.events.text)."""
+    index = {n: i for i, n in enumerate(dev.params.names)}
+    acted = []
+    for ev in events:
+        j = index[ev.target]
+        if ev.kind == "set_wind":
+            dev.schedule_wind(j, ev.wind_mps, ev.ramp_steps, ev.step)
+            acted.append(ev.acted(event_text.set_wind(ev.target, ev.wind_mps, ev.ramp_steps * h)))
+        else:
+            dev.schedule_brake(j, ev.torque_pu, ev.duration_steps, ev.step)
+            acted.append(ev.acted(event_text.brake_pulse(ev.target, ev.torque_pu, ev.duration_steps * h)))
+    return acted
 
 
-def _result(scenario, params, grid, h, rec: Recorder, log, counters, status="finished", message=""):
+def _result(scenario, params, grid, h, rec: Recorder, events, counters, status, message):
     n = len(rec.index)
     v_bus = rec.v_bus[:n]
     closed = np.array([r[2][0] for r in rec.index])
     s_from, s_to = grid.branch_flows(v_bus, closed, out=(_prefaulted(closed.shape, complex),
                                                         _prefaulted(closed.shape, complex)))
     return RunResult(
-        status=status, message=message or f"{n} records", scenario_name=scenario.data.name, h=h,
+        status=status, message=message, scenario_name=scenario.data.name, h=h,
         device_names=list(params.names), bus_ids=list(grid.bus_ids), branch_ids=list(grid.branches.ids),
         branch_from=list(grid.branches.from_ids), branch_to=list(grid.branches.to_ids),
         step=np.array([r[0] for r in rec.index]), stage=np.array([r[1] for r in rec.index]),
         t_s=np.array([r[0] for r in rec.index]) * h,
         devices=DeviceOutputs(params, rec.x[:n], v_bus, grid.device_bus, rec.inputs),
         v_bus=v_bus, s_from=s_from, s_to=s_to, closed=closed,
-        faulted=np.array([r[2][1] for r in rec.index]), events=log, counters=counters, base_mva=grid.case.base_mva,
+        faulted=np.array([r[2][1] for r in rec.index]), events=events, counters=counters, base_mva=grid.case.base_mva,
         device_meta={n: (b, m, int(nt), float(mva)) for n, b, m, nt, mva in
                      zip(params.names, params.buses, params.models, params.n_turbines, params.rated_mva)})

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from wind_emulator.model import wind_generator as wg
-from wind_emulator.reference import MonolithicSystem, Topology
+from wind_emulator.reference import MonolithicSystem
 from wind_emulator.simulator import start_up
 from grid_bus.network import sync_machine as sm
 
@@ -42,8 +42,6 @@ def linearise(scenario):
     start = start_up(scenario)
     params, grid, dev = start.params, start.grid, start.devices
     system = MonolithicSystem(grid, params)
-    system.set_topology(Topology(np.array([b.closed for b in scenario.case.branches], dtype=bool), {},
-                                 np.ones(params.n, dtype=bool)))
     u = dev.inputs_at(0)
     x0 = np.concatenate([dev.x.ravel(), grid.x_m.ravel()])
     labels = [f"{name}.{state}" for state in wg.STATE_NAMES for name in params.names] + \

@@ -53,6 +53,7 @@ from pathlib import Path
 import numpy as np
 from mcap_ros2.decoder import DecoderFactory
 
+from grid_bus.events import Event
 from wind_emulator.bag.cdr import field_layout
 from wind_emulator.bag.errors import BagError
 from wind_emulator.bag.reader import BagReader
@@ -132,18 +133,6 @@ class TableRecords(Records):
 
 
 @dataclass(frozen=True)
-class Event:
-    """One /grid/events record."""
-
-    t_s: float
-    step: int
-    kind: str
-    target: str
-    description: str
-    requester: str
-
-
-@dataclass(frozen=True)
 class Recording:
     """A bag directory loaded into time-major arrays."""
 
@@ -152,7 +141,7 @@ class Recording:
     buses: TableRecords | None
     branches: TableRecords | None
     machines: TableRecords | None
-    events: tuple            # Event, by time
+    events: tuple            # grid_bus.events.Event, by time
     n_messages: int          # all messages of the bag
     topics: dict             # topic -> (type, message count)
     run_record: dict         # the bag's wind_emulator record ({} if absent)
@@ -392,8 +381,7 @@ def load_recording(bag_dir) -> Recording:
         elif kind == MACHINES and machines is None:
             machines = _table_records(topic, messages, "names", MACHINE_FIELDS)
         elif kind == GRID_EVENT:
-            events += [Event(_time_s(m), int(m.step), m.kind, m.target, m.description,
-                             m.requester) for m in messages]
+            events += [Event.of_message(m) for m in messages]
     unique = sorted(set(events), key=lambda e: (e.t_s, events.index(e)))
     return Recording(bag_dir=Path(bag_dir), devices=dict(sorted(devices.items())), buses=buses,
                      branches=branches, machines=machines, events=tuple(unique),

@@ -12,16 +12,16 @@ run reached. A bag whose recorder was killed has no such record; :func:`bag_scen
 rebuilds the same from the bag's own ``/grid/events`` and device states.
 
 Which recorded events are injected: the scenario's events expanded to steps (a fault with a
-duration also clears; events.expand_events) are matched, as a multiset of (step, kind,
+duration also clears; scenario.timed_events) are matched, as a multiset of (step, kind,
 target), against the recorded ones; what is left over was injected (whatever its requester
 says). Kinds and their scenario events:
 
-- apply_fault: bus, r_pu and x_pu from the description (grid_bus.event_text, which writes it),
+- apply_fault: bus, r_pu and x_pu from the description (grid_bus.events.text, which writes it),
   no duration: a fault asked for with a duration is recorded as an apply_fault and, later, a
   clear_fault of the same requester;
 - clear_fault, trip_branch, close_branch: the target;
 - set_wind, brake_pulse: wind and ramp, torque and duration from the description
-  (grid_bus.event_text); ramp and duration are rounded to whole steps, as the device does;
+  (grid_bus.events.text); ramp and duration are rounded to whole steps, as the device does;
 - device_lost: a ``trip_device`` of that device. The grid declares a device lost during the
   exchange it did not answer, at step k, and the network leaves it out from the next solve on:
   from step k + 1, which is a trip_device at k + 1 (the offline run then records k + 1 twice,
@@ -36,11 +36,11 @@ significant digits); values with more digits than that are reproduced to that pr
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
-from types import SimpleNamespace
 
 import yaml
-from grid_bus import event_text, yaml_text
-from grid_bus.event_kinds import GRID_EVENT_KINDS, SCENARIO_EVENT_KINDS
+from grid_bus import yaml_text
+from grid_bus.events import text as event_text
+from grid_bus.events import GRID_EVENT_KINDS, SCENARIO_EVENT_KINDS, Event
 
 from .errors import BagError
 from .metadata import RUN_RECORD
@@ -60,17 +60,6 @@ DEVICE_STATES_TYPE = "wind_emulator_interfaces/msg/DeviceStates"
 
 class ProvenanceError(BagError):
     """A bag's scenario cannot be rebuilt; the message says which record or event and why."""
-
-
-@dataclass(frozen=True)
-class RecordedEvent:
-    """One /grid/events message."""
-
-    step: int
-    kind: str
-    target: str
-    description: str
-    requester: str
 
 
 @dataclass(frozen=True)
@@ -166,17 +155,14 @@ def parse_scenario(scenario_yaml: str, where: str = "scenario") -> dict:
 def scenario_event_keys(scenario_yaml: str, where: str = "scenario") -> tuple[Counter, float]:
     """(multiset of (step, kind, target) of the scenario's events expanded to steps, h [s])."""
     from grid_bus.schema import ConfigError, from_dict
-    from wind_emulator.events import expand_events
-    from wind_emulator.scenario import ScenarioData
+    from wind_emulator.scenario import ScenarioData, timed_events
     doc = parse_scenario(scenario_yaml, where)
     try:
         data = from_dict(ScenarioData, doc["scenario"], source=where, prefix="scenario")
     except ConfigError as err:
         raise ProvenanceError(str(err)) from None
     h = data.step_s
-    view = SimpleNamespace(h=h, data=data, step_of=lambda t: int(round(t / h)))
-    keys = Counter((ev.step, ev.kind, ev.target)
-                   for evs in expand_events(view).values() for ev in evs)
+    keys = Counter((ev.step, ev.kind, ev.target) for ev in timed_events(data, h))
     return keys, h
 
 
@@ -185,7 +171,7 @@ def _steps_s(value_s: float, h: float) -> float:
     return round(value_s / h) * h
 
 
-def scenario_event(ev: RecordedEvent, h: float, trip_step: int | None = None) -> dict:
+def scenario_event(ev: Event, h: float, trip_step: int | None = None) -> dict:
     """The scenario event (config mapping) that reproduces one injected recorded event."""
     entry = {"kind": ev.kind, "target": ev.target, "at_s": ev.step * h}
     if ev.kind in event_text.FORMS:
@@ -212,7 +198,7 @@ def injected_events(scenario_keys: Counter, recorded, h: float,
     Parameters
     ----------
     scenario_keys : Counter  (step, kind, target) of the scenario's expanded events
-    recorded : iterable of RecordedEvent  /grid/events in the order received
+    recorded : iterable of grid_bus.events.Event  /grid/events in the order received
     h : float  step [s]
     last_state_step : dict  device -> step of its last recorded stage-0 state (for device_lost)
     """
@@ -304,7 +290,7 @@ def recorded_history(bag_dir):
         type_name = schema.name if schema else ""
         if type_name == GRID_EVENT_TYPE:
             m = decode(channel, schema, record.data)
-            events.append(RecordedEvent(int(m.step), m.kind, m.target, m.description, m.requester))
+            events.append(Event.of_message(m))
             continue
         if type_name not in (DEVICE_STATES_TYPE, DEVICE_STATE_TYPE):
             continue
@@ -482,6 +468,6 @@ def write_runnable_scenario(bag_dir, out_path) -> tuple[Path, BagScenario]:
     return out_path, found
 
 
-__all__ = ["END_RECORD", "BagScenario", "ProvenanceError", "RecordedEvent", "add_record",
+__all__ = ["END_RECORD", "BagScenario", "ProvenanceError", "add_record",
            "bag_scenario", "end_record", "injected_events", "scenario_event_keys",
            "scenario_with_events", "stamp_ns", "stamp_step_stage", "step_reader", "write_runnable_scenario"]

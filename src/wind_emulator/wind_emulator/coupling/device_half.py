@@ -88,7 +88,7 @@ class DeviceHalf:
     ramps: list = field(default_factory=list)
     brakes: list = field(default_factory=list)
     rhs_evaluations: int = 0
-    _held: wg.DeviceInputs | None = None  # the inputs while no ramp or pulse is pending (they cannot change)
+    _held: wg.DeviceInputs | None = None  # the inputs of the last step asked for (None: recompute)
 
     @classmethod
     def at_steady_state(cls, params, v, wind_mps):
@@ -105,10 +105,17 @@ class DeviceHalf:
         self.brakes.append(BrakePulse(device, at_step, at_step + int(duration_steps), float(torque_pu)))
         self._held = None
 
+    def changes_at(self, k: int) -> bool:
+        """Whether the inputs held over step k differ from those of step k - 1: a wind ramp in
+        progress (its first step to its last), or a brake pulse starting or ending at k."""
+        return any(r.start_step <= k <= r.start_step + r.ramp_steps for r in self.ramps) or \
+            any(b.start_step == k or b.end_step == k for b in self.brakes)
+
     def inputs_at(self, k: int) -> wg.DeviceInputs:
         """Inputs held over step k: wind (ramps evaluated at t_k), P_aero by the table rule
-        (docs/model.md 5), brake torque of the pulses in force."""
-        if self._held is not None:
+        (docs/model.md 5), brake torque of the pulses in force. The same object while they do
+        not change (the offline recorder keeps one per change)."""
+        if self._held is not None and not self.changes_at(k):
             return self._held
         for r in self.ramps:
             if r.start_step == k and np.isnan(r.start_mps):
@@ -122,11 +129,8 @@ class DeviceHalf:
             if b.start_step <= k < b.end_step:
                 brake[b.device] += b.torque_pu
         self.brakes = [b for b in self.brakes if b.end_step > k]
-        p_aero = self._p_aero_cache(self.wind_mps)
-        u = wg.DeviceInputs(p_aero, brake, self.wind_mps.copy())
-        if not self.ramps and not self.brakes:
-            self._held = u
-        return u
+        self._held = wg.DeviceInputs(self._p_aero_cache(self.wind_mps), brake, self.wind_mps.copy())
+        return self._held
 
     def _p_aero_cache(self, wind):
         key = wind.tobytes()

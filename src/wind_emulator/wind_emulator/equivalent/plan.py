@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from grid_bus.event_kinds import DEVICE_TARGET_KINDS
+from grid_bus.events import DEVICE_TARGET_KINDS
 from grid_bus.per_unit import SystemBase
 from wind_emulator.equivalent.errors import EquivalentError
 from wind_emulator.equivalent.feeders import Feeder, find_feeders

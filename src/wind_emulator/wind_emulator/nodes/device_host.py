@@ -29,7 +29,9 @@ import time
 import numpy as np
 from rclpy.node import Node
 
-from grid_bus import event_text, package_uri, qos, run_key
+from grid_bus import package_uri, qos, run_key
+from grid_bus.events import Event, first_step_at_or_after, steps_of
+from grid_bus.events import text as event_text
 from grid_bus.lockstep import DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, SOURCES_TOPIC, STEP_TOPIC
 from grid_bus.messages import FINAL_STATES, grid_event
 from grid_bus.parameters import descriptor, from_param
@@ -118,20 +120,20 @@ class DeviceNode(Node):
         return self.host.schedule(self, resp, req.at_time_s, req.requester, "set_wind",
                                   event_text.set_wind(self.device, req.wind_mps, req.ramp_s),
                                   lambda k: self.host.half.schedule_wind(self.index, req.wind_mps,
-                                                                         round(req.ramp_s / self.host.h), k))
+                                                                         steps_of(req.ramp_s, self.host.h), k))
 
     def _brake_pulse(self, req, resp):
         if not (math.isfinite(req.torque_pu) and 0.0 <= req.torque_pu <= 10.0):
             return _fail(resp, f"brake_pulse {self.device}: torque_pu = {req.torque_pu} is outside [0, 10] pu")
         if not (math.isfinite(req.duration_s) and req.duration_s > 0.0):
             return _fail(resp, f"brake_pulse {self.device}: duration_s = {req.duration_s} must be > 0 s")
-        if self.host.h is not None and round(req.duration_s / self.host.h) < 1:
+        if self.host.h is not None and steps_of(req.duration_s, self.host.h) < 1:
             return _fail(resp, f"brake_pulse {self.device}: duration_s = {req.duration_s:g} s is shorter than one step "
                                f"(h = {self.host.h:.6g} s); allowed >= {self.host.h:.6g} s")
         return self.host.schedule(self, resp, req.at_time_s, req.requester, "brake_pulse",
                                   event_text.brake_pulse(self.device, req.torque_pu, req.duration_s),
                                   lambda k: self.host.half.schedule_brake(self.index, req.torque_pu,
-                                                                          round(req.duration_s / self.host.h), k))
+                                                                          steps_of(req.duration_s, self.host.h), k))
 
 
 class DeviceHost:
@@ -142,6 +144,7 @@ class DeviceHost:
         self.node = host_node
         self.devices = devices
         self.params = wg.build_params([d.spec for d in devices])
+        self._one = {}                # device index -> its parameters alone (_device_params)
         n = self.params.n
         winds = np.array([d.wind_mps for d in devices])
         self.half = DeviceHalf.at_steady_state(self.params, np.ones(n, dtype=complex), winds)  # until committed
@@ -182,13 +185,20 @@ class DeviceHost:
         self.group_pub.publish(dm.device_group(self.name, self.params, socket.gethostname(), os.getpid()))
 
     # ------------------------------------------------------------ initialise services
-    def _steady_state(self, v):
-        """(x0, s_out [device base], max |dx/dt| per device) at terminal voltages v (complex (n,))."""
-        p_aero = wg.aerodynamic_power_pu(self.half.wind_mps, self.params)
-        x0, s_out = wg.initial_state(v, p_aero, self.params)
-        dx = wg.derivatives(x0, v, self.half.inputs_at(self.half.step), self.params)
+    def _steady_state(self, v, params, wind_mps, brake_pu):
+        """(x0, s_out [device base], max |dx/dt| per device) of the devices `params` at terminal
+        voltages v (complex (n,)), winds [m/s] and brake torques [pu]."""
+        p_aero = wg.aerodynamic_power_pu(wind_mps, params)
+        x0, s_out = wg.initial_state(v, p_aero, params)
+        dx = wg.derivatives(x0, v, wg.DeviceInputs(p_aero, brake_pu, wind_mps), params)
         dx = np.vstack([dx[[wg.W1, wg.W2, wg.E_D, wg.E_Q]], dx[0] - dx[2]])   # angles matter only as the twist
         return x0, s_out, np.max(np.abs(dx), axis=0)
+
+    def _device_params(self, j):
+        """Device j's parameters alone (its /<device>/initialise solves its own steady state only)."""
+        if j not in self._one:
+            self._one[j] = wg.build_params([self.devices[j].spec])
+        return self._one[j]
 
     @staticmethod
     def _voltage_error(v, names):
@@ -212,7 +222,8 @@ class DeviceHost:
         if err:
             return _fail(resp, err)
         try:
-            x0, s_out, dx = self._steady_state(v)
+            x0, s_out, dx = self._steady_state(v, self.params, self.half.wind_mps,
+                                               self.half.inputs_at(self.half.step).t_brake_pu)
         except ValueError as err:
             return _fail(resp, f"initialise_devices {self.name}: {err}")
         y = self.params.y_norton_sys
@@ -235,19 +246,21 @@ class DeviceHost:
         err = self._voltage_error(np.array([v]), [self.params.names[j]])
         if err:
             return _fail(resp, err)
+        one = slice(j, j + 1)
         try:
-            x0, s_out, dx = self._steady_state(np.full(self.params.n, v))
+            x0, s_out, dx = self._steady_state(np.array([v]), self._device_params(j), self.half.wind_mps[one],
+                                               self.half.inputs_at(self.half.step).t_brake_pu[one])
         except ValueError as err:
             return _fail(resp, f"initialise {self.params.names[j]}: {err}")
         y = self.params.y_norton_sys[j]
-        i = y * complex(x0[wg.E_D, j], x0[wg.E_Q, j])
+        i = y * complex(x0[wg.E_D, 0], x0[wg.E_Q, 0])
         if req.commit:
-            self.half.x[:, j] = x0[:, j]
+            self.half.x[:, j] = x0[:, 0]
         scale = self.params.system.device_to_system(self.params.device_mva[j])
         resp.success, resp.message = True, "committed" if req.commit else "steady state"
-        resp.p_pu, resp.q_pu = float(s_out[j].real * scale), float(s_out[j].imag * scale)
+        resp.p_pu, resp.q_pu = float(s_out[0].real * scale), float(s_out[0].imag * scale)
         resp.i_re_pu, resp.i_im_pu, resp.y_re_pu, resp.y_im_pu = float(i.real), float(i.imag), float(y.real), float(y.imag)
-        resp.max_derivative = float(dx[j])
+        resp.max_derivative = float(dx[0])
         return resp
 
     # ------------------------------------------------------------ device events
@@ -262,20 +275,17 @@ class DeviceHost:
         k_next = self.half.step
         if not math.isfinite(at_time_s):
             return _fail(resp, f"{kind} {node.device}: at_time_s = {at_time_s} is not a number")
-        if at_time_s < 0:
-            k = k_next
-        else:
-            k = math.ceil(at_time_s / self.h - 1e-9)
-            if k < k_next:
-                return _fail(resp, f"{kind} {node.device}: at_time_s = {at_time_s:g} s is in the past "
-                                   f"(next step boundary {k_next * self.h:.6g} s)")
+        k = k_next if at_time_s < 0 else first_step_at_or_after(at_time_s, self.h)
+        if k < k_next:
+            return _fail(resp, f"{kind} {node.device}: at_time_s = {at_time_s:g} s is in the past "
+                               f"(next step boundary {k_next * self.h:.6g} s)")
         if self.last_step is not None and k > self.last_step:
             return _fail(resp, f"{kind} {node.device}: at_time_s = {at_time_s:g} s is after the end of the run at "
                                f"{self.last_step * self.h:.6g} s")
         do(k)
-        t = k * self.h
-        self.event_pub.publish(grid_event(t, k, kind, node.device, description, requester or "unknown", self.key))
-        resp.success, resp.message, resp.applied_at_s = True, f"{description} at t = {t:.6g} s", t
+        ev = Event.at(k, self.h, kind, node.device, requester=requester or "unknown", description=description)
+        self.event_pub.publish(grid_event(ev, self.key))
+        resp.success, resp.message, resp.applied_at_s = True, f"{description} at t = {ev.t_s:.6g} s", ev.t_s
         return resp
 
     # ------------------------------------------------------------ the end of the run

@@ -43,6 +43,7 @@ from std_msgs.msg import String
 from grid_bus import package_uri, qos, run_key
 from grid_bus.parameters import descriptor
 from grid_bus.lockstep import RECORDER_PROGRESS_TOPIC, RECORDER_READY_TOPIC
+from grid_bus.events import Event
 from grid_bus.messages import FINAL_STATES
 from grid_bus.supervision import supervisor_gone
 from wind_emulator.bag import coverage, provenance
@@ -172,7 +173,7 @@ class RecorderNode(Node):
         self.last_write = time.monotonic()
         self.count_at_tick = self.count_flushed = 0
         # what the end record needs
-        self.events = []              # RecordedEvent, in the order received
+        self.events = []              # grid_bus.events.Event of /grid/events, in the order received
         self.last_state = {}          # device -> step of its last stage-0 DeviceState
         self.host_last_state = {}     # /<host>/states -> (its devices, step of its last stage-0 message)
         self.final = None             # (state, step, message) of a final /grid/status
@@ -293,8 +294,7 @@ class RecorderNode(Node):
                 tag = run_key.event_tag(self.key, m.step, m.kind, m.target, m.description, m.requester)
                 if not run_key.genuine(self.key, tag, m.run_tag):
                     return self.refuse(topic, f"{m.kind} {m.target!r} at step {m.step}")
-                self.events.append(provenance.RecordedEvent(int(m.step), m.kind, m.target,
-                                                            m.description, m.requester))
+                self.events.append(Event.of_message(m))
             return event
         if topic == "/grid/status":
             def status(raw, _step, _stage):

@@ -5,15 +5,14 @@ A request acts at a step boundary: `at_time_s` < 0 means the next one (step now 
 first boundary at or after it, which must lie in [now + 1, n_steps]. A fault is applied only to
 a bus that has none in force once the events queued up to that step have acted, and not before
 another fault event queued for that bus; a fault with a duration is also cleared
-max(1, round(duration / h)) steps later; a fault is cleared only where one is in force; a branch is
+max(1, steps_of(duration, h)) steps later; a fault is cleared only where one is in force; a branch is
 tripped only if closed and closed only if open, then. The first rule a request breaks is raised
 as `Refused`, whose text says which and why. No ROS: the node's service handlers only translate.
 """
 from collections import defaultdict
 import math
 
-from grid_bus.event_kinds import DEVICE_EVENT_KINDS
-from grid_bus.lockstep import TimedEvent
+from grid_bus.events import DEVICE_EVENT_KINDS, Event, first_step_at_or_after, steps_of
 
 
 class Refused(ValueError):
@@ -22,7 +21,7 @@ class Refused(ValueError):
 
 class EventQueue:
     """Events by step. case: the network case; n_steps, h: the run's last step and step [s]; events:
-    the scenario's TimedEvents. `grid` is the run's GridHalf once it has started (until then requests
+    the scenario's Events. `grid` is the run's GridHalf once it has started (until then requests
     are refused)."""
 
     def __init__(self, case, n_steps: int, h: float, events=()):
@@ -55,7 +54,7 @@ class EventQueue:
         k_next = now + 1
         if at_time_s < 0:
             return k_next
-        k = math.ceil(at_time_s / self.h - 1e-9)
+        k = first_step_at_or_after(at_time_s, self.h)
         if k < k_next:
             raise Refused(f"at_time_s = {at_time_s:g} s is in the past (next step boundary {k_next * self.h:.6g} s)")
         if k > self.n_steps:
@@ -84,7 +83,7 @@ class EventQueue:
                 closed = ev.kind == "close_branch"
         return closed
 
-    def _add(self, ev: TimedEvent) -> str:
+    def _add(self, ev: Event) -> str:
         self.by_step[ev.step].append(ev)
         return f"{ev.kind} {ev.target} at t = {ev.step * self.h:.6g} s"
 
@@ -106,10 +105,10 @@ class EventQueue:
         if later:
             raise Refused(f"bus {bus!r} has a fault event queued at t = {min(later) * self.h:.6g} s; clear or wait "
                           "for it first")
-        message = self._add(TimedEvent(k, "apply_fault", bus, r_pu, x_pu, requester=requester))
+        message = self._add(Event.at(k, self.h, "apply_fault", bus, r_pu=r_pu, x_pu=x_pu, requester=requester))
         if duration_s > 0:
-            kc = k + max(1, round(duration_s / self.h))
-            self.by_step[kc].append(TimedEvent(kc, "clear_fault", bus, requester=requester))
+            kc = k + max(1, steps_of(duration_s, self.h))
+            self.by_step[kc].append(Event.at(kc, self.h, "clear_fault", bus, requester=requester))
             message += f", cleared at t = {kc * self.h:.6g} s"
         return k, message
 
@@ -119,7 +118,7 @@ class EventQueue:
             raise Refused(f"bus {bus!r} is not a bus of network {self.case.name!r}")
         if bus not in self.faulted_after(k):
             raise Refused(f"bus {bus!r} has no fault applied at t = {k * self.h:.6g} s")
-        return k, self._add(TimedEvent(k, "clear_fault", bus, requester=requester))
+        return k, self._add(Event.at(k, self.h, "clear_fault", bus, requester=requester))
 
     def switch(self, kind, branch, at_time_s, now, requester) -> tuple[int, str]:
         """trip_branch or close_branch."""
@@ -129,4 +128,4 @@ class EventQueue:
         if self.closed_after(k, branch) == (kind == "close_branch"):
             raise Refused(f"branch {branch!r} is already {'closed' if kind == 'close_branch' else 'open'} at "
                           f"t = {k * self.h:.6g} s")
-        return k, self._add(TimedEvent(k, kind, branch, requester=requester))
+        return k, self._add(Event.at(k, self.h, kind, branch, requester=requester))

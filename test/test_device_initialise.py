@@ -1,0 +1,66 @@
+"""A device's own /<device>/initialise solves that device's steady state only (not all n of its
+host, which made a park's per-device calls O(n^2)), and answers what the host's array call
+/<host>/_initialise_devices answers for it; a commit changes that device's states only.
+
+The host is built in this process on a ROS context of its own; its service handlers are called
+directly (no transport: what is checked is the answer).
+"""
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rclpy
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from wind_emulator.model import wind_generator as wg
+from wind_emulator.nodes.device_host import DeviceHost, DeviceNode
+from wind_emulator_interfaces.srv import Initialise, InitialiseDevices
+
+ROOT = Path(__file__).resolve().parents[1]
+WINDS_MPS = (9.0, 12.0, 14.0)
+V_OFFERED = np.array([1.0 + 0.0j, 0.97 + 0.06j, 1.02 - 0.03j])
+
+
+@pytest.fixture
+def host(monkeypatch):
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(1 + os.getpid() % 101))
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    data = dict(bus="1", turbine_file=str(ROOT / "config/turbines/windpact_break50.yaml"),
+                generator_file=str(ROOT / "config/generators/ig_1p68.yaml"))
+    nodes = [DeviceNode(f"wt{j + 1:02d}", context=context, start_parameter_services=False, enable_rosout=False,
+                        parameter_overrides=[Parameter(k, value=v) for k, v in {**data, "wind_mps": w}.items()])
+             for j, w in enumerate(WINDS_MPS)]
+    park = Node("park", context=context, start_parameter_services=False)
+    try:
+        yield DeviceHost(park, nodes)
+    finally:
+        for n in (*nodes, park):
+            n.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def test_one_device_is_initialised_alone_with_the_answer_of_the_array_call(host):
+    everyone = host.initialise_all(InitialiseDevices.Request(v_re_pu=V_OFFERED.real, v_im_pu=V_OFFERED.imag),
+                                   InitialiseDevices.Response())
+    assert everyone.success, everyone.message
+    x_before = host.half.x.copy()
+    j = 1
+    one = host.initialise_one(j, Initialise.Request(v_re_pu=V_OFFERED[j].real, v_im_pu=V_OFFERED[j].imag, commit=True),
+                              Initialise.Response())
+    assert one.success, one.message
+    assert host._device_params(j).n == 1                      # its own parameters, not the host's three
+    for field in ("p_pu", "q_pu", "i_re_pu", "i_im_pu", "y_re_pu", "y_im_pu"):
+        assert getattr(one, field) == pytest.approx(getattr(everyone, field)[j], rel=1e-12, abs=1e-15), field
+    assert one.max_derivative < 1e-9
+    # the commit set device j to the steady state at its offered voltage and left the others alone
+    x_j, _ = wg.initial_state(V_OFFERED[j:j + 1], wg.aerodynamic_power_pu(np.array([WINDS_MPS[j]]),
+                                                                          host._device_params(j)),
+                              host._device_params(j))
+    np.testing.assert_allclose(host.half.x[:, j], x_j[:, 0], rtol=1e-13, atol=1e-15)
+    others = [k for k in range(len(WINDS_MPS)) if k != j]
+    assert np.array_equal(host.half.x[:, others], x_before[:, others])
+    # more wind, more power: the three devices' answers are not one device's repeated
+    assert everyone.p_pu[0] < everyone.p_pu[1] < everyone.p_pu[2]
