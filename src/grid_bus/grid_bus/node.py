@@ -18,10 +18,7 @@ import time
 
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.signals import SignalHandlerOptions
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
@@ -37,7 +34,8 @@ from grid_bus.lockstep import (DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, RUN_RANGE
 from grid_bus.network.case import load_case
 from grid_bus.parameters import descriptor
 from grid_bus.network.power_flow import SolveError
-from grid_bus.schema import ConfigError, from_dict
+from grid_bus.node_main import run_node_main
+from grid_bus.schema import from_dict
 from grid_bus.supervision import (PROGRESS_PREFIX, recorder_ended, silent_process_cause, supervisor_gone,
                                   watch_for_recorder_end)
 from wind_emulator_interfaces.msg import (BusVoltages, BranchFlows, DeviceGroup, DeviceSources, GridEvent,
@@ -586,14 +584,9 @@ class GridBusNode(Node):
 
 
 def main(args=None):
-    # Ctrl-C raises KeyboardInterrupt here instead of shutting rclpy down (its default handler), so
-    # that the grid can still tell the run's other processes, on any host, that the run is over
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node, code = None, 0
-    try:
-        node = GridBusNode()
-        executor = EventsExecutor()
-        executor.add_node(node)
+    """The grid_bus executable (grid_bus.node_main: exit statuses): run, then the final status
+    and summary, whether the run finished, failed or was stopped by Ctrl-C."""
+    def run(node, executor):
         try:
             message = node.run(executor)
         except RunFailed as err:
@@ -608,17 +601,12 @@ def main(args=None):
         while time.monotonic() < t_end:
             executor.spin_once(timeout_sec=0.05)
         # 4: recording failed; 3: finished without some devices; 130: Ctrl-C (as `wind-emulator run`'s statuses)
-        code = 4 if node.recording_failed else {"finished": 3 if node.lost else 0, "stopped": 130}.get(node.state, 1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ValueError, ConfigError) as err:
-        print(f"grid_bus: error: {err}", file=sys.stderr)
-        code = 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+        return 4 if node.recording_failed else {"finished": 3 if node.lost else 0, "stopped": 130}.get(node.state, 1)
+
+    # Ctrl-C raises KeyboardInterrupt in run instead of shutting rclpy down (its default handler),
+    # so that the grid can still tell the run's other processes, on any host, that the run is over
+    return run_node_main("grid_bus", lambda add: add(GridBusNode()), run, args=args,
+                         signal_handler_options=SignalHandlerOptions.NO)
 
 
 if __name__ == "__main__":

@@ -1,11 +1,9 @@
-"""Common `main` of the device executables: init, build nodes, spin one EventsExecutor, end cleanly."""
+"""The run of the device executables (park, turbine) between grid_bus.node_main's start and end."""
 import gc
 import sys
 import time
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
-from rclpy.experimental import EventsExecutor
 from rclpy.task import Future
 
 from grid_bus.supervision import supervisor_gone
@@ -31,31 +29,10 @@ def spin_until_ended(executor, host):
     return 0
 
 
-def run_nodes(build, args=None) -> int:
-    """rclpy.init, (nodes, host) = build(), spin them in one EventsExecutor until shutdown, Ctrl-C
-    or the end of the run (spin_until_ended).
-
-    A ValueError or ConfigError from build (bad parameters) is logged as one line and gives exit
-    status 2; KeyboardInterrupt and ExternalShutdownException are a normal end.
-    """
-    rclpy.init(args=args)
-    nodes, code = [], 0
-    try:
-        nodes, host = build()
-        # the nodes and their data live to the end: keep them out of every later garbage
-        # collection (a full one over a 1,000-device park's objects takes about 0.1 s)
-        gc.freeze()
-        executor = EventsExecutor()
-        for n in nodes:
-            executor.add_node(n)
-        code = spin_until_ended(executor, host)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    finally:
-        for n in nodes:
-            n.destroy_node()
-        rclpy.try_shutdown()
-    return code
+def run_device_host(host, executor) -> int:
+    """The run of a device process (park, turbine; grid_bus.node_main's `run` hook): keep the
+    nodes out of later garbage collections, then spin_until_ended; returns the exit status."""
+    # the nodes and their data live to the end: a full collection over a 1,000-device park's
+    # objects takes about 0.1 s
+    gc.freeze()
+    return spin_until_ended(executor, host)

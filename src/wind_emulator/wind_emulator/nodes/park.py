@@ -11,10 +11,11 @@ import sys
 
 from rclpy.node import Node
 
-from wind_emulator.nodes._spin import run_nodes
 from grid_bus.lockstep import name_list
+from grid_bus.node_main import run_node_main
 from grid_bus.parameters import descriptor
 from wind_emulator.live import LARGE_PARK
+from wind_emulator.nodes._spin import run_device_host
 from wind_emulator.nodes.device_host import DeviceHost, DeviceNode
 
 
@@ -36,14 +37,15 @@ class ParkNode(Node):
 
 
 def main(args=None):
-    def build():
-        park = ParkNode()
+    """The park executable (grid_bus.node_main: exit statuses)."""
+    def build(add):
+        park = add(ParkNode())
         options = {} if park.device_parameter_services else dict(start_parameter_services=False)
-        devices = [DeviceNode(name, enable_rosout=False, **options) for name in park.devices]   # the park node logs
+        devices = [add(DeviceNode(name, enable_rosout=False, **options)) for name in park.devices]  # the park node logs
         host = DeviceHost(park, devices)
         park.get_logger().info(f"{park.get_name()}: {len(devices)} devices ready: {name_list(park.devices)}")
-        return [park, *devices], host
-    return run_nodes(build, args)
+        return host
+    return run_node_main("park", build, run_device_host, args=args)
 
 
 if __name__ == "__main__":

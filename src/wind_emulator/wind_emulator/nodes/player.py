@@ -22,25 +22,22 @@ node ends by itself after the last message (exit status 0), on SIGINT/SIGTERM (0
 parameters (2, naming the parameter) or when the wait for subscribers times out (1).
 """
 import importlib
-import signal
 import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import rclpy
 import yaml
 from builtin_interfaces.msg import Time
 from rclpy.duration import Duration, Infinite
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import (
     DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy,
 )
-from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
 from grid_bus import qos
+from grid_bus.node_main import Stop, run_node_main
 from grid_bus.parameters import descriptor
 from wind_emulator.bag.errors import BagError
 from wind_emulator.bag.metadata import INFINITE_NS
@@ -178,8 +175,9 @@ class PlaybackResult:
 class PlayerNode(Node):
     """Publishers of a bag's topics; `play()` republishes the messages. No physics."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, stop: Stop | None = None, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
+        self.stop = Stop() if stop is None else stop
         self.declare_parameter("bag_dir", "", descriptor("bag directory to replay"))
         self.declare_parameter("rate", 1.0, descriptor(
             "bag seconds per wall second (0 = as fast as possible) [-]", fp_range=(0.0, 1e6)))
@@ -211,7 +209,11 @@ class PlayerNode(Node):
             track.publisher = self.create_publisher(_message_class(track.type_name), track.topic,
                                                     track.qos)
         self.clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, qos.CLOCK) if self.clock else None
-        self.stop_requested = False
+
+    @property
+    def stop_requested(self) -> bool:
+        """Whether the playback should end (its Stop was requested)."""
+        return bool(self.stop)
 
     def wait_for_subscribers(self) -> None:
         """Hold until every publisher has `wait_for_subscribers` subscriptions (bounded)."""
@@ -293,50 +295,26 @@ class PlayerNode(Node):
             interrupted=self.stop_requested)
 
 
-def install_stop_handlers(node_ref: dict) -> dict:
-    """SIGINT/SIGTERM set the node's stop flag (the playback loop ends at the next message or
-    within 50 ms of a wait); returns the previous handlers."""
-    def on_signal(_signum, _frame):
-        node_ref["stop"] = True
-        if node_ref.get("node") is not None:
-            node_ref["node"].stop_requested = True
-    return {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-
-
 def run_player(args=None, parameter_overrides=None, ack_timeout_s: float = 5.0,
                out=sys.stdout) -> int:
     """rclpy.init, PlayerNode, play, shut down; the exit status (see the module docstring).
+    SIGINT/SIGTERM stop the playback at the next message or within 50 ms of a wait.
 
     ack_timeout_s: after the last message, wait at most this long for reliable subscribers to
     acknowledge everything (a publisher destroyed earlier may take messages with it) [s].
     """
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    ref = {}
-    previous = install_stop_handlers(ref)
-    node, code = None, 0
-    try:
-        node = ref["node"] = PlayerNode(parameter_overrides=parameter_overrides or [])
-        if ref.get("stop"):
-            node.stop_requested = True
+    stop = Stop()
+
+    def play(node, _executor):                   # publishing only: nothing to spin
         result = node.play()
         if not result.interrupted:
             node.wait_for_acknowledgements(ack_timeout_s)
         print(f"{NODE_NAME}: {result.summary()}", file=out, flush=True)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as err:
-        print(f"{NODE_NAME}: error: {str(err).removeprefix(NODE_NAME + ': ')}", file=sys.stderr)
-        code = 2
-    except PlayerError as err:
-        print(f"{NODE_NAME}: error: {err}", file=sys.stderr)
-        code = 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-        for s, handler in previous.items():
-            signal.signal(s, handler)
-    return code
+        return 0
+
+    return run_node_main(
+        NODE_NAME, lambda add: add(PlayerNode(stop, parameter_overrides=parameter_overrides or [])), play,
+        args=args, errors={PlayerError: 1}, stop=stop)
 
 
 def main(args=None):

@@ -25,18 +25,14 @@ the summary, the index and the final metadata.yaml.
 import importlib
 import pathlib
 import re
-import signal
 import sys
 import time
 
 import rclpy
 import yaml
-from rclpy.executors import ExternalShutdownException
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
-from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from std_msgs.msg import String
 
@@ -45,6 +41,7 @@ from grid_bus.parameters import descriptor
 from grid_bus.lockstep import RECORDER_PROGRESS_TOPIC, RECORDER_READY_TOPIC
 from grid_bus.events import Event
 from grid_bus.messages import FINAL_STATES
+from grid_bus.node_main import BAD_PARAMETERS, Stop, run_node_main
 from grid_bus.supervision import supervisor_gone
 from wind_emulator.bag import coverage, provenance
 from wind_emulator.bag.errors import BagError
@@ -426,47 +423,33 @@ class RecorderNode(Node):
 
 def main(args=None):
     """Record until SIGINT/SIGTERM (or the end of the run); exit status 2 on bad parameters,
-    FAILED_EXIT when writing failed (a full disk)."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop = {}
+    FAILED_EXIT when writing failed (a full disk); grid_bus.node_main has them all."""
+    stop = Stop()
 
-    def on_signal(signum, _frame):
-        stop.setdefault("signal", signal.Signals(signum).name)  # a second signal changes nothing
-
-    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    node, code = None, 0
-    try:
-        node = RecorderNode()
-        executor = EventsExecutor()
-        executor.add_node(node)
+    def record(node, executor):
         never = Future()              # spin until timeout: a quarter less per message than spin_once (measured)
-        while rclpy.ok() and "signal" not in stop and not node.run_over:
+        while rclpy.ok() and not stop and not node.run_over:
             executor.spin_until_future_complete(never, timeout_sec=0.1)
             if supervisor_gone():
-                stop["signal"] = "the end of the wind-emulator run that started it"
+                stop.request("the end of the wind-emulator run that started it")
         node.drain(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ValueError, BagError) as err:
-        print(f"{NODE_NAME}: error: {str(err).removeprefix(NODE_NAME + ': ')}", file=sys.stderr)
-        code = 2
-    finally:
-        if node is not None:
-            try:
-                node.finish()
-            finally:
-                why = stop.get("signal") or ("end of the run" if node.run_over else "shutdown")
-                print(f"{NODE_NAME}: wrote {node.bag.message_count} messages on {len(node.subs)} topics to "
-                      f"{node.bag.bag_dir} (stopped by {why}); {node.steps_line()}", flush=True)
-                if node.failure is not None:
-                    print(f"{NODE_NAME}: error: recording failed: {node.failure}; {node.dropped} messages "
-                          f"received after it were not written", file=sys.stderr, flush=True)
-                    code = code or FAILED_EXIT
-                node.destroy_node()
-        rclpy.try_shutdown()
-        for s, handler in previous.items():
-            signal.signal(s, handler)
-    return code
+        return 0
+
+    def finish(node, code):
+        try:
+            node.finish()
+        finally:
+            why = stop.reason or ("end of the run" if node.run_over else "shutdown")
+            print(f"{NODE_NAME}: wrote {node.bag.message_count} messages on {len(node.subs)} topics to "
+                  f"{node.bag.bag_dir} (stopped by {why}); {node.steps_line()}", flush=True)
+            if node.failure is not None:
+                print(f"{NODE_NAME}: error: recording failed: {node.failure}; {node.dropped} messages "
+                      f"received after it were not written", file=sys.stderr, flush=True)
+                code = code or FAILED_EXIT
+        return code
+
+    return run_node_main(NODE_NAME, lambda add: add(RecorderNode()), record, args=args,
+                         errors={BagError: BAD_PARAMETERS}, finish=finish, stop=stop)
 
 
 if __name__ == "__main__":

@@ -6,20 +6,22 @@ The node's name is the device's name (topics and services under /<name>/); its p
 """
 import sys
 
-from wind_emulator.nodes._spin import run_nodes
+from grid_bus.node_main import run_node_main
+from wind_emulator.nodes._spin import run_device_host
 from wind_emulator.nodes.device_host import DeviceHost, DeviceNode
 
 DEFAULT_NAME = "turbine"
 
 
 def main(args=None):
-    def build():
-        node = DeviceNode(DEFAULT_NAME)            # named by -r __node:=NAME
+    """The turbine executable (grid_bus.node_main: exit statuses)."""
+    def build(add):
+        node = add(DeviceNode(DEFAULT_NAME))       # named by -r __node:=NAME
         host = DeviceHost(node, [node])
         node.get_logger().info(f"device {node.device} at bus {node.spec.bus} ({node.spec.model}, "
                                f"{node.spec.n_turbines} turbine(s)) ready")
-        return [node], host
-    return run_nodes(build, args)
+        return host
+    return run_node_main(DEFAULT_NAME, build, run_device_host, args=args)
 
 
 if __name__ == "__main__":
