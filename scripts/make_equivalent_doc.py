@@ -9,7 +9,6 @@ offline. The main comparisons go through bags and the `compare` command's code; 
 studies use the same metric functions on the in-memory results.
 Usage: .venv/bin/python scripts/make_equivalent_doc.py   (about 5 minutes)
 """
-import math
 import pathlib
 import sys
 import tempfile
@@ -18,7 +17,7 @@ import numpy as np
 
 from wind_emulator.analysis import comparison as cmp
 from wind_emulator.analysis.signals import load_recording
-from wind_emulator.commands.compare import compare_recordings, label_of, plot_overlay, series
+from wind_emulator.commands.compare import compare_recordings, label_of, plot_overlay
 from wind_emulator.equivalent import (DEFAULT_COLLECTOR, DEFAULT_GENERATOR, group_summary, plan_equivalent,
                                       write_equivalent)
 from wind_emulator.model.park import COLLECTOR_METHODS, DEFAULT_TOLERANCE
@@ -233,8 +232,8 @@ def main() -> int:
             "",
             "```"] + group_summary(g4) + ["```", ""]
     out += ["## Detailed vs equivalent (paper Figs. 9-10)", "",
-            f"![P(17->16) and abs(V17), detailed vs equivalent](figures/example4_equivalent.png)", "",
-            f"![first swings](figures/example4_equivalent_zoom.png)", ""]
+            "![P(17->16) and abs(V17), detailed vs equivalent](figures/example4_equivalent.png)", "",
+            "![first swings](figures/example4_equivalent_zoom.png)", ""]
     out += md_table(("signal", "NRMSE", "max abs error", "range (detailed)", "first-swing peak detailed (t)",
                      "equivalent (t)", "error of the deviation", "error of the value"),
                     [(label_of(r.name, r.unit, rec_d), pct(r.nrmse, 3), f"{r.max_error:.4g}", f"{r.range_a:.4g}",

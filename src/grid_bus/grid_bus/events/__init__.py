@@ -23,14 +23,13 @@ DEVICE_EVENT_KINDS = ("set_wind", "brake_pulse")
 SCENARIO_EVENT_KINDS = GRID_EVENT_KINDS[:4] + DEVICE_EVENT_KINDS + GRID_EVENT_KINDS[4:]
 #: scenario events whose target is a device: its inputs, and tripping it out of the network
 DEVICE_TARGET_KINDS = DEVICE_EVENT_KINDS + ("trip_device",)
-#: what a run records beside the events it applies: a device declared lost (live), and the end of
-#: a run that did not finish (its status; the description is the run's message)
-RECORD_ONLY_KINDS = ("device_lost", "unstable", "failed")
 
 
 @dataclass(frozen=True)
 class Event:
-    """One event at step boundary `step` (time t_s = step h [s]).
+    """One event at step boundary `step` (time t_s = step h [s]): a kind above, or one a run only
+    records: "device_lost" (the live grid declared a device lost) and "unstable" or "failed" (the
+    end of a run that did not finish, its message as description).
 
     The values that belong to its kind: apply_fault r_pu + j x_pu (system base; 0 = bolted);
     set_wind wind_mps [m/s] over ramp_steps; brake_pulse torque_pu [pu of rated torque] over

@@ -1,6 +1,5 @@
 """`wind-emulator eig SCENARIO.yaml`: small-signal modes at the scenario's initial point."""
 import pathlib
-import sys
 
 from wind_emulator.commands import load_scenario_or_report
 
