@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from grid_bus.jit import jit
+from grid_bus.kernel_rows import pack
 from grid_bus.per_unit import NOMINAL
 from grid_bus.schema import ConfigError, param
 
@@ -31,16 +32,21 @@ N_STATES = 12
 STATE_NAMES = ("delta_rad", "omega_pu", "eq_tr_pu", "psi_kd_pu", "ed_tr_pu", "psi_kq_pu",
                "v_tr_pu", "v_as_pu", "efd_pu", "tg1_pu", "tg2_pu", "tg3_pu")
 
-#: rows of MachineArrays.packed, the parameters as one float array (len(PACKED), m) for the kernels
-PACKED = ("p6", "p7", "p8", "p9", "p10", "p11", "p12", "p13", "p14", "p15", "ra", "scale", "y_re", "y_im",
-          "inv_td0p", "inv_td0pp", "inv_tq0p", "inv_tq0pp", "inv_2h", "d", "m_exc", "m_gov", "m_tr", "m_tb",
-          "inv_tr", "inv_tb", "inv_ta", "ka", "lead", "efd_max", "efd_min", "r_inv", "tmax", "wf", "g1", "g3",
-          "inv_ts", "inv_tcg", "inv_t5", "w_b")
+#: the parameters the compiled kernels take, in the order of their rows of MachineArrays.packed
+#: (float (len(MACHINE_PARAMETERS), m), grid_bus.kernel_rows): mac_pot(6..15), r_a, mac_pot(1) =
+#: S_sys / S_machine, the Norton admittance on the system base, the rotor's inverse time constants
+#: and 1/2H, D; 0/1 masks of the exciter, governor, transducer and lead-lag each machine has; the
+#: exciter's and governor's gains, limits and inverse time constants; w_b [rad/s]
+MACHINE_PARAMETERS = ("p6", "p7", "p8", "p9", "p10", "p11", "p12", "p13", "p14", "p15", "ra", "scale", "y_re",
+                      "y_im", "inv_td0p", "inv_td0pp", "inv_tq0p", "inv_tq0pp", "inv_2h", "d", "m_exc", "m_gov",
+                      "m_tr", "m_tb", "inv_tr", "inv_tb", "inv_ta", "ka", "lead", "efd_max", "efd_min", "r_inv",
+                      "tmax", "wf", "g1", "g3", "inv_ts", "inv_tcg", "inv_t5", "w_b")
 (P6, P7, P8, P9, P10, P11, P12, P13, P14, P15, RA, SCALE, Y_RE, Y_IM, INV_TD0P, INV_TD0PP, INV_TQ0P, INV_TQ0PP,
  INV_2H, D, M_EXC, M_GOV, M_TR, M_TB, INV_TR, INV_TB, INV_TA, KA, LEAD, EFD_MAX, EFD_MIN, R_INV, TMAX, WF, G1,
- G3, INV_TS, INV_TCG, INV_T5, W_B) = range(len(PACKED))
-#: rows of MachineReferences.packed
-V_REF, P_REF, EFD0 = range(3)
+ G3, INV_TS, INV_TCG, INV_T5, W_B) = range(len(MACHINE_PARAMETERS))
+#: the set points of MachineReferences.packed, in row order
+REFERENCES = ("v_ref", "p_ref", "efd0")
+V_REF, P_REF, EFD0 = range(len(REFERENCES))
 
 
 @dataclass(frozen=True)
@@ -158,20 +164,18 @@ class MachineArrays:
         self.wf = np.array([g(v, lambda v: v.speed_set_pu, 1.0) for v in gv])
         self.g1 = self.t3 / self.tcg        # tg_pot(1)
         self.g3 = self.t4 / self.t5         # tg_pot(3)
-        # for the hot path: inverse time constants and 0/1 masks of the parts each machine has
-        self.inv_td0p, self.inv_td0pp = 1.0 / self.td0p, 1.0 / self.td0pp
-        self.inv_tq0p, self.inv_tq0pp = 1.0 / self.tq0p, 1.0 / self.tq0pp
-        self.inv_2h = 1.0 / (2.0 * self.h)
-        self.m_exc = self.has_exc.astype(float)
-        self.m_gov = self.has_gov.astype(float)
-        self.m_tr = (self.has_exc & (self.tr > 0)).astype(float)
-        self.m_tb = (self.has_exc & (self.tb > 0)).astype(float)
-        self.inv_tr = 1.0 / np.where(self.tr > 0, self.tr, 1.0)
-        self.inv_tb = 1.0 / np.where(self.tb > 0, self.tb, 1.0)
-        self.inv_ta = 1.0 / self.ta
-        self.inv_ts, self.inv_tcg, self.inv_t5 = 1.0 / self.ts, 1.0 / self.tcg, 1.0 / self.t5
-        self.y_re, self.y_im = self.y_sys.real, self.y_sys.imag
-        self.packed = np.array([getattr(self, name) for name in PACKED], dtype=float).reshape(len(PACKED), self.n)
+        # the kernels' parameters by name, with inverse time constants and 0/1 masks of the parts each machine has
+        self.packed = pack(MACHINE_PARAMETERS, dict(
+            p6=self.p6, p7=self.p7, p8=self.p8, p9=self.p9, p10=self.p10, p11=self.p11, p12=self.p12, p13=self.p13,
+            p14=self.p14, p15=self.p15, ra=self.ra, scale=self.scale, y_re=self.y_sys.real, y_im=self.y_sys.imag,
+            inv_td0p=1.0 / self.td0p, inv_td0pp=1.0 / self.td0pp, inv_tq0p=1.0 / self.tq0p,
+            inv_tq0pp=1.0 / self.tq0pp, inv_2h=1.0 / (2.0 * self.h), d=self.d,
+            m_exc=self.has_exc, m_gov=self.has_gov, m_tr=self.has_exc & (self.tr > 0),
+            m_tb=self.has_exc & (self.tb > 0),
+            inv_tr=1.0 / np.where(self.tr > 0, self.tr, 1.0), inv_tb=1.0 / np.where(self.tb > 0, self.tb, 1.0),
+            inv_ta=1.0 / self.ta, ka=self.ka, lead=self.lead, efd_max=self.efd_max, efd_min=self.efd_min,
+            r_inv=self.r_inv, tmax=self.tmax, wf=self.wf, g1=self.g1, g3=self.g3, inv_ts=1.0 / self.ts,
+            inv_tcg=1.0 / self.tcg, inv_t5=1.0 / self.t5, w_b=self.w_b), self.n)
 
 
 @dataclass
@@ -184,16 +188,16 @@ class MachineReferences:
 
     @property
     def packed(self):
-        """Rows V_REF, P_REF, EFD0 as one float array (3, m), for the kernels."""
-        return np.array([self.v_ref, self.p_ref, self.efd0], dtype=float).reshape(3, -1)
+        """Rows REFERENCES as one float array (3, m), for the kernels."""
+        return pack(REFERENCES, dict(v_ref=self.v_ref, p_ref=self.p_ref, efd0=self.efd0), len(self.v_ref))
 
 
 @jit
-def flux_behind_subtransient(x, j, pk):
-    """psi" of machine j in the network frame: e^{j delta} (psi"_d + j psi"_q), with
+def flux_behind_subtransient(x, j, pk, rot):
+    """psi" of machine j in the network frame, rot (psi"_d + j psi"_q) at rot = e^{j delta}, with
     psi"_d = p9 E'q + p10 psi_kd, psi"_q = p14 E'd + p15 psi_kq (mac_sub flag 1) [pu]."""
-    return np.exp(1j * x[DELTA, j]) * complex(pk[P9, j] * x[EQP, j] + pk[P10, j] * x[PSIKD, j],
-                                              pk[P14, j] * x[EDP, j] + pk[P15, j] * x[PSIKQ, j])
+    return rot * complex(pk[P9, j] * x[EQP, j] + pk[P10, j] * x[PSIKD, j],
+                         pk[P14, j] * x[EDP, j] + pk[P15, j] * x[PSIKQ, j])
 
 
 @jit
@@ -202,7 +206,7 @@ def norton_currents(x, pk):
     [pu] (complex (m,))."""
     out = np.empty(x.shape[1], dtype=np.complex128)
     for j in range(x.shape[1]):
-        out[j] = flux_behind_subtransient(x, j, pk) * complex(pk[Y_RE, j], pk[Y_IM, j])
+        out[j] = flux_behind_subtransient(x, j, pk, np.exp(1j * x[DELTA, j])) * complex(pk[Y_RE, j], pk[Y_IM, j])
     return out
 
 
@@ -226,35 +230,47 @@ def field_voltage(x, j, pk, refs):
 
 
 @jit
-def machine_rates(x, j, v, pk, refs, dx):
-    """dx/dt of machine j into dx (12,), its states in column j of x, at terminal voltage v
-    (complex, network frame); returns s_e = P_e + jQ_e [pu, system base].
+def stator_current(psi, v, pk, j):
+    """I = (psi" - V) / ((r_a + j x"d) mac_pot1), the current machine j delivers at flux psi" and
+    terminal voltage v, network frame (red_ybus's Norton admittance) [pu, system base]."""
+    return (psi - v) * complex(pk[Y_RE, j], pk[Y_IM, j])
 
-    Rotor: mac_sub flag 2 (no saturation); exciter: smpexc flag 2 (non-windup E_fd);
-    governor: tg flag 2. Time constants as precomputed inverses; an absent exciter or governor
-    is masked by its 0/1 factor (rows M_EXC, M_GOV, M_TR, M_TB of MachineArrays.packed).
-    """
-    e = np.exp(1j * x[DELTA, j])
-    cur = (flux_behind_subtransient(x, j, pk) - v) * complex(pk[Y_RE, j], pk[Y_IM, j])   # generator current, system base
-    c = cur * (1j * np.conj(e)) * pk[SCALE, j]                  # Park frame (PST rot), machine base
+
+@jit
+def park_current(cur, rot, scale):
+    """i_d + j i_q = I j conj(e^(j delta)) mac_pot1, the stator current I in the rotor frame at
+    rotation rot = e^(j delta) (PST rot) [pu, machine base]."""
+    return cur * (1j * np.conj(rot)) * scale
+
+
+@jit
+def air_gap_torque(s_e, c, pk, j):
+    """T_e = P_e mac_pot1 + r_a |i|^2 of machine j, output s_e [system base] plus armature loss at
+    Park-frame current c (mac_sub flag 2) [pu, machine base]."""
+    return s_e.real * pk[SCALE, j] + pk[RA, j] * (c.real * c.real + c.imag * c.imag)
+
+
+@jit
+def rotor_rates(x, j, c, te, efd, pm, pk, dx):
+    """dx rows DELTA ... PSIKQ of machine j (mac_sub flag 2, no saturation): the four flux
+    equations at Park-frame current c and field voltage efd [pu/s], and the swing
+    d(delta)/dt = w_b (omega - 1) [rad/s], 2H d(omega)/dt = P_m - T_e - D (omega - 1) [pu/s]."""
     curdg, curqg = c.real, c.imag
-    m_exc, m_gov = pk[M_EXC, j], pk[M_GOV, j]
-    efd = field_voltage(x, j, pk, refs)
     eqp, psikd, edp, psikq = x[EQP, j], x[PSIKD, j], x[EDP, j], x[PSIKQ, j]
     dx[EQP] = (efd - eqp - pk[P6, j] * (eqp - psikd) - pk[P7, j] * curdg) * pk[INV_TD0P, j]
     dx[PSIKD] = (eqp - psikd - pk[P8, j] * curdg) * pk[INV_TD0PP, j]
     dx[EDP] = (-edp - pk[P11, j] * (edp - psikq) - pk[P12, j] * curqg) * pk[INV_TQ0P, j]
     dx[PSIKQ] = (edp - psikq - pk[P13, j] * curqg) * pk[INV_TQ0PP, j]
-    s_e = v * np.conj(cur)                                      # electrical output, system base
-    te = s_e.real * pk[SCALE, j] + pk[RA, j] * (curdg * curdg + curqg * curqg)   # air-gap torque, machine base
-    tg1, tg2, tg3 = x[TG1, j], x[TG2, j], x[TG3, j]
-    g1, g3 = pk[G1, j], pk[G3, j]
-    pm = mechanical_power(x, j, pk, refs)
     dw = x[OMEGA, j] - 1.0
     dx[DELTA] = pk[W_B, j] * dw
     dx[OMEGA] = (pm - te - pk[D, j] * dw) * pk[INV_2H, j]
-    # exciter (smpexc): transducer, lead-lag, E_fd with non-windup limits
-    vt = abs(v)
+
+
+@jit
+def exciter_rates(x, j, vt, pk, refs, dx):
+    """dx rows V_TR, V_AS, EFD of machine j at terminal voltage magnitude vt (smpexc flag 2):
+    transducer T_R, lead-lag T_C/T_B, gain K_A over T_A with non-windup E_fd limits [pu/s]; rows
+    of the parts a machine lacks stay 0 (masks M_TR, M_TB, M_EXC)."""
     m_tr, m_tb = pk[M_TR, j], pk[M_TB, j]
     v_tr = x[V_TR, j] * m_tr + vt * (1.0 - m_tr)
     dx[V_TR] = (vt - x[V_TR, j]) * pk[INV_TR, j] * m_tr
@@ -263,12 +279,35 @@ def machine_rates(x, j, v, pk, refs, dx):
     v_a = err + m_tb * (1.0 - pk[LEAD, j]) * (x[V_AS, j] - err)
     defd = (pk[KA, j] * v_a - x[EFD, j]) * pk[INV_TA, j]
     held = (x[EFD, j] >= pk[EFD_MAX, j] and defd > 0) or (x[EFD, j] <= pk[EFD_MIN, j] and defd < 0)
-    dx[EFD] = 0.0 if held else defd * m_exc
-    # governor (tg)
+    dx[EFD] = 0.0 if held else defd * pk[M_EXC, j]
+
+
+@jit
+def governor_rates(x, j, pk, refs, dx):
+    """dx rows TG1, TG2, TG3 of machine j (tg flag 2): servo T_s on the droop demand
+    P_ref + (w_f - omega)/R limited to [0, T_max], governor T_c with transient gain T_3, reheat
+    T_4/T_5 [pu/s, machine base]; 0 without a governor (mask M_GOV)."""
+    tg1, tg2, tg3 = x[TG1, j], x[TG2, j], x[TG3, j]
+    g1, g3, m_gov = pk[G1, j], pk[G3, j], pk[M_GOV, j]
     demand = min(max(refs[P_REF, j] + (pk[WF, j] - x[OMEGA, j]) * pk[R_INV, j], 0.0), pk[TMAX, j])
     dx[TG1] = (demand - tg1) * pk[INV_TS, j] * m_gov
     dx[TG2] = ((1.0 - g1) * tg1 - tg2) * pk[INV_TCG, j] * m_gov
     dx[TG3] = ((tg2 + g1 * tg1) * (1.0 - g3) - tg3) * pk[INV_T5, j] * m_gov
+
+
+@jit
+def machine_rates(x, j, v, pk, refs, dx):
+    """dx/dt of machine j into dx (12,), its states in column j of x, at terminal voltage v
+    (complex, network frame): rotor_rates, exciter_rates, governor_rates; returns
+    s_e = P_e + jQ_e [pu, system base]."""
+    rot = np.exp(1j * x[DELTA, j])                  # e^(j delta): rotor frame to network frame
+    cur = stator_current(flux_behind_subtransient(x, j, pk, rot), v, pk, j)
+    c = park_current(cur, rot, pk[SCALE, j])
+    s_e = v * np.conj(cur)
+    rotor_rates(x, j, c, air_gap_torque(s_e, c, pk, j), field_voltage(x, j, pk, refs),
+                mechanical_power(x, j, pk, refs), pk, dx)
+    exciter_rates(x, j, abs(v), pk, refs, dx)
+    governor_rates(x, j, pk, refs, dx)
     return s_e
 
 
@@ -281,8 +320,9 @@ def rates_and_power(x, v, pk, refs, dx, s_e):
         dx[:, j] = dj
 
 
-#: rows of `output_columns`, the Machines message fields (docs/architecture.md section 4)
+#: rows of `output_columns`, the Machines message fields (docs/architecture.md section 4), written as the OUT_ rows
 OUTPUT_FIELDS = ("angle_rad", "speed_pu", "p_mw", "q_mvar", "efd_pu", "pm_pu")
+OUT_ANGLE_RAD, OUT_SPEED_PU, OUT_P_MW, OUT_Q_MVAR, OUT_EFD_PU, OUT_PM_PU = range(len(OUTPUT_FIELDS))
 
 
 @jit
@@ -292,9 +332,9 @@ def output_columns(x, v, pk, refs, system_mva, out):
     dj = np.empty(N_STATES)
     for j in range(x.shape[1]):
         s_e = machine_rates(x, j, v[j], pk, refs, dj)
-        out[0, j], out[1, j] = x[DELTA, j], x[OMEGA, j]
-        out[2, j], out[3, j] = s_e.real * system_mva, s_e.imag * system_mva
-        out[4, j], out[5, j] = field_voltage(x, j, pk, refs), mechanical_power(x, j, pk, refs)
+        out[OUT_ANGLE_RAD, j], out[OUT_SPEED_PU, j] = x[DELTA, j], x[OMEGA, j]
+        out[OUT_P_MW, j], out[OUT_Q_MVAR, j] = s_e.real * system_mva, s_e.imag * system_mva
+        out[OUT_EFD_PU, j], out[OUT_PM_PU, j] = field_voltage(x, j, pk, refs), mechanical_power(x, j, pk, refs)
 
 
 def derivatives(x, v, p: MachineArrays, refs: MachineReferences):

@@ -14,6 +14,7 @@ from functools import cached_property
 import numpy as np
 
 from grid_bus.jit import jit
+from grid_bus.kernel_rows import pack
 from wind_emulator.model import aero, drive_train as dt, induction_generator as ig
 from wind_emulator.model.drive_train import THETA1, THETA2, W1, W2, DriveTrainPu
 from wind_emulator.model.induction_generator import (electrical_torque, open_circuit_time_constant, steady_state,
@@ -27,17 +28,23 @@ N_STATES = 6
 STATE_NAMES = ("theta1_rad", "w1_pu", "theta2_rad", "w2_pu", "e_d_pu", "e_q_pu")
 MODELS = ("two_inertia", "one_inertia")
 
-#: rows of WindGeneratorParams.packed (the parameters as one float array (N_PACKED, n), which is
-#: what the compiled kernels take): drive train, circuit, Norton admittance on the system base,
-#: electrical base speed w_b [rad/s]
-H1, H2, K, D, ONE_INERTIA, X_SYN, X_TR, T0_TR, YTR_RE, YTR_IM, Y_RE, Y_IM, W_B = range(13)
-N_PACKED = 13
+#: the parameters the compiled kernels take, in the order of their rows of WindGeneratorParams.packed
+#: (float (N_PACKED, n), grid_bus.kernel_rows): drive train (H1, H2 [s], K, D [pu], one-inertia
+#: flag), circuit (X, X' [pu], T0' [s]), y' on the device base and Norton admittance Y_N on the
+#: system base [pu], electrical base speed w_b [rad/s]
+DEVICE_PARAMETERS = ("h1", "h2", "k", "d", "one_inertia", "x_syn", "x_tr", "t0_tr", "ytr_re", "ytr_im",
+                     "y_re", "y_im", "w_b")
+H1, H2, K, D, ONE_INERTIA, X_SYN, X_TR, T0_TR, YTR_RE, YTR_IM, Y_RE, Y_IM, W_B = range(len(DEVICE_PARAMETERS))
+N_PACKED = len(DEVICE_PARAMETERS)
 
 #: rows of the output array (DeviceState fields, docs/architecture.md section 4, then the terminal voltage and
-#: current): what `outputs` returns, one column per device
+#: current): what `outputs` returns, one column per device; output_columns writes them through the OUT_ rows
 OUTPUT_FIELDS = ("p_mw", "q_mvar", "p_pu", "q_pu", "v_pu", "generator_speed_pu", "blade_tip_speed_pu",
                  "slip", "electrical_torque_pu", "aero_torque_pu", "shaft_twist_rad", "e_d_pu", "e_q_pu",
                  "wind_mps", "p_aero_mw", "v_re_pu", "v_im_pu", "i_re_pu", "i_im_pu")
+(OUT_P_MW, OUT_Q_MVAR, OUT_P_PU, OUT_Q_PU, OUT_V_PU, OUT_GENERATOR_SPEED_PU, OUT_BLADE_TIP_SPEED_PU, OUT_SLIP,
+ OUT_ELECTRICAL_TORQUE_PU, OUT_AERO_TORQUE_PU, OUT_SHAFT_TWIST_RAD, OUT_E_D_PU, OUT_E_Q_PU, OUT_WIND_MPS,
+ OUT_P_AERO_MW, OUT_V_RE_PU, OUT_V_IM_PU, OUT_I_RE_PU, OUT_I_IM_PU) = range(len(OUTPUT_FIELDS))
 OUT = {name: row for row, name in enumerate(OUTPUT_FIELDS)}
 
 
@@ -109,15 +116,12 @@ class WindGeneratorParams:
 
     @cached_property
     def packed(self):
-        """The parameters the kernels use, rows H1 ... Y_IM of this module (float (N_PACKED, n))."""
-        pk = np.empty((N_PACKED, self.n))
-        pk[H1], pk[H2], pk[K], pk[D] = self.drive.h1_s, self.drive.h2_s, self.drive.k_pu, self.drive.d_pu
-        pk[ONE_INERTIA] = self.drive.one_inertia
-        pk[X_SYN], pk[X_TR], pk[T0_TR] = self.x, self.x_tr, self.t0_tr
-        pk[YTR_RE], pk[YTR_IM] = self.y_transient.real, self.y_transient.imag
-        pk[Y_RE], pk[Y_IM] = self.y_norton_sys.real, self.y_norton_sys.imag
-        pk[W_B] = self.w_b
-        return pk
+        """The parameters the kernels use, rows DEVICE_PARAMETERS (float (N_PACKED, n))."""
+        d = self.drive
+        return pack(DEVICE_PARAMETERS, dict(
+            h1=d.h1_s, h2=d.h2_s, k=d.k_pu, d=d.d_pu, one_inertia=d.one_inertia, x_syn=self.x, x_tr=self.x_tr,
+            t0_tr=self.t0_tr, ytr_re=self.y_transient.real, ytr_im=self.y_transient.imag,
+            y_re=self.y_norton_sys.real, y_im=self.y_norton_sys.imag, w_b=self.w_b), self.n)
 
 
 def build_params(specs) -> WindGeneratorParams:
@@ -254,13 +258,17 @@ def output_columns(x, v, p_aero, wind, pk, mva, out):
         e = complex(x[E_D, j], x[E_Q, j])
         i = _stator_current(e, v[j], complex(pk[YTR_RE, j], pk[YTR_IM, j]))
         s_out = -v[j] * np.conj(i)          # power delivered to the grid [pu, device base]
-        out[0, j], out[1, j] = s_out.real * mva[j], s_out.imag * mva[j]
-        out[2, j], out[3, j], out[4, j] = s_out.real, s_out.imag, abs(v[j])
-        out[5, j], out[6, j], out[7, j] = x[W2, j], x[W1, j], 1.0 - x[W2, j]
-        out[8, j], out[9, j] = _electrical_torque(e, i), _wind_torque(p_aero[j], x[W1, j])
-        out[10, j], out[11, j], out[12, j] = x[THETA1, j] - x[THETA2, j], e.real, e.imag
-        out[13, j], out[14, j] = wind[j], p_aero[j] * mva[j]
-        out[15, j], out[16, j], out[17, j], out[18, j] = v[j].real, v[j].imag, i.real, i.imag
+        out[OUT_P_MW, j], out[OUT_Q_MVAR, j] = s_out.real * mva[j], s_out.imag * mva[j]
+        out[OUT_P_PU, j], out[OUT_Q_PU, j], out[OUT_V_PU, j] = s_out.real, s_out.imag, abs(v[j])
+        out[OUT_GENERATOR_SPEED_PU, j], out[OUT_BLADE_TIP_SPEED_PU, j] = x[W2, j], x[W1, j]
+        out[OUT_SLIP, j] = 1.0 - x[W2, j]
+        out[OUT_ELECTRICAL_TORQUE_PU, j] = _electrical_torque(e, i)
+        out[OUT_AERO_TORQUE_PU, j] = _wind_torque(p_aero[j], x[W1, j])
+        out[OUT_SHAFT_TWIST_RAD, j] = x[THETA1, j] - x[THETA2, j]
+        out[OUT_E_D_PU, j], out[OUT_E_Q_PU, j] = e.real, e.imag
+        out[OUT_WIND_MPS, j], out[OUT_P_AERO_MW, j] = wind[j], p_aero[j] * mva[j]
+        out[OUT_V_RE_PU, j], out[OUT_V_IM_PU, j] = v[j].real, v[j].imag
+        out[OUT_I_RE_PU, j], out[OUT_I_IM_PU, j] = i.real, i.imag
 
 
 def output_array(x, v, u: DeviceInputs, p: WindGeneratorParams):
