@@ -108,6 +108,8 @@ class DeviceHalf:
     def changes_at(self, k: int) -> bool:
         """Whether the inputs held over step k differ from those of step k - 1: a wind ramp in
         progress (its first step to its last), or a brake pulse starting or ending at k."""
+        if not (self.ramps or self.brakes):
+            return False
         return any(r.start_step <= k <= r.start_step + r.ramp_steps for r in self.ramps) or \
             any(b.start_step == k or b.end_step == k for b in self.brakes)
 
