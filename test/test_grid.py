@@ -89,13 +89,31 @@ def test_duplicate_branch_id(tmp_path):
         load_case(path)
 
 
-def test_negative_reactance(tmp_path):
-    # Branch.x_pu: range [0, 1000] pu, "series reactance, system base" (case.py)
-    path = write_case(tmp_path, "negative_x", [INF, PQ2],
-                      ['{id: L1-2, from_bus: "1", to_bus: "2", r_pu: 0.01, x_pu: -0.1}'])
-    with raises_at(path, "network.branches[0].x_pu = -0.1 is outside [0, 1000] pu "
-                         "(series reactance, system base)"):
+def test_reactance_out_of_range(tmp_path):
+    # Branch.x_pu: range [-1000, 1000] pu, "series reactance, system base; negative: a series capacitor" (case.py)
+    path = write_case(tmp_path, "huge_x", [INF, PQ2],
+                      ['{id: L1-2, from_bus: "1", to_bus: "2", r_pu: 0.01, x_pu: -1500.0}'])
+    with raises_at(path, "network.branches[0].x_pu = -1500 is outside [-1000, 1000] pu "
+                         "(series reactance, system base; negative: a series capacitor)"):
         load_case(path)
+
+
+def test_a_series_capacitor_compensates_the_line_it_is_in_series_with(tmp_path):
+    """A lossless line X_L = 0.5 pu in series with a capacitor X_C = -0.2 pu from an infinite bus
+    (1 pu, 0 deg) to a PV bus (1 pu, P = 0.5 pu): the pair is X = 0.3 pu end to end, so the PV
+    bus leads by asin(P X / (V1 V2)) = asin(0.15) = 8.6269 deg (by hand), where the line alone gives
+    asin(0.25); the current through the capacitor raises the middle bus above the line's drop."""
+    buses = [INF, '{id: "m", name: between line and capacitor, base_kv: 230.0, type: pq}',
+             '{id: "2", name: PV end, base_kv: 230.0, type: pv, v_pu: 1.0, p_gen_pu: 0.5}']
+    path = write_case(tmp_path, "series_capacitor", buses,
+                      ['{id: L, from_bus: "1", to_bus: "m", r_pu: 0.0, x_pu: 0.5}',
+                       '{id: C, from_bus: "m", to_bus: "2", r_pu: 0.0, x_pu: -0.2}'])
+    grid = GridHalf(load_case(path), [], [], np.zeros(0, dtype=complex), 1.0 / 240.0)
+    v = grid.initialise(lambda v_dev: np.zeros(0, dtype=complex))
+    assert np.degrees(np.angle(v[2])) == pytest.approx(np.degrees(np.arcsin(0.15)), abs=1e-9)
+    i = (v[2] - v[0]) / (-0.2j + 0.5j)                          # the one series current, bus 2 -> bus 1
+    assert v[1] == pytest.approx(v[0] + 0.5j * i, abs=1e-12)    # V_m = V_1 + j X_L I
+    assert (v[2] * np.conj(i)).real == pytest.approx(0.5, abs=1e-9)
 
 
 def test_zero_impedance_branch(tmp_path):

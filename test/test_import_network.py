@@ -325,10 +325,10 @@ def test_a_three_winding_transformer_names_its_line(tmp_path):
 
 
 def test_a_value_out_of_range_names_the_record_and_the_field(tmp_path):
-    path = raw_with(tmp_path, {"0 / end of branch data": "1, 3, '2', 0.01, -0.05, 0.0, 0, 0, 0, 0, 0, 0, 0, 1\n"})
-    line = path.read_text().splitlines().index("1, 3, '2', 0.01, -0.05, 0.0, 0, 0, 0, 0, 0, 0, 0, 1") + 1
-    with pytest.raises(ConfigError, match=rf"bad.raw line {line} \(branch 1-3 '2'\): branch.x_pu = -0.05 is outside "
-                                          r"\[0, 1000\] pu \(series reactance, system base\)"):
+    path = raw_with(tmp_path, {"0 / end of branch data": "1, 3, '2', -0.01, 0.05, 0.0, 0, 0, 0, 0, 0, 0, 0, 1\n"})
+    line = path.read_text().splitlines().index("1, 3, '2', -0.01, 0.05, 0.0, 0, 0, 0, 0, 0, 0, 0, 1") + 1
+    with pytest.raises(ConfigError, match=rf"bad.raw line {line} \(branch 1-3 '2'\): branch.r_pu = -0.01 is outside "
+                                          r"\[0, 100\] pu \(series resistance, system base\)"):
         import_network(path)
 
 

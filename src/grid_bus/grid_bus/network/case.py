@@ -44,7 +44,7 @@ class Branch:
     from_bus: str = param("", "from-bus id")
     to_bus: str = param("", "to-bus id")
     r_pu: float = param("pu", "series resistance, system base", (0.0, 100.0))
-    x_pu: float = param("pu", "series reactance, system base", (0.0, 1000.0))
+    x_pu: float = param("pu", "series reactance, system base; negative: a series capacitor", (-1000.0, 1000.0))
     b_pu: float = param("pu", "total line charging susceptance, system base", (0.0, 100.0), default=0.0)
     ratio: float = param("-", "off-nominal turns ratio at the from end", (0.5, 1.5), default=1.0)
     shift_deg: float = param("deg", "phase shift of the ratio at the from end (> 0: from bus leads)",
