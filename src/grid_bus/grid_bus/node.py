@@ -18,6 +18,7 @@ import time
 
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.duration import Duration
 from rclpy.signals import SignalHandlerOptions
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -36,8 +37,8 @@ from grid_bus.parameters import descriptor
 from grid_bus.network.power_flow import SolveError
 from grid_bus.node_main import run_node_main
 from grid_bus.schema import from_dict
-from grid_bus.supervision import (PROGRESS_PREFIX, recorder_ended, silent_process_cause, supervisor_gone,
-                                  watch_for_recorder_end)
+from grid_bus.supervision import (PROGRESS_PREFIX, ignore_recorder_end, recorder_ended, silent_process_cause,
+                                  supervisor_gone, watch_for_recorder_end)
 from wind_emulator_interfaces.msg import (BusVoltages, BranchFlows, DeviceGroup, DeviceSources, GridEvent,
                                           GridStatus, Machines, RecorderProgress, StepCommand)
 from wind_emulator_interfaces.srv import ApplyFault, BrakePulse, ClearFault, InitialiseDevices, SetWind, SwitchBranch
@@ -55,6 +56,9 @@ RESEND_LATE_S = 0.1
 LISTEN_GAP_S = 0.1
 #: a progress line on stdout this often while stepping [s wall] (supervision.PROGRESS_PREFIX)
 PROGRESS_EVERY_S = 5.0
+#: the end of a run: spin this long to let the last messages out [s], then until every reliable
+#: subscriber has acknowledged the final status (sent again this often), at most FINAL_ACK_S [s]
+FINAL_SPIN_S, FINAL_ACK_S = 0.5, 2.0
 #: default bound of a hold for a recorder that writes nothing [s] (record_timeout_s)
 RECORD_TIMEOUT_S = 10.0
 
@@ -281,6 +285,22 @@ class GridBusNode(Node):
 
     def publish_event(self, ev: Event):
         self.event_pub.publish(gm.grid_event(ev, self.key))
+
+    def let_final_messages_out(self, executor, message):
+        """Spin FINAL_SPIN_S while the last status and events go out, and on while a subscriber has
+        not acknowledged the final status (sent again every FINAL_SPIN_S, at most FINAL_ACK_S in
+        all): the device processes end on it, and a sample the transport dropped would otherwise
+        be repaired only at the writer's next heartbeat, seconds later, when this process is gone."""
+        ignore_recorder_end()             # the recorder ends on this status as well: the run is over
+        start, sent = time.monotonic(), 1
+        now = Duration(seconds=0)
+        while (waited := time.monotonic() - start) < FINAL_ACK_S:
+            executor.spin_once(timeout_sec=0.05)
+            if waited >= FINAL_SPIN_S * sent:
+                if self.status_pub.wait_for_all_acked(now):
+                    return
+                sent += 1
+                self.status(message)
 
     def status(self, message=""):
         lat = self.latencies
@@ -597,9 +617,7 @@ def main(args=None):
         text = node.summary(message)
         (node.get_logger().info if node.state == "finished" else node.get_logger().error)(text)
         print(f"grid_bus: {text}", flush=True)
-        t_end = time.monotonic() + 0.5                  # let the last status and events go out
-        while time.monotonic() < t_end:
-            executor.spin_once(timeout_sec=0.05)
+        node.let_final_messages_out(executor, message)
         # 4: recording failed; 3: finished without some devices; 130: Ctrl-C (as `wind-emulator run`'s statuses)
         return 4 if node.recording_failed else {"finished": 3 if node.lost else 0, "stopped": 130}.get(node.state, 1)
 

@@ -50,6 +50,12 @@ def watch_for_recorder_end() -> None:
     signal.signal(RECORDER_ENDED_SIGNAL, lambda *_: _recorder_ended.append(True))
 
 
+def ignore_recorder_end() -> None:
+    """Ignore RECORDER_ENDED_SIGNAL from here on (the run is over: the recorder ends with it; an
+    ignored signal stays ignored while the interpreter shuts down, a handled one would kill it)."""
+    signal.signal(RECORDER_ENDED_SIGNAL, signal.SIG_IGN)
+
+
 def recorder_ended() -> bool:
     """True once `run` has signalled that the run's recorder process ended."""
     return bool(_recorder_ended)
