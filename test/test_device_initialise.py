@@ -64,3 +64,17 @@ def test_one_device_is_initialised_alone_with_the_answer_of_the_array_call(host)
     assert np.array_equal(host.half.x[:, others], x_before[:, others])
     # more wind, more power: the three devices' answers are not one device's repeated
     assert everyone.p_pu[0] < everyone.p_pu[1] < everyone.p_pu[2]
+
+
+def test_a_commit_repeated_once_the_run_steps_changes_nothing(host):
+    """The grid makes an unanswered start-up call again (grid_bus.node call_all); a copy of the
+    commit that arrives after the first exchange is refused and leaves the states alone."""
+    req = InitialiseDevices.Request(v_re_pu=V_OFFERED.real, v_im_pu=V_OFFERED.imag, commit=True, step_offset=0,
+                                    last_step=100)
+    assert host.initialise_all(req, InitialiseDevices.Response()).success
+    host._last = (0, 0, b"")                                  # the host has answered the exchange of step 0
+    host.half.x[1] += 0.01                                    # and its devices have moved on
+    moved = host.half.x.copy()
+    again = host.initialise_all(req, InitialiseDevices.Response())
+    assert not again.success and "already committed" in again.message
+    assert np.array_equal(host.half.x, moved)

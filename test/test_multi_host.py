@@ -174,6 +174,25 @@ def test_killed_device_host_is_declared_lost_and_the_run_finishes(hosts, tmp_pat
     assert net.wait(2) == 3 and "the grid ended the run (finished)" in net.output(2), net.output(2)
 
 
+def test_over_a_lossy_link_every_host_ends_on_the_grids_final_status(hosts, tmp_path):
+    """10 % of the packets between the hosts dropped (both ways): the lockstep recovers its samples
+    by re-sending (0.1 s), and the device host still ends on the grid's final status, which the
+    grid sends again until it is acknowledged, instead of running out its grid timeout (twice the
+    start-up bound) when that one sample was lost."""
+    scenario = derived_scenario(EXAMPLE1, tmp_path / "example1.yaml", duration_s=1.0)
+    net = hosts(2, 1)
+    net.bed.impair(0.0, 0.10, log=open(tmp_path / "link.log", "w"))
+    net.start(1, scenario, "--role", "grid")
+    net.start(2, scenario, "--role", "devices")
+    assert net.wait(1) == 0, net.output(1)
+    t_grid_end = time.monotonic()
+    assert net.wait(2, 60) == 0, net.output(2)
+    assert time.monotonic() - t_grid_end < 10.0
+    assert "the grid ended the run (finished): finished 240 steps" in net.output(2), net.output(2)
+    net.bed.unimpair()
+    assert "dropped" in (tmp_path / "link.log").read_text()
+
+
 def test_a_device_host_never_started_is_named_and_every_host_ends(hosts, tmp_path):
     scenario = derived_scenario(PARK7, tmp_path / "park7.yaml", duration_s=2.0, events=[])
     net = hosts(3, 2)

@@ -56,6 +56,8 @@ RESEND_LATE_S = 0.1
 LISTEN_GAP_S = 0.1
 #: a progress line on stdout this often while stepping [s wall] (supervision.PROGRESS_PREFIX)
 PROGRESS_EVERY_S = 5.0
+#: a start-up call (initialise_devices, idempotent) not answered this long is made again [s]
+INIT_RESEND_S = 2.0
 #: the end of a run: spin this long to let the last messages out [s], then until every reliable
 #: subscriber has acknowledged the final status (sent again this often), at most FINAL_ACK_S [s]
 FINAL_SPIN_S, FINAL_ACK_S = 0.5, 2.0
@@ -273,11 +275,31 @@ class GridBusNode(Node):
                 raise RunFailed(f"timed out after {timeout_s:g} s waiting for {what()}")
             executor.spin_once(timeout_sec=min(left, 0.05))
 
-    def call_all(self, executor, clients, requests, what):
-        futures = {n: clients[n].call_async(r) for n, r in requests.items()}
-        self.spin_until(executor, lambda: all(f.done() for f in futures.values()), self.startup_s,
-                        lambda: f"{what} from " + ", ".join(n for n, f in futures.items() if not f.done()))
-        out = {n: f.result() for n, f in futures.items()}
+    def call_all(self, executor, clients, requests, what, resend_s=None):
+        """Call each client with its request and wait (start-up bound) for every answer. With
+        resend_s, a call not answered that long is made again, for idempotent requests only: a
+        response is lost for good when the server answers before it has discovered the client's
+        response reader, which a lossy link makes likely (measured: 1 start-up in 6 over a link
+        dropping 10 % of the packets)."""
+        calls = {n: [clients[n].call_async(r)] for n, r in requests.items()}
+        answered = lambda n: next((f for f in calls[n] if f.done()), None)
+        sent = [time.monotonic()]
+
+        def all_answered():
+            waiting = [n for n in calls if answered(n) is None]
+            if waiting and resend_s is not None and time.monotonic() - sent[0] >= resend_s:
+                for n in waiting:
+                    calls[n].append(clients[n].call_async(requests[n]))
+                sent[0] = time.monotonic()
+            return not waiting
+
+        self.spin_until(executor, all_answered, self.startup_s,
+                        lambda: f"{what} from " + ", ".join(n for n in calls if answered(n) is None))
+        out = {n: answered(n).result() for n in calls}
+        for n, futures in calls.items():            # the calls made again and not answered
+            for f in futures:
+                if not f.done():
+                    clients[n].remove_pending_request(f)
         bad = {n: r.message for n, r in out.items() if not r.success}
         if bad:
             raise RunFailed(f"{what} failed: " + "; ".join(f"{n}: {m}" for n, m in bad.items()))
@@ -350,7 +372,7 @@ class GridBusNode(Node):
                                                       v_im_pu=gm.f64(v_dev[h.offset:h.stop].imag),
                                                       commit=commit, step_offset=h.offset, last_step=self.n_steps)
                     for h in self.hosts}
-        res = self.call_all(executor, self.init_clients, requests, what)
+        res = self.call_all(executor, self.init_clients, requests, what, resend_s=INIT_RESEND_S)
         column = lambda f: np.concatenate([np.asarray(getattr(res[h.name], f), dtype=float) for h in self.hosts])
         for h in self.hosts:
             if len(res[h.name].p_pu) != len(h.devices):

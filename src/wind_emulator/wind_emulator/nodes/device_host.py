@@ -217,6 +217,10 @@ class DeviceHost:
         if len(req.v_re_pu) != n or len(req.v_im_pu) != n:
             return _fail(resp, f"initialise_devices {self.name}: v_re_pu, v_im_pu have {len(req.v_re_pu)}, "
                                f"{len(req.v_im_pu)} entries; this host has {n} devices")
+        if req.commit and self._last is not None:
+            # the grid makes an unanswered start-up call again (node.call_all): a copy of the commit
+            # that arrives once the run steps must not put the devices back to their initial state
+            return _fail(resp, f"initialise_devices {self.name}: already committed, the run is stepping")
         v = np.asarray(req.v_re_pu, dtype=float) + 1j * np.asarray(req.v_im_pu, dtype=float)
         err = self._voltage_error(v, self.params.names)
         if err:
