@@ -1,6 +1,8 @@
 """A device's own /<device>/initialise solves that device's steady state only (not all n of its
 host, which made a park's per-device calls O(n^2)), and answers what the host's array call
-/<host>/_initialise_devices answers for it; a commit changes that device's states only.
+/<host>/_initialise_devices answers for it; a commit changes that device's states only. The
+start-up calls the grid makes again when unanswered (a lossy link) change nothing twice: a copy
+of the commit once the host steps, a scenario event forwarded again.
 
 The host is built in this process on a ROS context of its own; its service handlers are called
 directly (no transport: what is checked is the answer).
@@ -78,3 +80,21 @@ def test_a_commit_repeated_once_the_run_steps_changes_nothing(host):
     again = host.initialise_all(req, InitialiseDevices.Response())
     assert not again.success and "already committed" in again.message
     assert np.array_equal(host.half.x, moved)
+
+
+def test_a_scenario_event_forwarded_again_is_answered_again_and_scheduled_once(host):
+    """The grid forwards the scenario's device events at start-up and makes an unanswered call
+    again; the copy gets the first answer and schedules nothing more. A client's own requests
+    are each scheduled, as before."""
+    from wind_emulator_interfaces.srv import BrakePulse
+    host.h = 1.0 / 240.0
+    device = host.devices[0]
+    forwarded = BrakePulse.Request(torque_pu=0.5, duration_s=0.25, at_time_s=1.0, requester="scenario")
+    first = device._brake_pulse(forwarded, BrakePulse.Response())
+    again = device._brake_pulse(forwarded, BrakePulse.Response())
+    assert first.success and (again.success, again.message, again.applied_at_s) == (True, first.message, 1.0)
+    assert len(host.half.brakes) == 1
+    own = BrakePulse.Request(torque_pu=0.5, duration_s=0.25, at_time_s=1.0, requester="dashboard")
+    assert device._brake_pulse(own, BrakePulse.Response()).success
+    assert device._brake_pulse(own, BrakePulse.Response()).success
+    assert len(host.half.brakes) == 3

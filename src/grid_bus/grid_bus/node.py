@@ -56,7 +56,8 @@ RESEND_LATE_S = 0.1
 LISTEN_GAP_S = 0.1
 #: a progress line on stdout this often while stepping [s wall] (supervision.PROGRESS_PREFIX)
 PROGRESS_EVERY_S = 5.0
-#: a start-up call (initialise_devices, idempotent) not answered this long is made again [s]
+#: a start-up call (initialise_devices; a forwarded device event, which the host answers again) not
+#: answered this long is made again [s]
 INIT_RESEND_S = 2.0
 #: the end of a run: spin this long to let the last messages out [s], then until every reliable
 #: subscriber has acknowledged the final status (sent again this often), at most FINAL_ACK_S [s]
@@ -467,11 +468,13 @@ class GridBusNode(Node):
             if ev.kind == "set_wind":
                 req = SetWind.Request(wind_mps=ev.wind_mps, ramp_s=ev.ramp_steps * self.h, at_time_s=ev.step * self.h,
                                       requester=ev.requester)
-                self.call_all(executor, self.wind_clients, {ev.target: req}, f"set_wind of {ev.target}")
+                self.call_all(executor, self.wind_clients, {ev.target: req}, f"set_wind of {ev.target}",
+                              resend_s=INIT_RESEND_S)
             else:
                 req = BrakePulse.Request(torque_pu=ev.torque_pu, duration_s=ev.duration_steps * self.h,
                                          at_time_s=ev.step * self.h, requester=ev.requester)
-                self.call_all(executor, self.brake_clients, {ev.target: req}, f"brake_pulse of {ev.target}")
+                self.call_all(executor, self.brake_clients, {ev.target: req}, f"brake_pulse of {ev.target}",
+                              resend_s=INIT_RESEND_S)
 
     def exchange(self, ex, executor):
         """Publish one StepCommand, then the solution's outputs while the devices compute, and wait

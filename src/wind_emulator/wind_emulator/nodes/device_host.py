@@ -145,6 +145,7 @@ class DeviceHost:
         self.devices = devices
         self.params = wg.build_params([d.spec for d in devices])
         self._one = {}                # device index -> its parameters alone (_device_params)
+        self.forwarded = {}           # the scenario's device events the grid forwarded -> (message, applied_at_s)
         n = self.params.n
         winds = np.array([d.wind_mps for d in devices])
         self.half = DeviceHalf.at_steady_state(self.params, np.ones(n, dtype=complex), winds)  # until committed
@@ -270,12 +271,17 @@ class DeviceHost:
     # ------------------------------------------------------------ device events
     def schedule(self, node, resp, at_time_s, requester, kind, description, do):
         """Schedule a device input at the next step boundary (at_time_s < 0) or at the first
-        step at or after at_time_s; log it on /grid/events."""
+        step at or after at_time_s; log it on /grid/events. A scenario event the grid forwards
+        again (its call unanswered) is answered again, not scheduled twice."""
         if self.h is None:
             return _fail(resp, f"{kind} {node.device}: the run has not started (no step received yet)")
         refusal = run_key.requester_refusal(requester)
         if refusal and self.half.step > 0:                  # the grid forwards scenario events at step 0
             return _fail(resp, f"{kind} {node.device}: {refusal}")
+        key = (kind, node.device, description, at_time_s, requester)
+        if refusal and key in self.forwarded:               # the grid asked again, unanswered (node.call_all)
+            resp.success, resp.message, resp.applied_at_s = True, *self.forwarded[key]
+            return resp
         k_next = self.half.step
         if not math.isfinite(at_time_s):
             return _fail(resp, f"{kind} {node.device}: at_time_s = {at_time_s} is not a number")
@@ -290,6 +296,8 @@ class DeviceHost:
         ev = Event.at(k, self.h, kind, node.device, requester=requester or "unknown", description=description)
         self.event_pub.publish(grid_event(ev, self.key))
         resp.success, resp.message, resp.applied_at_s = True, f"{description} at t = {ev.t_s:.6g} s", ev.t_s
+        if refusal:
+            self.forwarded[key] = (resp.message, resp.applied_at_s)
         return resp
 
     # ------------------------------------------------------------ the end of the run
