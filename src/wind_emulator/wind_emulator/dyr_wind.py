@@ -44,6 +44,7 @@ from grid_bus.schema import ConfigError, from_dict
 from wind_emulator.model.drive_train import DriveTrainPuData, stiffness_from_natural_frequency
 from wind_emulator.model.induction_generator import GeneratorData, electrical_torque, steady_state_electrical
 from wind_emulator.model.turbine import TurbineData
+from wind_emulator.model.wind_generator import DeviceSpec
 
 #: largest rating of one turbine's generator [MVA] (GeneratorData.rated_mva); a larger MBASE is n turbines
 MAX_TURBINE_MVA = GeneratorData.__dataclass_fields__["rated_mva"].metadata["range"][1]
@@ -57,13 +58,9 @@ FREQ1_RANGE_HZ = (0.1, 20.0)   #: FREQ1 allowed [Hz] (a value in pu of f_b would
 
 @dataclass(frozen=True)
 class WindDevice:
-    """A scenario device from one WT1G1 + WT12T1 pair: its data, its initial wind and notes."""
-    name: str
-    bus: str
-    model: str
-    n_turbines: int
-    turbine: TurbineData
-    generator: GeneratorData
+    """A scenario device from one WT1G1 + WT12T1 pair: what it is (its DeviceSpec, in the case's
+    system), its initial wind, its aerodynamic power [MW], where it came from and the notes."""
+    spec: DeviceSpec
     wind_mps: float
     p_aero_mw: float
     where: str
@@ -172,5 +169,5 @@ def wind_device(rec, stem: str) -> WindDevice:
     notes.append(f"{raw.where}: PG = {raw.p_mw:g} MW at VM = {raw.vm_pu:g} pu: slip {100 * s0:.4f} %, P_aero = "
                  f"{p_aero_pu * mbase:.6g} MW (wind {wind:.6g} m/s on the placeholder rotor); the device's Q is its own "
                  f"({float(np.imag(raw.vm_pu * np.conj(i))) * mbase:.4g} Mvar absorbed at VM), not QG = {raw.q_mvar:g} Mvar")
-    return WindDevice(name, rec.bus, model, n, turbine, generator, wind, p_aero_pu * mbase, rec.generator_where,
-                      tuple(notes))
+    return WindDevice(DeviceSpec(name, rec.bus, model, n, turbine, generator, system), wind, p_aero_pu * mbase,
+                      rec.generator_where, tuple(notes))

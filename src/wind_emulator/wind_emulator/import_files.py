@@ -23,10 +23,10 @@ def device_files(devices, network_path) -> dict:
     here, stem = pathlib.Path(network_path).parent, pathlib.Path(network_path).stem
     turbines, generators, out = {}, {}, {}
     for d in devices:
-        key_t = (d.turbine.drive_train_pu, d.turbine.blade_length_m, d.turbine.rated_speed_rpm)
-        t = turbines.setdefault(key_t, here / f"{stem}_{d.name}_turbine.yaml")
-        g = generators.setdefault(d.generator, here / f"{stem}_{d.name}_generator.yaml")
-        out[d.name] = DeviceFiles(t, g)
+        key_t = (d.spec.turbine.drive_train_pu, d.spec.turbine.blade_length_m, d.spec.turbine.rated_speed_rpm)
+        t = turbines.setdefault(key_t, here / f"{stem}_{d.spec.name}_turbine.yaml")
+        g = generators.setdefault(d.spec.generator, here / f"{stem}_{d.spec.name}_generator.yaml")
+        out[d.spec.name] = DeviceFiles(t, g)
     return out
 
 
@@ -35,21 +35,21 @@ def render_files(devices, network_path, scenario_path, source: str, command: str
     files = device_files(devices, network_path)
     texts = {}
     for d in devices:
-        f = files[d.name]
-        users = [x.name for x in devices if files[x.name].turbine == f.turbine]
+        f = files[d.spec.name]
+        users = [x.spec.name for x in devices if files[x.spec.name].turbine == f.turbine]
         texts.setdefault(f.turbine, _turbine(d, users, command))
-        users = [x.name for x in devices if files[x.name].generator == f.generator]
+        users = [x.spec.name for x in devices if files[x.spec.name].generator == f.generator]
         texts.setdefault(f.generator, _generator(d, users, command))
     texts[pathlib.Path(scenario_path)] = _scenario(devices, files, network_path, scenario_path, source, command)
     return texts
 
 
 def _turbine(d, users, command) -> str:
-    t, dt = d.turbine, d.turbine.drive_train_pu
+    t, dt = d.spec.turbine, d.spec.turbine.drive_train_pu
     lines = [f"# Turbine of {', '.join(users)}: the WT12T1 drive train of the DYR file (docs/import.md, "
              "\"Wind generators\"):",
              "# H1 = HTFRAC H, H2 = (1 - HTFRAC) H, K_pu = 2 H1 H2 (2 pi FREQ1)^2 / (w_b (H1 + H2)), D_pu = DSHAFT,",
-             f"# pu on the generator's MBASE{' (the one-inertia model: one mass)' if d.model == 'one_inertia' else ''}.",
+             f"# pu on the generator's MBASE{' (the one-inertia model: one mass)' if d.spec.model == 'one_inertia' else ''}.",
              f"# The rotor is a placeholder (a DYR file has no rotor data): a flat Cp = {CP_PLACEHOLDER:g} and the "
              f"swept area that gives",
              f"# one turbine's rating at {WIND_AT_RATING_MPS:g} m/s; the scenario's wind gives each device the "
@@ -66,7 +66,7 @@ def _turbine(d, users, command) -> str:
 
 
 def _generator(d, users, command) -> str:
-    g = d.generator
+    g = d.spec.generator
     lines = [f"# Induction generator of {', '.join(users)}: the WT1G1 record of the DYR file (docs/import.md, "
              "\"Wind generators\"),",
              "# eq. (7a)-(7c) inverted: X_s = Xl, X_m = X - Xl, X_r = X_m (X' - Xl)/(X - X'), R_r = (X_r + X_m)/(w_b T'o);",
@@ -82,16 +82,16 @@ def _scenario(devices, files, network_path, scenario_path, source, command) -> s
     lines = [f"# Scenario of {source} as imported (docs/import.md): the network and its wind generators, no events.",
              f"# Written by: {command}"]
     for d in devices:
-        lines.append(f"#   {d.name} at bus {d.bus}: {d.n_turbines} turbine(s), P_aero = {d.p_aero_mw:.6g} MW "
+        lines.append(f"#   {d.spec.name} at bus {d.spec.bus}: {d.spec.n_turbines} turbine(s), P_aero = {d.p_aero_mw:.6g} MW "
                      f"({d.where})")
     lines += ["scenario:", f"  name: {scalar(name)}", f"  network: {relative(network_path, here)}",
               "  duration_s: 10.0", f"  description: {scalar(f'{source} as imported')}"]
     if devices:
         lines.append("  devices:")
         for d in devices:
-            f = files[d.name]
-            lines.append(f"    - {{name: {scalar(d.name)}, bus: {scalar(d.bus)}, model: {d.model}, n_turbines: "
-                         f"{d.n_turbines}, wind_mps: {scalar(d.wind_mps)},")
+            f = files[d.spec.name]
+            lines.append(f"    - {{name: {scalar(d.spec.name)}, bus: {scalar(d.spec.bus)}, model: {d.spec.model}, n_turbines: "
+                         f"{d.spec.n_turbines}, wind_mps: {scalar(d.wind_mps)},")
             lines.append(f"       turbine: {relative(f.turbine, here)}, generator: {relative(f.generator, here)}}}")
     else:
         lines.append("  devices: []")

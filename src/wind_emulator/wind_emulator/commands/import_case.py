@@ -67,7 +67,7 @@ def run(args) -> int:
         return 1
     print("\n".join(result.summary.lines()))
     for d in devices:
-        print(f"  wind device {d.name} at bus {d.bus} ({d.model}, {d.n_turbines} turbine(s)):")
+        print(f"  wind device {d.spec.name} at bus {d.spec.bus} ({d.spec.model}, {d.spec.n_turbines} turbine(s)):")
         print("\n".join(f"    - {note}" for note in d.notes))
     if scenario is not None:
         from wind_emulator.scenario import load_scenario
