@@ -284,14 +284,15 @@ class GridBusNode(Node):
         dropping 10 % of the packets)."""
         calls = {n: [clients[n].call_async(r)] for n, r in requests.items()}
         answered = lambda n: next((f for f in calls[n] if f.done()), None)
-        sent = [time.monotonic()]
+        sent = time.monotonic()
 
         def all_answered():
+            nonlocal sent
             waiting = [n for n in calls if answered(n) is None]
-            if waiting and resend_s is not None and time.monotonic() - sent[0] >= resend_s:
+            if waiting and resend_s is not None and time.monotonic() - sent >= resend_s:
                 for n in waiting:
                     calls[n].append(clients[n].call_async(requests[n]))
-                sent[0] = time.monotonic()
+                sent = time.monotonic()
             return not waiting
 
         self.spin_until(executor, all_answered, self.startup_s,

@@ -123,9 +123,6 @@ class Scenario:
     def n_steps(self):
         return int(round(self.data.duration_s / self.data.step_s))
 
-    def step_of(self, t_s: float) -> int:
-        return steps_of(t_s, self.data.step_s)
-
     def timed_events(self, h=None) -> list:
         """The scenario's events at steps of h (default its own step): timed_events(self.data, h)."""
         return timed_events(self.data, self.h if h is None else h)

@@ -59,13 +59,19 @@ class Event:
         """The event a decoded /grid/events message (GridEvent) records: step, time (its header
         stamp; the bare stamp of bags made before the Header), kind, target, requester and
         description (the values are in the description: grid_bus.events.text.parse)."""
-        stamp = getattr(message, "header", message).stamp
-        return cls(int(message.step), stamp.sec + stamp.nanosec * 1e-9, message.kind, message.target,
+        return cls(int(message.step), message_time_s(message), message.kind, message.target,
                    requester=message.requester, description=message.description)
 
     def acted(self, description: str) -> "Event":
         """This event as recorded once it acted, with its description."""
         return replace(self, description=description)
+
+
+def message_time_s(message) -> float:
+    """Sim time of a decoded output message [s]: its header.stamp (the bare stamp of bags made before
+    the output messages had a Header)."""
+    stamp = getattr(message, "header", message).stamp
+    return stamp.sec + stamp.nanosec * 1e-9
 
 
 def steps_of(duration_s: float, h: float) -> int:

@@ -53,7 +53,7 @@ from pathlib import Path
 import numpy as np
 from mcap_ros2.decoder import DecoderFactory
 
-from grid_bus.events import Event
+from grid_bus.events import Event, message_time_s
 from wind_emulator.bag.cdr import field_layout
 from wind_emulator.bag.errors import BagError
 from wind_emulator.bag.reader import BagReader
@@ -181,13 +181,6 @@ class Signal:
         return f"{self.name} [{self.unit}]" if self.unit else self.name
 
 
-def _time_s(message) -> float:
-    """Sim time of a decoded output message [s]: its header.stamp (its stamp in bags made before the
-    output messages had a Header)."""
-    stamp = getattr(message, "header", message).stamp
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
 def _order(t_s, stage):
     """Indices sorting records by time, then stage (stable)."""
     return np.lexsort((stage, t_s))
@@ -209,7 +202,7 @@ def _device_records(topic, messages, info) -> DeviceRecords:
     first = messages[0]
     names = [f for f in first.__slots__ if f not in DEVICE_META_FIELDS
              and isinstance(getattr(first, f), float)]
-    t = np.array([_time_s(m) for m in messages])
+    t = np.array([message_time_s(m) for m in messages])
     step = np.array([m.step for m in messages], dtype=np.int64)
     stage = np.array([m.stage for m in messages], dtype=np.int64)
     order = _order(t, stage)
@@ -291,7 +284,7 @@ def _table_records(topic, messages, id_field, fields) -> TableRecords:
                 if id_field == "branch_ids":
                     ends[i] = (m.from_bus[j], m.to_bus[j])
     n = len(messages)
-    t = np.array([_time_s(m) for m in messages])
+    t = np.array([message_time_s(m) for m in messages])
     step = np.array([m.step for m in messages], dtype=np.int64)
     stage = np.array([m.stage for m in messages], dtype=np.int64)
     columns = {f: np.full((n, len(ids)), np.nan) for f in fields}
