@@ -18,7 +18,9 @@ from wind_emulator.model import wind_generator as wg
 from wind_emulator.model.blade import blade_inertias, read_blade_csv
 from wind_emulator.model.drive_train import (drive_train_pu_from_physical, stiffness_from_first_mode,
                                              stiffness_vs_pitch, two_inertia_natural_frequency_hz)
-from wind_emulator.model.induction_generator import open_circuit_time_constant, pull_out_slip, transient_reactance
+from grid_bus.stability import pull_out_slip, steady_state_torque
+from wind_emulator.model.induction_generator import (electrical_torque, open_circuit_time_constant, steady_state_impedance,
+                                                     transient_reactance)
 from wind_emulator.model.turbine import (drive_train_pu_values, load_generator, load_turbine,
                                          mechanical_inertias)
 from wind_emulator.reference import simulate_reference
@@ -96,13 +98,36 @@ def test_drive_train_columns_of_table_9_3(generator, pct):
 
 
 def test_pull_out_slip_is_the_thevenin_maximum(generator):
-    # largest air-gap torque where R_r / |s| = |Z_th + jX_r|, Z_th = jX_m (R_s + jX_s) / (R_s + j(X_s + X_m)):
-    # Z_th = j3.80 (0.0048 + j0.09) / (0.0048 + j3.89) = 0.00458045 + j0.08792339;
+    # docs/model.md 14, eq. (14.2) on a stiff source (z_src = 0): largest air-gap torque where
+    # R_r / |s| = |Z_TH + jX_r|, Z_TH = jX_m (R_s + jX_s) / (R_s + j(X_s + X_m)):
+    # Z_TH = j3.80 (0.0048 + j0.09) / (0.0048 + j3.89) = 0.00458045 + j0.08792339;
     # s = -0.0104 / sqrt(0.00458045^2 + 0.17792339^2) = -0.0104 / 0.17798234 = -0.05843276.
-    # pull_out_slip: a grid 0.23 % apart, then a golden-section search; measured 2.8e-8 (the
-    # torque is flat at its maximum: sqrt of the float64 resolution), limit 1.5e-7
     g = generator
-    assert pull_out_slip(g.rs_pu, g.xs_pu, g.xm_pu, g.rr_pu, g.xr_pu)[0] == pytest.approx(-0.05843276, rel=1.5e-7)
+    assert pull_out_slip(0j, g.rs_pu, g.xs_pu, g.xm_pu, g.rr_pu, g.xr_pu) == pytest.approx(-0.05843276, rel=1e-7)
+
+
+def test_pull_out_slip_and_torque_on_a_weak_source_against_the_models_own_steady_state(generator):
+    """Behind X_e = 0.15 pu (machine base) the pull-out slip, by hand: Z_1 = 0.0048 + j0.24,
+    Z_TH = j3.8 Z_1 / (0.0048 + j4.04) = 0.0042466 + j0.2257480, X_TH + X_r = 0.3157480,
+    s_po = -0.0104 / sqrt(0.0042466^2 + 0.3157480^2) = -0.0329347. The closed forms (14.1)-(14.2)
+    against the generator model's own steady state on that source: i = V_s / (Z_s + Z(s)), V = V_s -
+    Z_s i, E' = V - (R_s + jX') i, torque -Re(E' conj(i)) (eq. 6b), maximised on a fine slip grid."""
+    g = generator
+    circuit = (g.rs_pu, g.xs_pu, g.xm_pu, g.rr_pu, g.xr_pu)
+    z_src, v_src = 0.15j, 0.97 * np.exp(0.3j)
+    s_po = pull_out_slip(z_src, *circuit)
+    assert s_po == pytest.approx(-0.0329347, rel=1e-5)
+    slips = -np.linspace(1e-4, 0.5, 500_001)
+    i = v_src / (z_src + steady_state_impedance(slips, *circuit))
+    e = v_src - z_src * i - (g.rs_pu + 1j * transient_reactance(g.xs_pu, g.xm_pu, g.xr_pu)) * i
+    torque = electrical_torque(e, i)
+    k = np.argmax(torque)
+    assert slips[k] == pytest.approx(s_po, abs=1e-6)                      # the grid is 1e-6 apart
+    for j in (k, 1000, 40_000, 300_000):                                  # both branches of the curve
+        assert steady_state_torque(slips[j], v_src, z_src, *circuit) == pytest.approx(torque[j], rel=1e-10)
+    # the largest torque |V_TH|^2 / (2 (sqrt(R_TH^2 + X^2) - R_TH)), |V_TH| = 0.97 |j3.8 / (0.0048 + j4.04)|
+    v_th = 0.97 * 3.8 / abs(0.0048 + 4.04j)
+    assert torque[k] == pytest.approx(v_th ** 2 / (2 * (np.hypot(0.0042466, 0.3157480) - 0.0042466)), rel=1e-5)
 
 
 def test_generator_derived_constants(generator):

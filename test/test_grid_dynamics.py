@@ -109,7 +109,7 @@ def recording_grid():
 def monitor_off():
     """simulate() without the stability monitor (to see what the equations do on their own)."""
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(lockstep.StabilityMonitor, "check", lambda self, grid, slip, v, t_s: None)
+        mp.setattr(lockstep.StabilityMonitor, "check", lambda self, *args: None)
         yield
 
 
@@ -476,7 +476,7 @@ def test_wind_generator_runaway_is_named(tmp_path):
     r = simulate(load_scenario(path))
     print(f"15 m/s, 2.0 s fault: {r.status}: {r.message}")
     assert r.status == "unstable"
-    assert re.search(r"unstable: wt01 lost synchronism at t = [\d.]+ s", r.message), r.message
+    assert re.search(r"unstable: wt01 ran away at t = [\d.]+ s", r.message), r.message
 
 
 def test_wind_generator_recovers_from_beyond_pull_out_without_monitor(tmp_path):

@@ -167,11 +167,26 @@ def test_the_summary_says_what_the_wind_import_did(own_turbine, capsys):
     assert "not QG = -0.4 Mvar" in text
 
 
+def test_a_gencls_record_with_an_inertia_is_a_classical_machine(tmp_path):
+    """GENCLS H = 6.5 s, D = 1 on the infinite-bus RAW's generator '1' (ZSORCE 0 + j1.0 pu on MBASE
+    100 MVA): a classical machine, x'_d = ZSORCE X (what PSS/E's GENCLS takes), stated."""
+    raw, dyr = tmp_path / "w.raw", tmp_path / "gencls.dyr"
+    raw.write_text(infinite_bus_raw(1.0, 1.68, 0.0048))
+    dyr.write_text("1 'GENCLS' 1 6.5 1.0 /\n")
+    r = import_network(raw, dyr=dyr)
+    (m,) = r.case.machines
+    assert (m.model, m.mva, m.h_s, m.d_pu, m.xd_tr_pu, m.xd_st_pu, m.xq_pu, m.xl_pu, m.exciter) == \
+        ("classical", 100.0, 6.5, 1.0, 1.0, 1.0, 1.0, 0.0, None)
+    assert any("GENCLS: a classical machine, E' behind x'_d = ZSORCE X = 1 pu on 100 MVA, H = 6.5 s, D = 1" in c
+               for c in r.summary.converted)
+
+
 # ------------------------------------------------------------------ 3. errors
 @pytest.mark.parametrize("dyr, message", [
     ("1 'GENTPJ' 1 8.0 0.03 0.4 0.05 6.5 0 1.8 1.7 0.3 0.55 0.25 0.2 0 0 0 /\n",
      r"line 1: GENTPJ at bus 1 '1': model GENTPJ is not supported .*remove the record"),
-    ("1 'GENCLS' 1 6.5 0.0 /\n", r"line 1: GENCLS at bus 1 '1': the classical model \(H = 6.5 s\) cannot be represented"),
+    ("1 'GENCLS' 1 6.5 0.0 /\n1 'SEXS' 1 0.1 10.0 100.0 0.1 -5.0 5.0 /\n",
+     r"machine 'G1-1': a classical machine .* an exciter cannot act on it"),
     ("1 'WT12T1' 'W' 3.4 0 0.5 4.0 0 /\n", r"line 1: WT12T1 at bus 1 'W': a drive train without its generator"),
     ("1 'WT1G1' 'W' 0.81 0.035 3.6 0.21 0.15 0.1 1 0.025 1.2 0.14 /\n1 'WT12T1' 'W' 3.4 0 0.5 4.0 0 /\n",
      r"line 1 \(WT1G1 at bus 1 'W'\): a double-cage generator .* set T''o = X'' = 0"),

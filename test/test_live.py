@@ -343,12 +343,40 @@ def test_a_runaway_turbine_ends_the_live_run_as_it_ends_the_offline_one(tmp_path
     - {{kind: apply_fault, target: gen, at_s: 1.0, duration_s: 2.0}}
 """)
     offline = simulate_offline(load_scenario(scenario))
-    assert offline.status == "unstable" and "wt01 lost synchronism" in offline.message, offline.message
+    assert offline.status == "unstable" and "wt01 ran away" in offline.message, offline.message
     res = run_to_end([WIND_EMULATOR, "run", scenario, "--real-time-factor", "0", "--record", tmp_path / "bag",
                       "--run-dir", tmp_path / "run"], tmp_path / "run")
     out = res.stdout + res.stderr
     assert res.returncode == 1, out                                   # 1: failed or unstable (run --help)
     assert offline.message in out, (offline.message, out)            # same device, time, slip and pull-out slip
+    live_last = max(m.step for _, m in bag_messages(tmp_path / "bag", lambda t: t == "/grid/bus_voltages"))
+    assert live_last == offline.step[-1], (live_last, offline.step[-1])
+
+
+def test_an_islanded_turbine_ends_the_live_run_as_it_ends_the_offline_one(tmp_path):
+    """One turbine at 15 m/s behind X_e = 0.065 pu whose only branch opens at t = 0.5 s: islanded, it overspeeds past 1.1 pu
+    about 0.72 s later (test_stability_verdict). The live grid judges the islanding from its own
+    topology and the speed from the host's replies: the same end state, message and last step."""
+    from wind_emulator.scenario import load_scenario
+    from wind_emulator.simulator import simulate as simulate_offline
+    scenario = tmp_path / "island.yaml"
+    scenario.write_text(f"""scenario:
+  name: island
+  network: {ROOT / "config/networks/infinite_bus_xe0065.yaml"}
+  duration_s: 3.0
+  devices:
+    - {{name: wt01, bus: gen, turbine: {ROOT / "config/turbines/windpact_break50.yaml"},
+       generator: {ROOT / "config/generators/ig_1p68.yaml"}, wind_mps: 15.0}}
+  events:
+    - {{kind: trip_branch, target: xe, at_s: 0.5}}
+""")
+    offline = simulate_offline(load_scenario(scenario))
+    assert offline.status == "unstable" and "wt01 islanded" in offline.message, offline.message
+    res = run_to_end([WIND_EMULATOR, "run", scenario, "--real-time-factor", "0", "--record", tmp_path / "bag",
+                      "--run-dir", tmp_path / "run"], tmp_path / "run")
+    out = res.stdout + res.stderr
+    assert res.returncode == 1, out
+    assert offline.message in out, (offline.message, out)
     live_last = max(m.step for _, m in bag_messages(tmp_path / "bag", lambda t: t == "/grid/bus_voltages"))
     assert live_last == offline.step[-1], (live_last, offline.step[-1])
 

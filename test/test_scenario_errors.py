@@ -186,7 +186,7 @@ def test_unknown_top_level_scenario_key_with_suggestion(tmp_path):
     path = copy_with(tmp_path, EXAMPLE1, ("duration_s: 5.0\n", "duraton_s: 5.0\n"))
     with pytest.raises(ConfigError, match=re.escape(f"{path}: scenario") + ":? " + re.escape(
             "unknown key 'duraton_s'; did you mean 'duration_s'? (valid keys: name, network, duration_s, "
-            "devices, step_s, description, events)")):
+            "devices, step_s, description, events, stability)")):
         load_scenario(path)
 
 

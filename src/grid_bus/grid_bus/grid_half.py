@@ -21,7 +21,7 @@ from grid_bus.events import text as event_text
 from grid_bus.events import GRID_EVENT_KINDS
 from grid_bus.jit import jit
 from grid_bus.network import sync_machine as sm
-from grid_bus.network.case import NetworkCase
+from grid_bus.network.case import NetworkCase, islands
 from grid_bus.network.loads import convert_loads
 from grid_bus.network.power_flow import SolveError, newton_raphson
 from grid_bus.network.solve import NetworkSolver
@@ -67,6 +67,25 @@ class EventError(ValueError):
 
 
 @dataclass
+class Islands:
+    """The electrical islands of one topology (the buses joined by closed branches) and what holds
+    their voltage in the dynamics: an infinite bus or a synchronous machine (a voltage source).
+
+    bus_energised (n_bus,), device_energised (n_dev,) : in an island with a voltage source;
+    machine_group (m,) : the island each machine is in, numbered 0 ..; group_anchor (n_groups,) :
+    the angle [rad] of the group's infinite bus (its machines' angles are referred to it), nan
+    for a group whose reference is its own centre of inertia; machine_groups_islanded : label
+    ('machines G3, G4', 'machine G1') -> machine indices of each group cut off from the infinite bus, or from
+    the heaviest group (H S) when the network has none.
+    """
+    bus_energised: np.ndarray
+    device_energised: np.ndarray
+    machine_group: np.ndarray
+    group_anchor: np.ndarray
+    machine_groups_islanded: dict
+
+
+@dataclass
 class Solution:
     """One network solution; device arrays follow the registration order (system base, pu)."""
     v_bus: np.ndarray
@@ -106,6 +125,8 @@ class GridHalf:
         self._dirty = True
         self._prev_vth = None
         self._prev_mach = None
+        self._islands = (None, None)           # (topology_changes, Islands)
+        self.largest_swing_rad = 0.0           # the largest rotor angle from its reference lost_synchronism saw
 
     # ---------------------------------------------------------------- initialisation
     def initialise(self, device_power, tol=1e-10, max_outer=30):
@@ -262,18 +283,83 @@ class GridHalf:
                           self.case.base_mva, out)
         return dict(zip(sm.OUTPUT_FIELDS, out))
 
+    def islands(self) -> Islands:
+        """The islands of the topology in force (computed once per topology change)."""
+        at, isl = self._islands
+        if at == self.topology_changes:
+            return isl
+        n_bus = len(self.bus_ids)
+        label = np.empty(n_bus, dtype=np.int64)
+        for g, group in enumerate(islands(self.case, self.closed)):
+            label[list(group)] = g
+        inf_label = {int(label[k]): np.angle(v) for k, v in self.infinite.items()}
+        sourced = set(inf_label) | {int(label[b]) for b in self.machine_bus}
+        bus_energised = np.array([int(g) in sourced for g in label], dtype=bool)
+        m_label = label[self.machine_bus]
+        groups = sorted(set(m_label.tolist()))
+        machine_group = np.array([groups.index(g) for g in m_label], dtype=np.int64)
+        anchor = np.array([inf_label.get(g, np.nan) for g in groups])
+        weight = {g: float(np.sum(self._coi_weight[m_label == g])) for g in groups}
+        main = set(inf_label) if inf_label else ({max(weight, key=weight.get)} if weight else set())
+        cut_off = {}
+        for g in groups:
+            if g not in main:
+                members = np.flatnonzero(m_label == g)
+                names = ", ".join(self.machines.names[i] for i in members)
+                cut_off[f"machine{'s' if members.size > 1 else ''} {names}"] = members
+        isl = Islands(bus_energised, bus_energised[self.device_bus], machine_group, anchor, cut_off)
+        self._islands = (self.topology_changes, isl)
+        return isl
+
     def lost_synchronism(self):
-        """Name of a machine whose rotor angle is more than 180 deg from the centre of inertia."""
-        p = self.machines
-        if p.n < 2:
+        """Name of a machine whose rotor angle is more than 180 deg from its island's reference: the
+        island's infinite bus, else the inertia-weighted centre of its machines (two or more)."""
+        if not self.machines.n:
             return None
-        k = _beyond_half_turn(self.x_m[sm.DELTA], self._coi_weight)
-        return p.names[k] if k >= 0 else None
+        isl = self.islands()
+        k, off = _farthest_angle(self.x_m[sm.DELTA], self._coi_weight, isl.machine_group, isl.group_anchor)
+        self.largest_swing_rad = max(self.largest_swing_rad, off)
+        return self.machines.names[k] if off > np.pi else None
+
+    def angle_reference_of(self, machine: str) -> str:
+        """What machine `machine`'s angle is judged against (lost_synchronism), as text."""
+        isl = self.islands()
+        g = isl.machine_group[self.machines.names.index(machine)]
+        return "its island's infinite bus" if np.isfinite(isl.group_anchor[g]) else "its island's centre of inertia"
+
+    def islanded_group_speeds(self, isl: Islands) -> dict:
+        """Centre-of-inertia speed [pu] of each islanded machine group: label -> speed."""
+        w, omega = self._coi_weight, self.x_m[sm.OMEGA]
+        return {label: float(np.sum(w[i] * omega[i]) / np.sum(w[i])) for label, i in isl.machine_groups_islanded.items()}
 
 
 @jit
-def _beyond_half_turn(delta, weight):
-    """Index of the rotor angle farthest from the inertia-weighted centre if more than pi, else -1."""
-    coi = np.sum(weight * delta) / np.sum(weight)
-    k = np.argmax(np.abs(delta - coi))
-    return k if abs(delta[k] - coi) > np.pi else -1
+def _angles_from_reference(delta, weight, group, anchor):
+    """Each rotor angle minus its group's reference: the anchor angle, or the group's
+    inertia-weighted centre (0 for a group of one machine without an anchor)."""
+    out = np.zeros(delta.size)
+    for g in range(anchor.size):
+        ref, total, n = 0.0, 0.0, 0
+        for i in range(delta.size):
+            if group[i] == g:
+                ref += weight[i] * delta[i]
+                total += weight[i]
+                n += 1
+        if np.isfinite(anchor[g]):
+            ref = anchor[g]
+        elif n < 2:
+            continue
+        else:
+            ref /= total
+        for i in range(delta.size):
+            if group[i] == g:
+                out[i] = delta[i] - ref
+    return out
+
+
+@jit
+def _farthest_angle(delta, weight, group, anchor):
+    """(index, |angle|) of the rotor angle farthest from its group's reference."""
+    off = np.abs(_angles_from_reference(delta, weight, group, anchor))
+    k = np.argmax(off)
+    return k, off[k]

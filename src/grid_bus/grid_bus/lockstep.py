@@ -18,7 +18,7 @@ from grid_bus.events.queue import EventQueue
 from grid_bus.grid_half import EventError, GridHalf, Solution
 from grid_bus.jit import jit
 from grid_bus.network.power_flow import SolveError
-from grid_bus.stability import StabilityMonitor
+from grid_bus.stability import InductionCircuits, StabilityCriteria, StabilityMonitor
 
 STAGE_SOLUTION, STAGE_PREDICTOR, STAGE_POST_EVENT = 0, 1, 2
 #: where every device host announces its devices (DeviceGroup); its exchange is /<host>/_sources
@@ -63,8 +63,9 @@ class LockstepRun:
     grid : GridHalf, initialised; queue : the run's EventQueue (its grid events act here; take the
     device inputs off it first, queue.take_device_events: the device half applies them);
     exchange(Exchange) -> the devices' Norton currents after it (complex (n_dev,), system base);
-    source_i : those currents at t_0; slip() -> the devices' slips at t_k (nan: a device out of
-    the run); pull_out_slip : (n_dev,) their generating pull-out slips (grid_bus.stability);
+    source_i : those currents at t_0; device_state() -> (slip, driving torque) of the devices at
+    t_k ((n_dev,) each, the torque in pu on the device base; nan: a device out of the run);
+    circuits : their InductionCircuits; criteria : the run's StabilityCriteria (grid_bus.stability);
     on_solution(Exchange) : each recorded exchange (stage 0, and 2 at an event step), after the
     devices replied; on_event(Event) : each event that acted, with its description.
 
@@ -75,12 +76,13 @@ class LockstepRun:
 step being run (the last one once ended), `exchanges` counts the exchanges sent.
     """
 
-    def __init__(self, grid: GridHalf, queue: EventQueue, exchange, source_i, slip, pull_out_slip,
-                 on_solution=None, on_event=None):
+    def __init__(self, grid: GridHalf, queue: EventQueue, exchange, source_i, device_state,
+                 circuits: InductionCircuits, criteria: StabilityCriteria | None = None, on_solution=None,
+                 on_event=None):
         self.grid, self.queue, self.exchange = grid, queue, exchange
         self.source_i = source_i
-        self.slip = slip
-        self.monitor = StabilityMonitor(grid.device_names, pull_out_slip, grid.h)
+        self.device_state = device_state
+        self.monitor = StabilityMonitor(grid.device_names, circuits, grid.h, criteria)
         self.on_solution, self.on_event = on_solution, on_event
         self.n_steps = queue.n_steps
         self.k = 0                     # the step to run next (the last one run, once ended)
@@ -103,13 +105,14 @@ step being run (the last one once ended), `exchanges` counts the exchanges sent.
         except (SolveError, EventError) as err:
             self._end("failed", f"failed at t = {t_s:.4f} s: {err}")
             return None
-        verdict = self.monitor.check(g, self.slip(), ex.solution.v_dev, t_s)
+        verdict = self.monitor.check(g, ex.solution, *self.device_state(), t_s)
         if verdict is not None:
             self._end("unstable", verdict)
         elif not (_all_finite(g.x_m) and _all_finite(self.source_i)):
             self._end("failed", f"failed: a state is not finite after t = {t_s:.4f} s")
         elif k == self.n_steps:
-            self.status, self.message = "finished", f"finished {self.n_steps} steps ({self.n_steps * g.h:g} s)"
+            self.status = "finished"
+            self.message = f"finished {self.n_steps} steps ({self.n_steps * g.h:g} s) {self.monitor.summary(g)}".rstrip()
         else:
             self.k += 1
         return ex

@@ -13,6 +13,7 @@ and Q from its host's `initialise_devices` service (one call per host and iterat
 (telling each host where its devices start), forward the scenario's device events, then step. The run loop spins the executor while it waits, so service calls are
 served between exchanges and take effect at the next step boundary (or a requested later one).
 """
+import dataclasses
 import sys
 import time
 
@@ -32,11 +33,12 @@ from grid_bus.grid_half import GridHalf
 from grid_bus.latency import LatencyStats
 from grid_bus.lockstep import (DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, RUN_RANGES, SOURCES_TOPIC, STEP_TOPIC,
                                LockstepRun, name_list)
-from grid_bus.network.case import load_case
-from grid_bus.parameters import descriptor
+from grid_bus.network.case import load_case, missing_voltage_source
+from grid_bus.parameters import descriptor, from_param
 from grid_bus.network.power_flow import SolveError
 from grid_bus.node_main import run_node_main
 from grid_bus.schema import from_dict
+from grid_bus.stability import InductionCircuits, StabilityCriteria
 from grid_bus.supervision import (PROGRESS_PREFIX, ignore_recorder_end, recorder_ended, silent_process_cause,
                                   supervisor_gone, watch_for_recorder_end)
 from wind_emulator_interfaces.msg import (BusVoltages, BranchFlows, DeviceGroup, DeviceSources, GridEvent,
@@ -73,6 +75,7 @@ class Host:
     def __init__(self, group: DeviceGroup, offset: int):
         self.name, self.devices, self.buses = group.host, list(group.devices), list(group.buses)
         self.machine, self.pid = group.machine, group.pid
+        self.device_mva = np.asarray(group.n_turbines, dtype=float) * np.asarray(group.rated_mva, dtype=float)
         self.offset = offset
         self.stop = offset + len(self.devices)
         self.lost = False
@@ -117,11 +120,19 @@ class GridBusNode(Node):
         self.declare_parameter("on_record_failure", "stop", descriptor(
             "when recording fails (recorder gone, stalled, disk full): 'stop' the run or 'continue' without "
             "recording; either way the exit status is 4", choices=("stop", "continue")))
+        for f in dataclasses.fields(StabilityCriteria):
+            self.declare_parameter(f"stability.{f.name}", f.default, from_param(StabilityCriteria, f.name))
         g = lambda n: self.get_parameter(n).value
+        self.criteria = from_dict(StabilityCriteria, {f.name: g(f"stability.{f.name}")
+                                                      for f in dataclasses.fields(StabilityCriteria)},
+                                  source="parameters", prefix="stability")
         self.key = run_key.from_environment()     # tags this run's control messages (docs/security.md)
         if not g("network_file"):
             raise ValueError("grid_bus: parameter 'network_file' is empty")
         self.case = load_case(package_uri.resolve(g("network_file"), "network_file"))
+        missing = missing_voltage_source(self.case)
+        if missing:
+            raise ValueError(f"grid_bus: parameter 'network_file': {missing}")
         self.device_names = [d for d in g("devices") if d]
         self.h = float(g("step_s"))
         self.n_steps = int(round(float(g("duration_s")) / self.h))
@@ -203,6 +214,7 @@ class GridBusNode(Node):
             i.real = np.frombuffer(msg.i_re_pu, dtype=np.float64)
             i.imag = np.frombuffer(msg.i_im_pu, dtype=np.float64)
             self.slip[host.offset:host.stop] = np.frombuffer(msg.slip, dtype=np.float64)
+            self.torque[host.offset:host.stop] = np.frombuffer(msg.driving_torque_pu, dtype=np.float64)
             self.waiting.discard(host.name)
 
     def _on_progress(self, msg: RecorderProgress):
@@ -411,7 +423,10 @@ class GridBusNode(Node):
             raise RunFailed(f"devices committed with derivatives up to {worst:.3g} (allowed {COMMIT_DERIVATIVE_TOL:g})")
         self.source_i = column("i_re_pu") + 1j * column("i_im_pu")
         self.slip = np.zeros(len(order))                   # the devices' slips of the latest replies
-        self.pull_out_slip = column("pull_out_slip")
+        self.torque = np.zeros(len(order))                 # and their driving torques
+        device_mva = np.concatenate([h.device_mva for h in self.hosts])
+        self.circuits = InductionCircuits.of(column("rs_pu"), column("xs_pu"), column("xm_pu"), column("rr_pu"),
+                                             column("xr_pu"), self.case.system.device_to_system(device_mva))
         for t in self.ready_topics:
             self.spin_until(executor, lambda t=t: t in self.ready_seen, self.startup_s, lambda t=t: f"a message on {t}")
         self.get_logger().info(f"initialised {len(names)} devices on {len(self.hosts)} host(s) (largest |dx/dt| "
@@ -536,6 +551,7 @@ class GridBusNode(Node):
         host.lost = True
         self.lost_hosts.append((host, step, cause))
         self.slip[host.offset:host.stop] = np.nan       # out of the run: never judged again
+        self.torque[host.offset:host.stop] = np.nan
         self.recorded = self.recorded_step()          # its states are no longer waited for
         for name in host.devices:
             self.grid.apply("trip_device", name)
@@ -561,7 +577,7 @@ class GridBusNode(Node):
         self.start(executor)
         self.forward_device_events(executor)
         run = LockstepRun(self.grid, self.queue, lambda ex: self.exchange(ex, executor), self.source_i,
-                          lambda: self.slip, self.pull_out_slip, on_event=self.publish_event)
+                          lambda: (self.slip, self.torque), self.circuits, self.criteria, on_event=self.publish_event)
         self.state = "running"
         self.t_start = time.monotonic()
         self.pace_from = (self.t_start, 0)

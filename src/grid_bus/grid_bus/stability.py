@@ -1,68 +1,282 @@
-"""Loss of stability, judged at every step by one rule, offline and live (docs/architecture.md section 3).
+"""The run's stability verdict, judged at every step by one rule, offline and live
+(docs/architecture.md section 3; the criteria and their defaults: docs/model.md section 14).
 
-A machine whose rotor is more than 180 deg from the centre of inertia (GridHalf.lost_synchronism);
-or a device running away: over the last PULL_OUT_HOLD_S its slip stayed beyond its generating
-pull-out slip (steady state at 1 pu, docs/model.md 9.4: -5.8 % for the default generator) with
-its terminal voltage back above HEALTHY_V_PU, and the slip moved further away over that window
-(net, so that the drive-train oscillation riding on it does not matter). During a fault the
-voltage is low and the slip always grows; after clearing a device that recovers has its slip
-coming back; neither is counted.
+A run is unstable, and stops, when
 
-The grid half judges: the offline simulator gives it the devices' slips from the device half's
-states, the live grid node from the device hosts' replies (DeviceSources.slip), and the pull-out
-slips the devices compute at start-up (the device model's, InitialiseDevices.pull_out_slip).
+* a synchronous machine loses synchronism: its rotor angle more than 180 deg from the centre of
+  inertia of its island, or from the infinite bus of its island (GridHalf.lost_synchronism);
+* a device runs away, at any terminal voltage, while no fault is in force: for `runaway_hold_s`
+  its slip stayed beyond its generating pull-out slip on its actual Thevenin source (eq. 14.2)
+  with the steady-state electrical torque it could deliver there at that slip (eq. 14.1) short of
+  its driving torque by more than `runaway_torque_margin`, i.e. beyond its unstable equilibrium,
+  and the slip moved further out over that window (net, so that the drive-train oscillation
+  riding on it does not matter);
+* a bus voltage collapses: an energised bus stays below `collapse_v_pu` for `collapse_hold_s`
+  while no fault is in force;
+* an islanded device (no path to a voltage source: an infinite bus or a synchronous machine) or
+  an islanded machine group (cut off from the infinite bus or from the largest machine group)
+  overspeeds beyond `overspeed_pu`.
+
+A run that ends without any of these says what its verdict rests on (`StabilityMonitor.summary`).
+The grid half judges: the offline simulator gives it the devices' slips and driving torques from
+the device half, the live grid node from the device hosts' replies (DeviceSources.slip,
+.driving_torque_pu), with each device's steady-state circuit from start-up
+(InitialiseDevices.rs_pu ...). No ROS import here.
 """
+from dataclasses import dataclass
+
 import numpy as np
 
 from grid_bus.jit import jit
-
-PULL_OUT_HOLD_S = 0.5   #: a device running away beyond its pull-out slip this long has lost stability [s]
-HEALTHY_V_PU = 0.5      #: below this terminal voltage (a fault in force) a device's slip is not judged
+from grid_bus.schema import param
 
 
-class StabilityMonitor:
-    """Checks of one run: `check` once per step, on the step's last exchange.
+@dataclass(frozen=True)
+class StabilityCriteria:
+    """The thresholds of the verdict (scenario key `stability`; docs/model.md section 14 gives the
+    reason of each default)."""
+    runaway_hold_s: float = param("s", "a device beyond its unstable equilibrium this long, and moving away, has "
+                                       "run away", (0.05, 60.0), default=0.5)
+    runaway_torque_margin: float = param("-", "how far (fraction of its driving torque) the steady-state electrical "
+                                              "torque at the device's slip must fall short for it to count as "
+                                              "beyond its unstable equilibrium", (0.0, 1.0), default=0.05)
+    collapse_v_pu: float = param("pu", "a bus below this voltage once every fault is cleared is collapsing",
+                                 (0.0, 1.0), default=0.5)
+    collapse_hold_s: float = param("s", "for this long: a voltage collapse", (0.05, 600.0), default=2.0)
+    overspeed_pu: float = param("pu", "speed of an islanded device, or of an islanded machine group's centre of "
+                                      "inertia, that ends the run", (1.0, 3.0), open_low=True, default=1.1)
 
-    names : device names; pull_out_slip : (n,) each device's generating pull-out slip (< 0);
-    h : step [s].
-    """
 
-    def __init__(self, names, pull_out_slip, h):
-        self.names = list(names)
-        self.s_po = np.asarray(pull_out_slip, dtype=float)
-        self.hold = int(round(PULL_OUT_HOLD_S / h))
-        n = len(self.names)
-        self.run = np.zeros(n, dtype=np.int64)      # consecutive steps beyond pull-out, voltage healthy
-        self.window = np.zeros((self.hold + 1, n))  # slips of the last hold + 1 checks (ring buffer)
-        self.checks = 0
+@dataclass(frozen=True)
+class InductionCircuits:
+    """Each device's steady-state equivalent circuit [pu, device base] (docs/model.md 6-7): stator
+    R_s + jX_s, magnetising jX_m, rotor jX_r + R_r/s; base_ratio = S_dev / S_sys (system-base
+    impedances times it are on the device base)."""
+    rs: np.ndarray
+    xs: np.ndarray
+    xm: np.ndarray
+    rr: np.ndarray
+    xr: np.ndarray
+    base_ratio: np.ndarray
 
-    def check(self, grid, slip, v, t_s):
-        """None, or the 'unstable: ...' message; slip (n,) the devices' slips at t_s (nan: a device
-        out of the run, never judged) and v (n,) their terminal voltages."""
-        lost = grid.lost_synchronism()
-        if lost is not None:
-            return f"unstable: {lost} lost synchronism at t = {t_s:.4f} s (rotor angle more than 180 deg from the centre of inertia)"
-        j = _running_away(np.asarray(slip, dtype=float), v, self.s_po, self.run, self.window, self.checks, HEALTHY_V_PU)
-        self.checks += 1
-        if j >= 0:
-            return (f"unstable: {self.names[j]} lost synchronism at t = {t_s:.4f} s (slip {slip[j]:.4f} beyond "
-                    f"its pull-out slip {self.s_po[j]:.4f} and still growing over {PULL_OUT_HOLD_S:g} s)")
-        return None
+    @classmethod
+    def of(cls, rs, xs, xm, rr, xr, base_ratio):
+        return cls(*(np.atleast_1d(np.asarray(a, dtype=float)) for a in (rs, xs, xm, rr, xr, base_ratio)))
+
+    @property
+    def packed(self):
+        """(6, n): rs, xs, xm, rr, xr, base_ratio (the kernels' rows)."""
+        return np.ascontiguousarray(np.stack([self.rs, self.xs, self.xm, self.rr, self.xr, self.base_ratio]))
 
 
 @jit
-def _running_away(slip, v, s_po, run, window, checks, v_healthy):
-    """One check of StabilityMonitor at slips (n,) and terminal voltages v: update the runs beyond
-    pull-out and the slip window in place; the first device beyond pull-out for the whole window
-    (hold = len(window) - 1 checks) with its slip further out than at the window's start, else -1."""
+def rotor_thevenin(v_src, z_src, rs, xs, xm):
+    """(V_TH, Z_TH) the rotor branch sees, eq. (14.1): the source (v_src, z_src) in series with the
+    stator R_s + jX_s, in parallel with jX_m [pu, device base]."""
+    z1 = z_src + rs + 1j * xs
+    return v_src * 1j * xm / (z1 + 1j * xm), 1j * xm * z1 / (z1 + 1j * xm)
+
+
+@jit
+def steady_state_torque(s, v_src, z_src, rs, xs, xm, rr, xr):
+    """Generator-convention air-gap torque at slip s < 0 in steady state on the source (v_src,
+    z_src), eq. (14.1): |V_TH|^2 (-R_r/s) / ((R_TH + R_r/s)^2 + (X_TH + X_r)^2) [pu, device base]."""
+    v_th, z_th = rotor_thevenin(v_src, z_src, rs, xs, xm)
+    r = rr / s
+    return abs(v_th) ** 2 * (-r) / ((z_th.real + r) ** 2 + (z_th.imag + xr) ** 2)
+
+
+@jit
+def pull_out_slip(z_src, rs, xs, xm, rr, xr):
+    """Generating pull-out slip on a source of impedance z_src, eq. (14.2):
+    s_po = -R_r / sqrt(R_TH^2 + (X_TH + X_r)^2) (< 0; the slip of the largest steady-state torque)."""
+    _, z_th = rotor_thevenin(1.0 + 0j, z_src, rs, xs, xm)
+    return -rr / np.sqrt(z_th.real ** 2 + (z_th.imag + xr) ** 2)
+
+
+@jit
+def _pull_out_slips(z_src_sys, islanded, c, out):
+    """Every device's pull-out slip on its Thevenin source (system-base z_src_sys, to device base
+    by c's base_ratio row); nan for an islanded device (judged by its overspeed instead)."""
+    for j in range(out.size):
+        if islanded[j] or not np.isfinite(z_src_sys[j]):
+            out[j] = np.nan
+        else:
+            out[j] = pull_out_slip(z_src_sys[j] * c[5, j], c[0, j], c[1, j], c[2, j], c[3, j], c[4, j])
+
+
+@jit
+def _runaway(slip, torque, s_po, v_src, z_src_sys, c, margin, run, window, checks):
+    """One check of the runaway rule at the devices' slips and driving torques (a device with a nan
+    slip or pull-out slip is not judged): update the runs beyond the unstable equilibrium and the
+    slip window (ring buffer of hold + 1 checks) in place; the first device beyond for the whole
+    window with its slip further out than at its start, else -1."""
     hold = window.shape[0] - 1
     slot = checks % (hold + 1)
     first = -1
     for j in range(slip.shape[0]):
         s = slip[j]
         window[slot, j] = s
-        run[j] = run[j] + 1 if (s < s_po[j] and abs(v[j]) >= v_healthy) else 0
+        beyond = False
+        if s < s_po[j]:           # False for nan
+            t_ss = steady_state_torque(s, v_src[j], z_src_sys[j] * c[5, j], c[0, j], c[1, j], c[2, j], c[3, j], c[4, j])
+            beyond = t_ss < (1.0 - margin) * torque[j]
+        run[j] = run[j] + 1 if beyond else 0
         oldest = window[(checks + 1) % (hold + 1), j]       # the slip hold checks ago
         if first < 0 and checks >= hold and run[j] >= hold and s < oldest:
             first = j
     return first
+
+
+@jit
+def _low_buses(v_bus, energised, level, low_since, step, hold):
+    """One check of the collapse rule: update low_since (the step each energised bus fell below
+    `level`, -1 while above) in place; (the lowest energised bus, the lowest of those held below
+    for `hold` steps), each -1 if none."""
+    lowest, held = -1, -1
+    for b in range(v_bus.size):
+        if not energised[b]:
+            low_since[b] = -1
+            continue
+        v = abs(v_bus[b])
+        if lowest < 0 or v < abs(v_bus[lowest]):
+            lowest = b
+        if v < level:
+            if low_since[b] < 0:
+                low_since[b] = step
+            if step - low_since[b] >= hold and (held < 0 or v < abs(v_bus[held])):
+                held = b
+        else:
+            low_since[b] = -1
+    return lowest, held
+
+
+class StabilityMonitor:
+    """The checks of one run: `check` once per step, on the step's last exchange; `summary` at the end.
+
+    names : device names; circuits : InductionCircuits of the devices; h : step [s];
+    criteria : StabilityCriteria (default: its defaults).
+    """
+
+    def __init__(self, names, circuits: InductionCircuits, h, criteria: StabilityCriteria | None = None):
+        self.names = list(names)
+        self.c = circuits.packed
+        self.criteria = crit = criteria or StabilityCriteria()
+        self.h = h
+        self.hold = max(int(round(crit.runaway_hold_s / h)), 1)
+        self.collapse_steps = max(int(round(crit.collapse_hold_s / h)), 1)
+        n = len(self.names)
+        self.run = np.zeros(n, dtype=np.int64)      # consecutive checks beyond the unstable equilibrium
+        self.window = np.zeros((self.hold + 1, n))  # slips of the last hold + 1 checks
+        self.checks = 0                             # checks counted into the window (no fault in force)
+        self.s_po = np.full(n, np.nan)              # pull-out slips on the present topology's sources
+        self.topology = None                        # GridHalf.topology_changes they are for
+        self.islands = None
+        self.islanded_since = {}                    # device or machine-group label -> t [s] it was cut off
+        self.low_since = None                       # (n_bus,) step each bus fell below collapse_v_pu (-1: not)
+        self.lowest = None                          # (|V|, bus index, t) lowest energised bus voltage since clearing
+        self.faulted_before = False
+        self.last = None                            # (slip, t_s) of the last check
+
+    # ------------------------------------------------------------------ topology
+    def _new_topology(self, grid, sol, t_s):
+        self.topology = grid.topology_changes
+        self.islands = isl = grid.islands()
+        islanded = ~isl.device_energised
+        _pull_out_slips(np.ascontiguousarray(sol.zth), islanded, self.c, self.s_po)
+        self.s_po[~grid.device_on] = np.nan
+        now = {self.names[j] for j in np.flatnonzero(islanded & grid.device_on)}
+        now |= {label for label in isl.machine_groups_islanded}
+        self.islanded_since = {k: self.islanded_since.get(k, t_s) for k in now}
+        self.run[:] = 0
+        if self.low_since is None:
+            self.low_since = np.full(len(grid.bus_ids), -1, dtype=np.int64)
+
+    # ------------------------------------------------------------------ the check
+    def check(self, grid, sol, slip, torque, t_s):
+        """None, or the 'unstable: ...' message; slip, torque (n,) the devices' slips and driving
+        torques [pu, device base] at t_s (nan: a device out of the run, never judged); sol the
+        step's last network solution (grid_half.Solution)."""
+        if self.topology != grid.topology_changes:
+            self._new_topology(grid, sol, t_s)
+        slip = np.asarray(slip, dtype=float)
+        self.last = (slip, t_s)
+        lost = grid.lost_synchronism()
+        if lost is not None:
+            return (f"unstable: {lost} lost synchronism at t = {t_s:.4f} s (rotor angle more than 180 deg from "
+                    f"{grid.angle_reference_of(lost)})")
+        verdict = self._islands(grid, slip, t_s)
+        if verdict:
+            return verdict
+        if grid.faults:                    # during a fault the slips grow and the voltages are low: not judged
+            self.run[:] = 0
+            self.low_since[:] = -1
+            self.faulted_before = True
+            self.lowest = None
+            return None
+        j = _runaway(slip, np.asarray(torque, dtype=float), self.s_po, np.ascontiguousarray(sol.vth),
+                     np.ascontiguousarray(sol.zth), self.c, self.criteria.runaway_torque_margin, self.run,
+                     self.window, self.checks)
+        self.checks += 1
+        if j >= 0:
+            return (f"unstable: {self.names[j]} ran away at t = {t_s:.4f} s (slip {slip[j]:.4f}, beyond its pull-out "
+                    f"slip {self.s_po[j]:.4f} on its Thevenin source and past its unstable equilibrium, still moving "
+                    f"away over {self.criteria.runaway_hold_s:g} s)")
+        return self._collapse(grid, sol, t_s)
+
+    def _islands(self, grid, slip, t_s):
+        isl, crit = self.islands, self.criteria
+        for j in np.flatnonzero(~isl.device_energised & grid.device_on):
+            speed = 1.0 - slip[j]
+            if speed > crit.overspeed_pu:
+                name = self.names[j]
+                return (f"unstable: {name} islanded (no path to a voltage source since t = "
+                        f"{self.islanded_since[name]:.4f} s) and overspeeding: generator speed {speed:.4f} pu at "
+                        f"t = {t_s:.4f} s, beyond {crit.overspeed_pu:g} pu")
+        for label, speed in grid.islanded_group_speeds(isl).items():
+            if speed > crit.overspeed_pu:
+                return (f"unstable: {label} islanded (cut off from the infinite bus or the largest machine group "
+                        f"since t = {self.islanded_since[label]:.4f} s) and overspeeding: centre-of-inertia speed "
+                        f"{speed:.4f} pu at t = {t_s:.4f} s, beyond {crit.overspeed_pu:g} pu")
+        return None
+
+    def _collapse(self, grid, sol, t_s):
+        step = int(round(t_s / self.h))
+        k, held = _low_buses(sol.v_bus, self.islands.bus_energised, self.criteria.collapse_v_pu, self.low_since, step,
+                             self.collapse_steps)
+        v = abs(sol.v_bus[k]) if k >= 0 else np.inf
+        if k >= 0 and (self.lowest is None or v < self.lowest[0]):
+            self.lowest = (float(v), k, t_s)
+        if held >= 0:
+            return (f"unstable: voltage collapse at bus {grid.bus_ids[held]} at t = {t_s:.4f} s (|V| "
+                    f"{abs(sol.v_bus[held]):.3f} pu, below {self.criteria.collapse_v_pu:g} pu for "
+                    f"{self.criteria.collapse_hold_s:g} s with no fault in force)")
+        return None
+
+    # ------------------------------------------------------------------ the end
+    def summary(self, grid) -> str:
+        """What a run that ended without a stop rule rests on: '(stable: ...)', or '(undecided: ...)'
+        when a device is still beyond its pull-out slip or an islanded part is still running."""
+        parts, doubts = [], []
+        if self.last is not None and self.names:
+            slip, t_s = self.last
+            judged = np.isfinite(slip) & np.isfinite(self.s_po)
+            beyond = np.flatnonzero(judged & (slip < self.s_po))
+            if beyond.size:
+                j = beyond[0]
+                doubts.append(f"{self.names[j]} still beyond its pull-out slip at the end (slip {slip[j]:.4f}, "
+                              f"pull-out {self.s_po[j]:.4f}): run longer to know")
+            elif judged.any():
+                parts.append("every device within its pull-out slip")
+        if grid.machines.n:
+            parts.append(f"every machine within 180 deg of its reference (largest swing "
+                         f"{np.degrees(grid.largest_swing_rad):.0f} deg)")
+        for label, t in self.islanded_since.items():
+            doubts.append(f"{label} islanded since t = {t:.4f} s")
+        if self.lowest is not None:
+            v, k, t = self.lowest
+            parts.append(f"lowest bus voltage {'after clearing ' if self.faulted_before else ''}{v:.2f} pu at bus "
+                         f"{grid.bus_ids[k]}")
+        if doubts:
+            return f"(undecided: {'; '.join(doubts)}; {', '.join(parts)})" if parts else f"(undecided: {'; '.join(doubts)})"
+        return f"(stable: {', '.join(parts)})" if parts else ""

@@ -22,6 +22,7 @@ from ament_index_python.packages import get_package_prefix
 
 from grid_bus import package_uri, run_key
 from grid_bus.lockstep import RECORDER_PROGRESS_TOPIC, RECORDER_READY_TOPIC, name_list
+from grid_bus.network.case import voltage_sources
 from grid_bus.supervision import PROGRESS_PREFIX, RECORDER_ENDED_SIGNAL, SUPERVISOR_ENV
 from wind_emulator import domain
 from wind_emulator.run_bag import resolved_parameters
@@ -142,7 +143,8 @@ def params_for(scenario, real_time_factor, duration_s, device_timeout_s, wait_fo
             "real_time_factor": float(real_time_factor), "device_timeout_s": float(device_timeout_s),
             "events_yaml": grid_events_yaml(sc), "wait_for_ready": list(wait_for_ready) or [""],
             "startup_timeout_s": float(startup_s),
-            "recorder_progress_topic": recorder_progress_topic, "on_record_failure": on_record_failure}},
+            "recorder_progress_topic": recorder_progress_topic, "on_record_failure": on_record_failure,
+            "stability": dataclasses.asdict(sc.data.stability)}},
     }
     for host, members in hosts.items():
         params[PARAMS_KEY.format(host)] = {"ros__parameters": {"devices": members, "grid_timeout_s": 2.0 * startup_s,
@@ -432,7 +434,8 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         grid = live.start("grid_bus", [executable(package, exe), *ros, *extra])
         where = "in" if role == "all" else "expected from other hosts, in"
         say(f"live run of {scenario.data.name}: {len(names)} devices {where} {len(hosts)} device process(es), grid, "
-            f"{'recorder -> ' + str(record_dir) if record_dir else 'no recording'}; logs in {run_dir}")
+            f"{'recorder -> ' + str(record_dir) if record_dir else 'no recording'}; logs in {run_dir}; voltage "
+            f"sources in the dynamics: {voltage_sources(scenario.case)}")
         if role == "grid":
             for i, h in enumerate(hosts, 1):
                 say(f"  device process {i}: {h} ({name_list(hosts[h])})")

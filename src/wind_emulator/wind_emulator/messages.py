@@ -82,7 +82,7 @@ def device_states(host: str, names, t_s=0.0, step=0, stage=0, out=None) -> Devic
 
 def device_sources(n: int) -> DeviceSources:
     """A DeviceSources of n devices (zeros): the prototype of a host's replies."""
-    return DeviceSources(i_re_pu=np.zeros(n), i_im_pu=np.zeros(n), slip=np.zeros(n))
+    return DeviceSources(i_re_pu=np.zeros(n), i_im_pu=np.zeros(n), slip=np.zeros(n), driving_torque_pu=np.zeros(n))
 
 
 def device_state(t_s, step, stage, name, bus, n_turbines, model, out, j: int) -> DeviceState:

@@ -12,8 +12,9 @@ import math
 import pathlib
 
 from grid_bus.lockstep import RUN_RANGES
-from grid_bus.network.case import NetworkCase, load_case
+from grid_bus.network.case import NetworkCase, load_case, missing_voltage_source
 from grid_bus.schema import ConfigError, load_yaml, param, resolve_path
+from grid_bus.stability import StabilityCriteria
 from wind_emulator.model.per_unit import F_BASE_HZ
 from wind_emulator.model.turbine import load_generator, load_turbine
 from grid_bus.events import DEVICE_TARGET_KINDS, SCENARIO_EVENT_KINDS, Event, steps_of
@@ -82,6 +83,8 @@ class ScenarioData:
                           default=1.0 / 240.0)
     description: str = param("", "what the scenario shows", default="")
     events: tuple[EventEntry, ...] = param(doc="timed events", default=())
+    stability: StabilityCriteria = param(doc="the thresholds of the run's stability verdict (docs/model.md 14)",
+                                         default=StabilityCriteria())
 
     def validate(self):
         names = [d.name for d in self.devices]
@@ -149,6 +152,9 @@ def load_scenario(path) -> Scenario:
     path = pathlib.Path(path)
     data = load_yaml(ScenarioData, path, section="scenario")
     case = load_case(resolve_path(data.network, path))
+    missing = missing_voltage_source(case)
+    if missing:
+        raise ConfigError(f"{path}: scenario.network: {missing}")
     bus_ids = {b.id for b in case.buses}
     branch_ids = {b.id for b in case.branches}
     specs, cache = [], {}

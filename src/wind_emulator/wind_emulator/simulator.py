@@ -192,8 +192,12 @@ def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
         return dev.exchange(StepInput(ex.step, ex.stage, ex.integrate, h, sol.v_dev, sol.vth, sol.zth, sol.dvth),
                             outputs=False)[1]
 
-    run = LockstepRun(grid, queue, exchange, dev.sources()[0], lambda: 1.0 - rec.last_states()[W2],
-                      params.pull_out_slip, on_solution=lambda ex: rec.add(ex.step, ex.stage, grid, ex.solution))
+    def device_state():
+        x = rec.last_states()
+        return 1.0 - x[W2], wg.driving_torque(x, rec.inputs[-1][1])
+
+    run = LockstepRun(grid, queue, exchange, dev.sources()[0], device_state, params.circuits,
+                      scenario.data.stability, on_solution=lambda ex: rec.add(ex.step, ex.stage, grid, ex.solution))
     every = max(n_steps // 100, 1)
     while run.running:
         k = run.k

@@ -158,6 +158,46 @@ def islands(case: NetworkCase, closed) -> list[set]:
     return list(groups.values())
 
 
+def voltage_sources(case: NetworkCase) -> str:
+    """What holds the voltage in the dynamics, as text for a run's start line: the infinite buses
+    and the synchronous machines ('none' when nothing does)."""
+    parts = []
+    inf = [b.id for b in case.buses if b.type == "infinite"]
+    if inf:
+        parts.append(f"infinite bus{'es' if len(inf) > 1 else ''} {', '.join(inf[:10])}")
+    if case.machines:
+        by_model = {}
+        for m in case.machines:
+            by_model.setdefault(m.model, []).append(m.name)
+        parts += [f"{len(names)} {model} machine{'s' if len(names) > 1 else ''} ({', '.join(names[:6])}"
+                  f"{' ...' if len(names) > 6 else ''})" for model, names in by_model.items()]
+    return "; ".join(parts) or "none"
+
+
+def missing_voltage_source(case: NetworkCase) -> str:
+    """'' when every island of the case has a voltage source in the dynamics (an infinite bus or a
+    synchronous machine); else what is missing and how to give it. A swing or PV bus without a
+    machine holds its power-flow generation as a constant admittance in the dynamics (as PST
+    does), which holds no voltage: a network of only those cannot survive a fault, and the run's
+    verdict would be meaningless."""
+    machine_buses = {m.bus for m in case.machines}
+    for island in islands(case, [br.closed for br in case.branches]):
+        buses = [case.buses[k] for k in sorted(island)]
+        if any(b.type == "infinite" or b.id in machine_buses for b in buses):
+            continue
+        gens = [b.id for b in buses if b.type in ("swing", "pv")]
+        where = "the network" if len(island) == len(case.buses) else \
+            f"the island of buses {', '.join(b.id for b in buses[:6])}{' ...' if len(buses) > 6 else ''}"
+        return (f"network {case.name!r}: {where} has no voltage source in the dynamics (no infinite bus, no "
+                f"synchronous machine): its generators at bus(es) {', '.join(gens[:10])} have no dynamic model "
+                "(MATPOWER files, and RAW files without their DYR, carry none). Give them one: import the case "
+                "with its dynamic data (wind-emulator import CASE.raw --dyr CASE.dyr), or with a stated default "
+                "(wind-emulator import CASE --machines classical: classical machines of typical data; --slack "
+                "infinite: the swing bus an infinite bus), or add machines or an infinite bus to the network file "
+                "(docs/import.md)")
+    return ""
+
+
 def _no_duplicates(ids, what):
     seen = set()
     for i in ids:

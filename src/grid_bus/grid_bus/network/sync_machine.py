@@ -6,6 +6,11 @@
   saturation. States delta [rad], omega [pu], E'q, psi_kd, E'd, psi_kq [pu, machine base].
   x"d = x"q, so the machine is a constant Norton admittance 1/(r_a + j x"d) behind the
   subtransient flux psi" (PST `red_ybus.m`).
+* The classical model (a constant voltage E' behind x'_d and the swing equation; PSS/E GENCLS,
+  PST `mac_em`) is this model with x_d = x'_d = x"_d = x_q = x'_q = x"_q = x'_d, x_l = 0 and no
+  exciter (`classical_machine`): then mac_pot gives p6 = p7 = p10 = p11 = p12 = p15 = 0, so
+  dE'q/dt = (E_fd0 - E'q) / T'd0 = 0 and dE'd/dt = -E'd / T'q0 with E'd = 0 from the start (the q
+  axis is put on E'): psi" = E' is constant and the time constants do not act.
 * Exciter: PST `smpexc.m` (exc_con type 0): input filter T_R, lead-lag T_C/T_B, gain K_A with
   time constant T_A and a non-windup limit on E_fd.
 * Governor: PST `tg.m`: droop 1/R, limit T_max, servo T_s, governor T_c with transient gain
@@ -101,10 +106,34 @@ class MachineData:
         if abs(self.xd_st_pu - self.xq_st_pu) > 1e-12:
             raise ConfigError(f"machine {self.name!r}: xq_st_pu = {self.xq_st_pu} must equal xd_st_pu = "
                               f"{self.xd_st_pu} (the subtransient model is a constant Norton admittance)")
-        if not (self.xl_pu < self.xd_st_pu < self.xd_tr_pu <= self.xd_pu):
-            raise ConfigError(f"machine {self.name!r}: needs xl_pu < xd_st_pu < xd_tr_pu <= xd_pu")
-        if not (self.xl_pu < self.xq_st_pu < self.xq_tr_pu <= self.xq_pu):
-            raise ConfigError(f"machine {self.name!r}: needs xl_pu < xq_st_pu < xq_tr_pu <= xq_pu")
+        if not (self.xl_pu < self.xd_st_pu <= self.xd_tr_pu <= self.xd_pu):
+            raise ConfigError(f"machine {self.name!r}: needs xl_pu < xd_st_pu <= xd_tr_pu <= xd_pu")
+        if not (self.xl_pu < self.xq_st_pu <= self.xq_tr_pu <= self.xq_pu):
+            raise ConfigError(f"machine {self.name!r}: needs xl_pu < xq_st_pu <= xq_tr_pu <= xq_pu")
+        if self.classical and self.exciter is not None:
+            raise ConfigError(f"machine {self.name!r}: a classical machine (all reactances x'_d, x_l = 0) holds its "
+                              "E' constant: an exciter cannot act on it; remove the exciter or give subtransient data")
+
+    @property
+    def classical(self) -> bool:
+        """Whether this is the classical model (module docstring): every reactance x'_d, x_l = 0."""
+        x = self.xd_tr_pu
+        return self.xl_pu == 0.0 and all(v == x for v in (self.xd_pu, self.xd_st_pu, self.xq_pu, self.xq_tr_pu,
+                                                           self.xq_st_pu))
+
+    @property
+    def model(self) -> str:
+        return "classical" if self.classical else "subtransient"
+
+
+def classical_machine(name: str, bus: str, mva: float, h_s: float, xd_tr_pu: float, ra_pu: float = 0.0,
+                      d_pu: float = 0.0) -> dict:
+    """MachineData fields of a classical machine (module docstring): E' behind x'_d [pu on mva],
+    inertia H [s], damping D; the four time constants are written 1 s (they do not act)."""
+    x = float(xd_tr_pu)
+    return {"name": name, "bus": bus, "mva": float(mva), "xl_pu": 0.0, "ra_pu": float(ra_pu), "xd_pu": x,
+            "xd_tr_pu": x, "xd_st_pu": x, "td0_tr_s": 1.0, "td0_st_s": 1.0, "xq_pu": x, "xq_tr_pu": x, "xq_st_pu": x,
+            "tq0_tr_s": 1.0, "tq0_st_s": 1.0, "h_s": float(h_s), "d_pu": float(d_pu)}
 
 
 class MachineArrays:

@@ -7,6 +7,7 @@ turbine and generator files next to it and the devices of a scenario (`--scenari
 NAME_scenario.yaml next to the network; wind_emulator.dyr_wind, wind_emulator.import_files).
 Registered as the command `import` (a Python keyword, hence this module's name).
 """
+import argparse
 import pathlib
 import sys
 
@@ -21,9 +22,34 @@ def add_arguments(p):
     p.add_argument("--dyr", type=pathlib.Path, metavar="CASE.dyr",
                    help="PSS/E dynamics data of the RAW file: machines (GENROU, GENSAL), exciters (SEXS, EXST1), "
                         "governors (IEEEG1), fixed-speed wind generators (WT1G1 + WT12T1)")
+    p.add_argument("--machines", choices=("none", "classical"), default="none",
+                   help="dynamic model of every generator the file (and the DYR file) gives none: none (a constant "
+                        "admittance, which holds no voltage: a network of only those is refused by simulate and "
+                        "run), or classical (E' behind x'_d = 0.3 pu on its MBASE, H = 5 s: typical data, stated "
+                        "in the summary)")
+    p.add_argument("--slack", choices=("swing", "infinite"), default="swing",
+                   help="a swing bus without a machine: swing (a constant admittance in the dynamics) or infinite "
+                        "(an infinite bus at its power-flow voltage)")
+    p.add_argument("--loads", type=_load_conversion, metavar="PI,PZ,QI,QZ",
+                   help="fractions of each load's constant-power part made constant current (PI, QI) and constant "
+                        "impedance (PZ, QZ) in the dynamics, as PSS/E's CONL (default: MATPOWER 0,1,0,1, RAW "
+                        "0,0,0,0: the file's constant-power part kept)")
     p.add_argument("--scenario", type=pathlib.Path, metavar="FILE.yaml",
                    help="also write a scenario running the network with the DYR file's wind generators (written "
                         "anyway, as NAME_scenario.yaml next to the network, when the DYR file has any)")
+
+
+def _load_conversion(text: str) -> tuple:
+    parts = text.split(",")
+    try:
+        values = tuple(float(x) for x in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 4 or not all(0.0 <= v <= 1.0 for v in values) or values[0] + values[1] > 1 \
+            or values[2] + values[3] > 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: give four fractions PI,PZ,QI,QZ in [0, 1] with PI + PZ <= 1 "
+                                         "and QI + QZ <= 1, e.g. 0,1,0,1 (all constant impedance)")
+    return values
 
 
 def _yaml(path: pathlib.Path) -> bool:
@@ -44,13 +70,17 @@ def run(args) -> int:
                   file=sys.stderr)
             return 2
     try:
-        result = import_network(args.case, name=args.name, dyr=args.dyr)
+        result = import_network(args.case, name=args.name, dyr=args.dyr, machines=args.machines, slack=args.slack,
+                                loads=args.loads)
         stem = args.output.stem
         devices = [wind_device(rec, stem) for rec in result.wind]
     except ConfigError as err:
         print(f"{PROG}: error: {err}", file=sys.stderr)
         return 2
-    command = f"wind-emulator import {args.case.name}" + (f" --dyr {args.dyr.name}" if args.dyr else "")
+    command = (f"wind-emulator import {args.case.name}" + (f" --dyr {args.dyr.name}" if args.dyr else "")
+               + (f" --machines {args.machines}" if args.machines != "none" else "")
+               + (f" --slack {args.slack}" if args.slack != "swing" else "")
+               + (f" --loads {','.join(f'{v:g}' for v in args.loads)}" if args.loads else ""))
     files = {args.output: case_yaml(result, command=command)}
     scenario = args.scenario or (args.output.parent / f"{stem}_scenario.yaml" if devices else None)
     if scenario is not None:

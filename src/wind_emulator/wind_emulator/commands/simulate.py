@@ -18,6 +18,7 @@ def run(args) -> int:
     from wind_emulator.reference import simulate_reference
     from wind_emulator.run_bag import write_run_bag
     from wind_emulator.simulator import simulate
+    from grid_bus.network.case import voltage_sources
     sc = load_scenario_or_report(args.scenario, "simulate")
     if sc is None:
         return 2
@@ -30,7 +31,7 @@ def run(args) -> int:
     out = args.out or pathlib.Path("bags") / sc.data.name
     method = "DAE reference (Radau, rtol 1e-8)" if args.reference else "lockstep"
     print(f"simulating {sc.data.name}: {len(sc.devices)} devices, {sc.data.duration_s:g} s, "
-          f"h = {args.step or sc.h:.6g} s, {method}")
+          f"h = {args.step or sc.h:.6g} s, {method}; voltage sources in the dynamics: {voltage_sources(sc.case)}")
     if args.reference:
         result = simulate_reference(sc, progress=not args.no_progress)
     else:

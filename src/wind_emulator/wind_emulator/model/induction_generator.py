@@ -158,25 +158,3 @@ def steady_state_electrical(v, p_e_pu, rs, xs, xm, rr, xr, tol=1e-14, max_iter=6
                          "generator's pull-out")
     i = v / steady_state_impedance(s, rs, xs, xm, rr, xr)
     return s, v - (rs + 1j * transient_reactance(xs, xm, xr)) * i, i
-
-
-def pull_out_slip(rs, xs, xm, rr, xr, v=1.0, refine_steps=60):
-    """Generating pull-out slip: the slip (< 0) of the largest steady-state generator torque
-    -Re{E' conj(i)} at terminal voltage v [pu]: the best of a grid 0.23 % apart, then a
-    golden-section search between its neighbours (each step keeps 0.618 of the bracket)."""
-    rs, xs, xm, rr, xr = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (rs, xs, xm, rr, xr))
-    x_tr = transient_reactance(xs, xm, xr)
-
-    def torque(s):
-        i = v / steady_state_impedance(s, rs, xs, xm, rr, xr)
-        return electrical_torque(v - (rs + 1j * x_tr) * i, i)
-
-    grid = -np.geomspace(1e-4, 1.0, 4000)
-    k = np.argmax(torque(grid[:, None]), axis=0)
-    lo, hi = grid[np.minimum(k + 1, grid.size - 1)], grid[np.maximum(k - 1, 0)]   # lo < hi < 0
-    golden = (np.sqrt(5.0) - 1.0) / 2.0
-    for _ in range(refine_steps):
-        a, b = hi - golden * (hi - lo), lo + golden * (hi - lo)
-        left_better = torque(a) > torque(b)
-        lo, hi = np.where(left_better, lo, a), np.where(left_better, b, hi)
-    return 0.5 * (lo + hi)

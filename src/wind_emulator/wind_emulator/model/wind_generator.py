@@ -15,6 +15,7 @@ import numpy as np
 
 from grid_bus.jit import jit
 from grid_bus.kernel_rows import pack
+from grid_bus.stability import InductionCircuits
 from wind_emulator.model import aero, drive_train as dt, induction_generator as ig
 from wind_emulator.model.drive_train import THETA1, THETA2, W1, W2, DriveTrainPu
 from wind_emulator.model.induction_generator import (electrical_torque, open_circuit_time_constant, steady_state,
@@ -107,12 +108,11 @@ class WindGeneratorParams:
         return self.system.device_to_system(self.device_mva) * self.y_transient
 
     @cached_property
-    def pull_out_slip(self):
-        """Each device's generating pull-out slip at 1 pu (< 0; ig.pull_out_slip, one search per
-        distinct circuit): what grid_bus.stability judges a runaway by."""
-        circuits = np.stack([self.rs, self.xs, self.xm, self.rr, self.xr])
-        unique, inverse = np.unique(circuits, axis=1, return_inverse=True)
-        return ig.pull_out_slip(*unique)[inverse.ravel()]
+    def circuits(self) -> InductionCircuits:
+        """Each device's steady-state circuit on its base and S_dev / S_sys: what grid_bus.stability
+        judges a runaway by (its pull-out slip and torque on its Thevenin source)."""
+        return InductionCircuits.of(self.rs, self.xs, self.xm, self.rr, self.xr,
+                                    self.system.device_to_system(self.device_mva))
 
     @cached_property
     def packed(self):
@@ -269,6 +269,12 @@ def output_columns(x, v, p_aero, wind, pk, mva, out):
         out[OUT_WIND_MPS, j], out[OUT_P_AERO_MW, j] = wind[j], p_aero[j] * mva[j]
         out[OUT_V_RE_PU, j], out[OUT_V_IM_PU, j] = v[j].real, v[j].imag
         out[OUT_I_RE_PU, j], out[OUT_I_IM_PU, j] = i.real, i.imag
+
+
+def driving_torque(x, u: DeviceInputs):
+    """The torque driving each generator: the wind torque, eq. (4), less the brake [pu, device
+    base] (grid_bus.stability weighs the steady-state electrical torque against it)."""
+    return aero.wind_torque_pu(u.p_aero_pu, x[W1]) - u.t_brake_pu
 
 
 def output_array(x, v, u: DeviceInputs, p: WindGeneratorParams):

@@ -242,7 +242,8 @@ class DeviceHost:
         resp.p_pu, resp.q_pu = s_sys.real, s_sys.imag
         resp.i_re_pu, resp.i_im_pu, resp.y_re_pu, resp.y_im_pu = i.real, i.imag, y.real, y.imag
         resp.max_derivative = float(dx.max()) if n else 0.0
-        resp.pull_out_slip = self.params.pull_out_slip
+        c = self.params.circuits
+        resp.rs_pu, resp.xs_pu, resp.xm_pu, resp.rr_pu, resp.xr_pu = c.rs, c.xs, c.xm, c.rr, c.xr
         return resp
 
     def initialise_one(self, j, req, resp):
@@ -360,6 +361,7 @@ class DeviceHost:
                         take(msg.dvth_re_pu_per_s, msg.dvth_im_pu_per_s))
         r = self.reply
         np.subtract(1.0, self.half.x[wg.W2], out=r.field("slip"))      # at t_k, before the device half integrates
+        r.field("driving_torque_pu")[:] = wg.driving_torque(self.half.x, self.half.inputs_at(msg.step))
         out, src = self.half.exchange(cmd)
         t_ns = _stamp_ns(msg.step, msg.step_s)
         r.set_stamp(t_ns)

@@ -16,6 +16,7 @@ import pathlib
 import warnings
 
 from grid_bus.network.case import NetworkCase
+from grid_bus.network.importers.dynamics import add_default_dynamics, convert_loads, dynamics_line
 from grid_bus.network.importers.summary import ImportSummary
 from grid_bus.schema import ConfigError
 
@@ -32,9 +33,13 @@ class ImportResult:
     wind: tuple = ()
 
 
-def import_network(path, name: str | None = None, dyr=None) -> ImportResult:
+def import_network(path, name: str | None = None, dyr=None, machines: str = "none", slack: str = "swing",
+                   loads=None) -> ImportResult:
     """Import a RAW or MATPOWER file as a network case named `name` (default: the file's stem),
-    with the machines of the PSS/E dynamics data file `dyr` (a RAW file's only).
+    with the machines of the PSS/E dynamics data file `dyr` (a RAW file's only), and the dynamic
+    models of the generators without one by choice (importers.dynamics): machines "none" or
+    "classical", slack "swing" or "infinite", loads None (the format's rule) or the load
+    conversion (PI, PZ, QI, QZ).
 
     Raises ConfigError naming the file, the record (line or row) and what is allowed."""
     from grid_bus.network.importers.case_fields import to_network_case
@@ -60,7 +65,15 @@ def import_network(path, name: str | None = None, dyr=None) -> ImportResult:
         fields, summary = read_matpower(path, name or path.stem)
     if summary.frequency_hz is None:
         summary.converted.insert(0, "no system frequency in the format: 60 Hz taken")
-    return ImportResult(to_network_case(fields, str(path)), summary, tuple(wind))
+    try:
+        add_default_dynamics(fields, machines, slack, summary)
+        if loads is not None:
+            convert_loads(fields, loads, summary, constant_power_in_file=suffix != ".raw")
+    except ConfigError as err:
+        raise ConfigError(f"{path}: {err}") from None
+    case = to_network_case(fields, str(path))
+    summary.dynamics = dynamics_line(case)
+    return ImportResult(case, summary, tuple(wind))
 
 
 class ImportNotice(UserWarning):

@@ -43,6 +43,7 @@ class CaseFields:
     shunts: list = field(default_factory=list)
     loads: list = field(default_factory=list)
     machines: list = field(default_factory=list)
+    generator_mva: dict = field(default_factory=dict)   # bus id -> MBASE sum of its generators [MVA] (0: not given)
 
 
 @dataclass
@@ -70,6 +71,7 @@ class GeneratorRecord:
     in_service: bool
     where: str
     device: str = ""
+    mbase_mva: float = 0.0   # machine base (0: not given)
 
 
 def generator_buses(buses, generators, load_q_mvar, case: CaseFields, summary) -> None:
@@ -96,6 +98,7 @@ def generator_buses(buses, generators, load_q_mvar, case: CaseFields, summary) -
             device_buses.add(g.bus)
             continue
         at.setdefault(g.bus, []).append(g)
+        case.generator_mva[g.bus] = case.generator_mva.get(g.bus, 0.0) + max(g.mbase_mva, 0.0)
     s = case.base_mva
     net_of_load, unlimited = [], []
     for b in buses:

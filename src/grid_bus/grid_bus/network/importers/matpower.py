@@ -103,9 +103,11 @@ def _convert(mpc, case: CaseFields, summary: ImportSummary):
                                  f"{', ...' if len(no_kv) > 8 else ''}): written as {PLACEHOLDER_KV:g} kV, a placeholder")
     if case.loads:
         summary.converted.append(f"{len(case.loads)} load(s) PD + jQD: constant power in the power flow, the Load "
-                                 "defaults (constant impedance) in the dynamics; set the shares in the YAML")
+                                 "defaults (constant impedance) in the dynamics unless --loads says otherwise; set "
+                                 "the shares in the YAML")
     gens = [GeneratorRecord(_id(g[0]), f"{k + 1} at bus {_id(g[0])}", float(g[1]), float(g[3]), float(g[4]),
-                            float(g[5]), g[7] > 0, f"gen row {k + 1}") for k, g in enumerate(mpc["gen"])]
+                            float(g[5]), g[7] > 0, f"gen row {k + 1}", mbase_mva=float(g[6]))
+            for k, g in enumerate(mpc["gen"])]
     generator_buses(buses, gens, load_q, case, summary)
     summary.took("buses", len(case.buses))
     kinds = {b.id: b.kind for b in buses}
@@ -131,7 +133,8 @@ def _convert(mpc, case: CaseFields, summary: ImportSummary):
     for key in ("gencost", "area", "areas"):
         if len(mpc.get(key, [])):
             summary.ignored.append(f"mpc.{key}: not part of the network case")
-    summary.ignored.append("ratings (RATE_A-C), angle limits, P limits, MBASE: not part of the network case")
+    summary.ignored.append("ratings (RATE_A-C), angle limits, P limits: not part of the network case; MBASE: only the "
+                           "machine base of --machines classical")
 
 
 def _id(value) -> str:

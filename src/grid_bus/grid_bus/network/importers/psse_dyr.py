@@ -11,7 +11,9 @@ where that model represents it, with every parameter it cannot take named in the
   RAW generator record (ZR, MBASE). GENSAL -> the same with x'_q = x_q (no q-axis transient
   circuit: the E'_d state decays alone, T'_q0 = 1 s is not used) and T"_q0. Saturation S(1.0),
   S(1.2): not modelled (listed). GENCLS with H = 0 (PSS/E's infinite bus) or H >= 9999 s at the
-  swing bus: the bus becomes an infinite bus. Any other generator model: an error.
+  swing bus: the bus becomes an infinite bus; with any other H: the classical machine
+  (sync_machine.classical_machine) with x'_d = ZSORCE X of the RAW record (the source reactance
+  PSS/E's GENCLS takes), r_a = ZSORCE R, H, D, on MBASE. Any other generator model: an error.
 - SEXS -> the type-0 exciter exactly (T_R = 0, T_C = (TA/TB) TB, T_B = TB, K_A = K, T_A = TE,
   E_fd limits EMIN, EMAX, non-windup in both). EXST1 with KF = 0 -> T_R, T_C, T_B, K_A, T_A and
   the limits VRMIN, VRMAX held constant (listed: PSS/E scales them with V_T and lowers the upper
@@ -30,6 +32,7 @@ from dataclasses import dataclass, field
 
 from grid_bus.network.importers.case_fields import CaseFields, Item
 from grid_bus.network.importers.dyr_records import DyrRecord
+from grid_bus.network.sync_machine import classical_machine
 from grid_bus.per_unit import NOMINAL_FREQUENCY_HZ
 from grid_bus.schema import ConfigError
 
@@ -207,7 +210,7 @@ def _classify(records, generators, summary, where):
                                   "generator with GENROU data or by a negative load")
             else:
                 raise ConfigError(f"line {r.line}: {r.label}: model {r.model} is not supported (generators: GENROU, "
-                                  "GENSAL, GENCLS as an infinite bus; exciters: SEXS, EXST1; governor: IEEEG1; "
+                                  "GENSAL, GENCLS; exciters: SEXS, EXST1; governor: IEEEG1; "
                                   "wind: WT1G1 + WT12T1, WT12A1 ignored); remove the record or use one of those")
     return models, exciters, governors, drive_trains
 
@@ -221,10 +224,14 @@ def _machines(machines, exciters, governors, generators, case, summary, where, d
         if bus is None:
             summary.ignored.append(f"{where(r)}: its bus is not in the case (isolated)")
             continue
-        if r.model == "GENCLS":
-            _infinite_bus(r, _cons(r), bus, where(r), summary)
+        c = _cons(r)
+        if r.model == "GENCLS" and (c["H"] == 0.0 or c["H"] >= INFINITE_H_S):
+            _infinite_bus(r, c, bus, where(r), summary)
             continue
-        fields = _machine(r, _cons(r), generators[key], case, where(r), summary)
+        if r.model == "GENCLS":
+            fields = _classical(r, c, generators[key], case, where(r), summary)
+        else:
+            fields = _machine(r, c, generators[key], case, where(r), summary)
         if key in exciters:
             fields["exciter"] = _exciter(exciters.pop(key), dyr_name, summary)
         if key in governors:
@@ -269,10 +276,6 @@ def _once(table, key, r, what):
 
 def _infinite_bus(r, c, bus: Item, where, summary):
     """GENCLS with H = 0 or H >= INFINITE_H_S at the swing bus: the bus becomes an infinite bus."""
-    if not (c["H"] == 0.0 or c["H"] >= INFINITE_H_S):
-        raise ConfigError(f"line {r.line}: {r.label}: the classical model (H = {c['H']:g} s) cannot be represented: "
-                          "the grid's machines are subtransient (GENROU data); give GENROU or GENSAL data, or "
-                          f"H = 0 for an infinite bus")
     if bus.fields["type"] != "swing":
         raise ConfigError(f"line {r.line}: {r.label}: an infinite source (GENCLS, H = {c['H']:g} s) at a "
                           f"{bus.fields['type']} bus; make bus {r.bus} the swing bus (IDE = 3)")
@@ -282,17 +285,38 @@ def _infinite_bus(r, c, bus: Item, where, summary):
     summary.took("infinite buses")
 
 
-def _machine(r, c, gen: RawGenerator, case, where, summary) -> dict:
-    """MachineData fields of a GENROU or GENSAL record (module docstring)."""
+def _machine_base(gen: RawGenerator, case, summary) -> float:
+    """MBASE, or the system base when the record gives none (PSS/E's rule, listed)."""
+    if gen.mbase_mva > 0.0:
+        return gen.mbase_mva
+    summary.converted.append(f"{gen.where}: MBASE = {gen.mbase_mva:g}: the machine base is the system base "
+                             f"{case.base_mva:g} MVA (PSS/E's rule)")
+    return case.base_mva
+
+
+def _no_step_up(r, gen: RawGenerator):
     if gen.rt_pu or gen.xt_pu:
         raise ConfigError(f"line {r.line} ({r.label}): its generator record ({gen.where}) gives a step-up "
                           f"transformer (RT = {gen.rt_pu:g}, XT = {gen.xt_pu:g}); give it as a transformer branch "
                           "and set RT = XT = 0")
-    mva = gen.mbase_mva
-    if mva <= 0.0:
-        mva = case.base_mva
-        summary.converted.append(f"{gen.where}: MBASE = {gen.mbase_mva:g}: the machine base is the system base "
-                                 f"{mva:g} MVA (PSS/E's rule)")
+
+
+def _classical(r, c, gen: RawGenerator, case, where, summary) -> dict:
+    """MachineData fields of a GENCLS record with 0 < H < INFINITE_H_S (module docstring)."""
+    _no_step_up(r, gen)
+    if gen.zx_pu <= 0.0:
+        raise ConfigError(f"line {r.line}: {r.label}: the classical model takes x'_d from ZSORCE X of its generator "
+                          f"record ({gen.where}), which is {gen.zx_pu:g}; give ZSORCE X > 0 (pu on MBASE)")
+    mva = _machine_base(gen, case, summary)
+    summary.converted.append(f"{where}: GENCLS: a classical machine, E' behind x'_d = ZSORCE X = {gen.zx_pu:g} pu "
+                             f"on {mva:g} MVA, H = {c['H']:g} s, D = {c['D']:g}")
+    return classical_machine(f"G{gen.bus}-{gen.machine_id}", gen.bus, mva, c["H"], gen.zx_pu, gen.zr_pu, c["D"])
+
+
+def _machine(r, c, gen: RawGenerator, case, where, summary) -> dict:
+    """MachineData fields of a GENROU or GENSAL record (module docstring)."""
+    _no_step_up(r, gen)
+    mva = _machine_base(gen, case, summary)
     sat = [f"{n} = {c[n]:g}" for n in ("S(1.0)", "S(1.2)") if c[n]]
     if sat:
         summary.ignored.append(f"{where}: saturation {', '.join(sat)}: the grid's machine has no saturation "

@@ -190,7 +190,7 @@ def _generators(raw, summary, devices: dict) -> list:
                                      "imported regulating its own bus at VS")
         gens.append(GeneratorRecord(bus, f"{gid!r} at bus {bus}", r.value(0, 2, 0.0), r.value(0, 4, 9999.0),
                                     r.value(0, 5, -9999.0), r.value(0, 6, 1.0), on, f"line {r.line}",
-                                    devices.get((bus, gid), "")))
+                                    devices.get((bus, gid), ""), float(r.value(0, 8, raw.sbase_mva))))
     return gens
 
 

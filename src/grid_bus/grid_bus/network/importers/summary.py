@@ -20,6 +20,7 @@ class ImportSummary:
     imported : Counter         element kind -> records taken into the case
     converted : list[str]      each change made to fit the case, with where it was
     ignored : list[str]        each record left out, named, with where it was and why
+    dynamics : str             what holds the voltage in the dynamics (importers.dynamics.dynamics_line)
     """
     source: str
     format: str
@@ -29,6 +30,7 @@ class ImportSummary:
     imported: Counter = field(default_factory=Counter)
     converted: list = field(default_factory=list)
     ignored: list = field(default_factory=list)
+    dynamics: str = ""
 
     def took(self, kind: str, n: int = 1):
         """Count n records of `kind` taken into the case."""
@@ -41,6 +43,7 @@ class ImportSummary:
         out = [f"imported {self.source} ({self.format}){dyr}: system base {self.base_mva:g} MVA, frequency {freq}",
                "  taken: " + (", ".join(f"{n} {kind}" for kind, n in sorted(self.imported.items(), key=_order))
                               or "nothing")]
+        out += [self.dynamics] if self.dynamics else []
         out += (([f"  converted ({len(self.converted)}):"] + [f"    - {c}" for c in self.converted])
                 if self.converted else ["  converted: nothing"])
         out += ([f"  ignored ({len(self.ignored)}):"] + [f"    - {i}" for i in self.ignored]
