@@ -245,3 +245,13 @@ def test_the_thresholds_are_the_scenarios_own(tmp_path):
     path.write_text(path.read_text().replace("collapse_v_pu: 0.4", "collapse_v_pu: 1.5"))
     with pytest.raises(ValueError, match=r"scenario.stability.collapse_v_pu = 1.5 is outside \[0, 1\] pu"):
         load_scenario(path)
+
+
+def test_a_run_that_ends_with_its_fault_in_force_is_undecided(tmp_path):
+    """A bolted terminal fault from t = 1 s to the end: nothing is judged while it holds, and the
+    end says so rather than 'stable'."""
+    path = weak_connection(tmp_path, 240, duration_s=1.5)          # the fault would clear at 2 s
+    r = simulate(load_scenario(path))
+    assert r.status == "finished"
+    assert r.message.startswith("finished 360 steps (1.5 s) (undecided: a fault still in force at bus gen at the "
+                                "end (the rules judge once it is cleared); wt01 still beyond its pull-out slip"), r.message

@@ -172,6 +172,7 @@ class StabilityMonitor:
         self.s_po = np.full(n, np.nan)              # pull-out slips on the present topology's sources
         self.topology = None                        # GridHalf.topology_changes they are for
         self.islands = None
+        self.islanded_devices = np.zeros(0, dtype=np.int64)   # devices with no path to a voltage source
         self.islanded_since = {}                    # device or machine-group label -> t [s] it was cut off
         self.low_since = None                       # (n_bus,) step each bus fell below collapse_v_pu (-1: not)
         self.lowest = None                          # (|V|, bus index, t) lowest energised bus voltage since clearing
@@ -185,7 +186,8 @@ class StabilityMonitor:
         islanded = ~isl.device_energised
         _pull_out_slips(np.ascontiguousarray(sol.zth), islanded, self.c, self.s_po)
         self.s_po[~grid.device_on] = np.nan
-        now = {self.names[j] for j in np.flatnonzero(islanded & grid.device_on)}
+        self.islanded_devices = np.flatnonzero(islanded & grid.device_on)
+        now = {self.names[j] for j in self.islanded_devices}
         now |= {label for label in isl.machine_groups_islanded}
         self.islanded_since = {k: self.islanded_since.get(k, t_s) for k in now}
         self.run[:] = 0
@@ -226,14 +228,14 @@ class StabilityMonitor:
 
     def _islands(self, grid, slip, t_s):
         isl, crit = self.islands, self.criteria
-        for j in np.flatnonzero(~isl.device_energised & grid.device_on):
+        for j in self.islanded_devices:
             speed = 1.0 - slip[j]
             if speed > crit.overspeed_pu:
                 name = self.names[j]
                 return (f"unstable: {name} islanded (no path to a voltage source since t = "
                         f"{self.islanded_since[name]:.4f} s) and overspeeding: generator speed {speed:.4f} pu at "
                         f"t = {t_s:.4f} s, beyond {crit.overspeed_pu:g} pu")
-        for label, speed in grid.islanded_group_speeds(isl).items():
+        for label, speed in (grid.islanded_group_speeds(isl).items() if isl.machine_groups_islanded else ()):
             if speed > crit.overspeed_pu:
                 return (f"unstable: {label} islanded (cut off from the infinite bus or the largest machine group "
                         f"since t = {self.islanded_since[label]:.4f} s) and overspeeding: centre-of-inertia speed "
@@ -256,8 +258,12 @@ class StabilityMonitor:
     # ------------------------------------------------------------------ the end
     def summary(self, grid) -> str:
         """What a run that ended without a stop rule rests on: '(stable: ...)', or '(undecided: ...)'
-        when a device is still beyond its pull-out slip or an islanded part is still running."""
+        when a fault is still in force, a device is still beyond its pull-out slip or an islanded
+        part is still running."""
         parts, doubts = [], []
+        if grid.faults:
+            buses = ", ".join(grid.bus_ids[k] for k in sorted(grid.faults))
+            doubts.append(f"a fault still in force at bus {buses} at the end (the rules judge once it is cleared)")
         if self.last is not None and self.names:
             slip, t_s = self.last
             judged = np.isfinite(slip) & np.isfinite(self.s_po)
