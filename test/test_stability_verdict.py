@@ -109,8 +109,9 @@ def test_an_islanded_turbine_overspeeds_and_ends_the_run(tmp_path):
     zero (its bus holds only its own Norton source) and it accelerates under the wind torque
     T_w = P_aero / w: w dw/dt = P_aero / 2H, so w^2 - w0^2 = P_aero t / H. P_aero = 1.5 MW / 1.68 MVA
     = 0.8929 pu, H = H1 + H2 = 3.368 s, w0 = 1.0098 (the slip at 15 m/s behind 0.065 pu): 1.1 pu at
-    t = 3.368 (1.21 - 1.0197) / 0.8929 = 0.718 s after the trip (the drive-train oscillation moves
-    the generator side by some tens of ms)."""
+    t = 3.368 (1.21 - 1.0197) / 0.8929 = 0.718 s after the trip: the speed of the drive train's
+    centre of inertia, which the verdict judges (the shaft oscillation moves the generator side
+    alone by some tens of ms)."""
     path = write(tmp_path / "island.yaml", f"""scenario:
   name: island
   network: {ROOT / "config" / "networks" / "infinite_bus_xe0065.yaml"}
@@ -123,9 +124,11 @@ def test_an_islanded_turbine_overspeeds_and_ends_the_run(tmp_path):
     print(r.message)
     assert r.status == "unstable"
     assert r.message.startswith("unstable: wt01 islanded (no path to a voltage source since t = 1.0000 s) and "
-                                "overspeeding: generator speed 1.1"), r.message
-    assert r.t_s[-1] == pytest.approx(1.718, abs=0.06)
-    assert r.devices["generator_speed_pu"][-1, 0] > 1.1
+                                "overspeeding: rotor speed 1.1"), r.message
+    assert r.t_s[-1] == pytest.approx(1.718, abs=0.005)                  # measured 1.7167 s
+    h1, h2 = 1.83563026, 1.53216769                                      # docs/model.md 9.3 (50 % break)
+    w = (h1 * r.devices["blade_tip_speed_pu"][:, 0] + h2 * r.devices["generator_speed_pu"][:, 0]) / (h1 + h2)
+    assert w[-1] > 1.1 > w[-2]
 
 
 def test_tripping_one_feeder_of_park7_islands_its_turbine(tmp_path):

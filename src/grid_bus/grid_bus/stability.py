@@ -17,6 +17,10 @@ A run is unstable, and stops, when
   an islanded machine group (cut off from the infinite bus or from the largest machine group)
   overspeeds beyond `overspeed_pu`.
 
+A device's slip and speed here are those of its drive train's centre of inertia (the devices
+send 1 - (H1 w1 + H2 w2) / (H1 + H2)): the 4-5 Hz shaft oscillation, which the generator's own
+slip carries and a runaway's slip-frequency torque can drive to tenths of a pu, does not move it.
+
 A run that ends without any of these says what its verdict rests on (`StabilityMonitor.summary`).
 The grid half judges: the offline simulator gives it the devices' slips and driving torques from
 the device half, the live grid node from the device hosts' replies (DeviceSources.slip,
@@ -233,7 +237,7 @@ class StabilityMonitor:
             if speed > crit.overspeed_pu:
                 name = self.names[j]
                 return (f"unstable: {name} islanded (no path to a voltage source since t = "
-                        f"{self.islanded_since[name]:.4f} s) and overspeeding: generator speed {speed:.4f} pu at "
+                        f"{self.islanded_since[name]:.4f} s) and overspeeding: rotor speed {speed:.4f} pu at "
                         f"t = {t_s:.4f} s, beyond {crit.overspeed_pu:g} pu")
         for label, speed in (grid.islanded_group_speeds(isl).items() if isl.machine_groups_islanded else ()):
             if speed > crit.overspeed_pu:

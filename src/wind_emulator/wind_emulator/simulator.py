@@ -22,7 +22,6 @@ from grid_bus.lockstep import LockstepRun
 from grid_bus.per_unit import NOMINAL_BASE_MVA
 from wind_emulator.coupling.device_half import DeviceHalf, StepInput
 from wind_emulator.model import wind_generator as wg
-from wind_emulator.model.drive_train import W2
 
 
 @dataclass
@@ -194,7 +193,7 @@ def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
 
     def device_state():
         x = rec.last_states()
-        return 1.0 - x[W2], wg.driving_torque(x, rec.inputs[-1][1])
+        return wg.rotor_slip(x, params), wg.driving_torque(x, rec.inputs[-1][1])
 
     run = LockstepRun(grid, queue, exchange, dev.sources()[0], device_state, params.circuits,
                       scenario.data.stability, on_solution=lambda ex: rec.add(ex.step, ex.stage, grid, ex.solution))

@@ -10,5 +10,5 @@ uint64 step                     # step index k of the exchange answered
 uint8 stage                     # stage of the exchange answered (StepCommand.stage)
 float64[] i_re_pu               # Norton source current, real part [pu, system base], per device
 float64[] i_im_pu               # imaginary part [pu]
-float64[] slip                  # slip s = 1 - w2 of each device at t_k, before it integrated (the grid's stability check)
+float64[] slip                  # slip of each device's drive train at t_k, before it integrated: 1 - (H1 w1 + H2 w2) / (H1 + H2) (the grid's stability check)
 float64[] driving_torque_pu     # wind torque less brake at t_k [pu, device base] (the grid's stability check)

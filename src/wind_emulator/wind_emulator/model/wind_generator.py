@@ -271,6 +271,15 @@ def output_columns(x, v, p_aero, wind, pk, mva, out):
         out[OUT_I_RE_PU, j], out[OUT_I_IM_PU, j] = i.real, i.imag
 
 
+def rotor_slip(x, p: WindGeneratorParams):
+    """Slip of the drive train's centre of inertia, 1 - (H1 w1 + H2 w2) / (H1 + H2) (eq. 1 in pu;
+    w1 = w2 for the one-inertia model): the speed grid_bus.stability judges. The 4-5 Hz shaft
+    oscillation, which the generator's own slip 1 - w2 carries (in a runaway its slip-frequency
+    torque can drive it to tenths of a pu), does not move it."""
+    h1, h2 = p.drive.h1_s, p.drive.h2_s
+    return 1.0 - (h1 * x[W1] + h2 * x[W2]) / (h1 + h2)
+
+
 def driving_torque(x, u: DeviceInputs):
     """The torque driving each generator: the wind torque, eq. (4), less the brake [pu, device
     base] (grid_bus.stability weighs the steady-state electrical torque against it)."""

@@ -360,7 +360,7 @@ class DeviceHost:
                         take(msg.vth_re_pu, msg.vth_im_pu), take(msg.zth_re_pu, msg.zth_im_pu),
                         take(msg.dvth_re_pu_per_s, msg.dvth_im_pu_per_s))
         r = self.reply
-        np.subtract(1.0, self.half.x[wg.W2], out=r.field("slip"))      # at t_k, before the device half integrates
+        r.field("slip")[:] = wg.rotor_slip(self.half.x, self.params)    # at t_k, before the device half integrates
         r.field("driving_torque_pu")[:] = wg.driving_torque(self.half.x, self.half.inputs_at(msg.step))
         out, src = self.half.exchange(cmd)
         t_ns = _stamp_ns(msg.step, msg.step_s)
