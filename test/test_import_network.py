@@ -133,12 +133,17 @@ def test_two_area_book_raw_summary_names_what_it_did():
 
 
 def test_a_scenario_may_name_a_raw_file_as_its_network(tmp_path):
+    """The RAW file is imported on the fly (load_case), with the summary as a warning; without its
+    DYR file its generators have no dynamic model, so the scenario is refused, saying so."""
     from wind_emulator.scenario import load_scenario
     sc = tmp_path / "grid.yaml"
     sc.write_text(f"scenario:\n  name: grid\n  network: {BOOK_RAW}\n  duration_s: 1.0\n  devices: []\n")
     with pytest.warns(ImportNotice, match="area interchange control is not modelled"):
-        loaded = load_scenario(sc)
-    assert loaded.case == import_network(BOOK_RAW).case
+        assert load_case(BOOK_RAW) == import_network(BOOK_RAW).case
+    with pytest.warns(ImportNotice), pytest.raises(ConfigError, match=(
+            r"grid.yaml: scenario.network: network 'two_area_book': the network has no voltage source in the "
+            r"dynamics .* its generators at bus\(es\) 1, 2, 11, 12, 101 have no dynamic model")):
+        load_scenario(sc)
 
 
 # ------------------------------------------------------------------ 4. phase shift
