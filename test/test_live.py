@@ -354,8 +354,8 @@ def test_a_runaway_turbine_ends_the_live_run_as_it_ends_the_offline_one(tmp_path
 
 
 def test_an_islanded_turbine_ends_the_live_run_as_it_ends_the_offline_one(tmp_path):
-    """One turbine at 15 m/s behind X_e = 0.065 pu whose only branch opens at t = 0.5 s: islanded, it overspeeds past 1.1 pu
-    about 0.72 s later (test_stability_verdict). The live grid judges the islanding from its own
+    """One turbine at 15 m/s behind X_e = 0.065 pu whose only branch opens at t = 0.5 s: islanded, it overspeeds past the
+    scenario's 1.05 pu (stability.overspeed_pu; 1.1 pu about 0.72 s later by default, test_stability_verdict). The live grid judges the islanding from its own
     topology and the speed from the host's replies: the same end state, message and last step."""
     from wind_emulator.scenario import load_scenario
     from wind_emulator.simulator import simulate as simulate_offline
@@ -369,9 +369,11 @@ def test_an_islanded_turbine_ends_the_live_run_as_it_ends_the_offline_one(tmp_pa
        generator: {ROOT / "config/generators/ig_1p68.yaml"}, wind_mps: 15.0}}
   events:
     - {{kind: trip_branch, target: xe, at_s: 0.5}}
+  stability: {{overspeed_pu: 1.05}}
 """)
     offline = simulate_offline(load_scenario(scenario))
     assert offline.status == "unstable" and "wt01 islanded" in offline.message, offline.message
+    assert "beyond 1.05 pu" in offline.message            # the scenario's threshold, a grid parameter live
     res = run_to_end([WIND_EMULATOR, "run", scenario, "--real-time-factor", "0", "--record", tmp_path / "bag",
                       "--run-dir", tmp_path / "run"], tmp_path / "run")
     out = res.stdout + res.stderr

@@ -245,6 +245,10 @@ def test_the_thresholds_are_the_scenarios_own(tmp_path):
     path.write_text(path.read_text() + "  stability: {collapse_v_pu: 0.4}\n")
     r = simulate(load_scenario(path))
     assert r.status == "finished", r.message
+    from wind_emulator.live import params_for                 # a live run's grid node gets them as parameters
+    grid = params_for(load_scenario(path), 1.0, 5.0, 1.0)["/**/grid_bus"]["ros__parameters"]
+    assert grid["stability"] == dict(runaway_hold_s=0.5, runaway_torque_margin=0.05, collapse_v_pu=0.4,
+                                     collapse_hold_s=2.0, overspeed_pu=1.1)
     path.write_text(path.read_text().replace("collapse_v_pu: 0.4", "collapse_v_pu: 1.5"))
     with pytest.raises(ValueError, match=r"scenario.stability.collapse_v_pu = 1.5 is outside \[0, 1\] pu"):
         load_scenario(path)
