@@ -75,8 +75,8 @@ class Islands:
     machine_group (m,) : the island each machine is in, numbered 0 ..; group_anchor (n_groups,) :
     the angle [rad] of the group's infinite bus (its machines' angles are referred to it), nan
     for a group whose reference is its own centre of inertia; machine_groups_islanded : label
-    ('machines G3, G4', 'machine G1') -> machine indices of each group cut off from the infinite bus, or from
-    the heaviest group (H S) when the network has none.
+    ('machines G3, G4', 'machine G1') -> machine indices of each group cut off from the infinite
+    bus, or from the heaviest group (H S) when the network has none.
     """
     bus_energised: np.ndarray
     device_energised: np.ndarray
@@ -126,7 +126,7 @@ class GridHalf:
         self._prev_vth = None
         self._prev_mach = None
         self._islands = (None, None)           # (topology_changes, Islands)
-        self.largest_swing_rad = 0.0           # the largest rotor angle from its reference lost_synchronism saw
+        self.largest_swing_rad = 0.0           # the largest rotor angle from its reference lost_synchronism saw [rad]
 
     # ---------------------------------------------------------------- initialisation
     def initialise(self, device_power, tol=1e-10, max_outer=30):

@@ -279,8 +279,8 @@ class StabilityMonitor:
             elif judged.any():
                 parts.append("every device within its pull-out slip")
         if grid.machines.n:
-            parts.append(f"every machine within 180 deg of its reference (largest swing "
-                         f"{np.degrees(grid.largest_swing_rad):.0f} deg)")
+            parts.append(f"every machine within 180 deg of its reference (at most "
+                         f"{np.degrees(grid.largest_swing_rad):.0f} deg from it)")
         for label, t in self.islanded_since.items():
             doubts.append(f"{label} islanded since t = {t:.4f} s")
         if self.lowest is not None:

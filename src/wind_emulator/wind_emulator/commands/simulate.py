@@ -29,6 +29,10 @@ def run(args) -> int:
                   f"{sc.h:.12g} s", file=sys.stderr)
             return 2
     out = args.out or pathlib.Path("bags") / sc.data.name
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        print(f"wind-emulator simulate: --out {out}: already exists and is not an empty directory; a bag is never "
+              "overwritten: give another directory or remove it", file=sys.stderr)
+        return 2
     method = "DAE reference (Radau, rtol 1e-8)" if args.reference else "lockstep"
     print(f"simulating {sc.data.name}: {len(sc.devices)} devices, {sc.data.duration_s:g} s, "
           f"h = {args.step or sc.h:.6g} s, {method}; voltage sources in the dynamics: {voltage_sources(sc.case)}")
@@ -38,8 +42,7 @@ def run(args) -> int:
         result = simulate(sc, h=args.step, progress=not args.no_progress)
     simulated = float(result.t_s[-1]) if result.t_s.size else 0.0
     wall = max(result.counters.get("wall_s", 0.0), 1e-9)
-    text = result.message if result.status != "finished" else f"finished: {result.message}"
-    print(f"{text}; {simulated:g} s simulated in {wall:.2f} s wall ({simulated / wall:.1f}x real time)")
+    print(f"{result.message}; {simulated:g} s simulated in {wall:.2f} s wall ({simulated / wall:.1f}x real time)")
     write_run_bag(result, out, sc, extra=dict(method=method, step_s=result.h))
     print(f"bag: {out}")
     return 0 if result.status == "finished" else 1
