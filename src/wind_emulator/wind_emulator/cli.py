@@ -15,6 +15,7 @@ COMMANDS = {
     "params": "the ROS 2 parameter file of a live run (for ros2 launch), without starting it",
     "simulate": "offline run of a scenario to a bag (lockstep, or the DAE reference)",
     "eig": "small-signal modes of a scenario at its initial point",
+    "cct": "critical clearing time of a scenario's fault, by bisection on the run's verdict (offline)",
     "analyze": "summary table, plots, modes and CSV export of a recorded run",
     "compare": "error metrics (NRMSE, max, first-swing peak, modes) and overlay plot of two runs",
     "equivalent": "the paper's wind-park equivalent (Section V) of a scenario, as a runnable scenario",
