@@ -65,9 +65,11 @@ def run(args) -> int:
     moves = ("its own duration" if not clearing else
              "the events at its clearing (" + ", ".join(f"{sc.data.events[j].kind} {sc.data.events[j].target}"
                                                        for j in clearing) + ")")
+    m = round(sc.h / h)
+    step = "the scenario's own" if m == 1 else f"the scenario's {sc.h * 1e3:.6g} ms / {m}"
     print(f"cct of {sc.data.name}: apply_fault at bus {fault.target} at t = {fault.time_s:g} s (event {args.event}), "
-          f"cleared by {moves}; bisection to {args.tolerance:g} s with runs at h = {h * 1e3:.6g} ms (the scenario's "
-          f"{sc.h * 1e3:.6g} ms / {round(sc.h / h)}), each run {sc.data.duration_s:g} s", flush=True)
+          f"cleared by {moves}; bisection to {args.tolerance:g} s with runs at h = {h * 1e3:.6g} ms ({step}), "
+          f"each run {sc.data.duration_s:g} s", flush=True)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for model in args.models or [""]:
