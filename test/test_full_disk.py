@@ -65,6 +65,7 @@ def test_a_full_disk_leaves_a_closed_bag_whose_metadata_counts_the_file(tmp_path
         with pytest.raises(BagError, match="No space left on device"):   # every later write is refused
             writer.write("/clock", clock_message(0), 0)
         tried += 1
+        held = writer.topic_message_counts()                                     # what the recorder's end record uses
         writer.add_metadata("wind_emulator.end", {"state": "finished"})  # the reserve makes room for it
         writer.close()
         assert not (bag_dir / RESERVE_FILE).exists()
@@ -77,6 +78,19 @@ def test_a_full_disk_leaves_a_closed_bag_whose_metadata_counts_the_file(tmp_path
         assert [m.message.clock.sec for m in read] == list(range(len(read)))   # in order, no gap
         assert sum(counts.values()) + writer.lost_messages == tried             # every message accounted for
         assert writer.lost_messages > 1
+        assert held["/clock"] == len(read)
+
+
+def test_the_stage_0_steps_among_the_messages_a_cut_short_file_holds():
+    """The recorder's end record after a write failure (recorder.TopicProgress.stage0_of): of the
+    messages handed to the writer, the file holds the first n; steps 0, 1, 1 (stage 2: an event), 2,
+    2 again, 3 hold 1, 2, 2, 3, 3, 4 distinct stage-0 steps in their first 1 ... 6."""
+    from wind_emulator.nodes.recorder import TopicProgress
+    p = TopicProgress()
+    for step, stage in ((0, 0), (1, 0), (1, 2), (2, 0), (2, 0), (3, 0)):
+        p.add(step, stage)
+    assert [p.stage0_of(n) for n in range(7)] == [0, 1, 2, 2, 3, 3, 4]
+    assert (p.stage0, p.last_step) == (4, 3)
 
 
 def test_reindex_on_a_full_disk_says_what_it_needs_and_writes_elsewhere(tmp_path):

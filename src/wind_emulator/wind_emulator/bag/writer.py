@@ -121,8 +121,6 @@ class BagWriter:
         self._serializers: dict[str, tuple] = {}  # topic -> (message class, CDR length)
         self._counts: dict[int, int] = {}         # channel id -> messages in the bag (or in the chunk in progress)
         self._time_range = (0, 0)                 # (first, last) log time of those messages [ns]
-        #: called with no argument after each chunk is in the file (e.g. to note what is durable)
-        self.on_chunk_written = None
         self._interval_s = metadata_interval_s
         self._next_metadata_s = time.monotonic() + metadata_interval_s
         self._closed = False
@@ -132,6 +130,11 @@ class BagWriter:
         self._take_reserve(reserve_bytes)
         self._writer.add_metadata(ROSBAG2_RECORD, self._rosbag2_record())
         write_metadata(self.bag_dir, self._information())
+
+    def topic_message_counts(self) -> dict:
+        """topic -> messages in the bag: after a write failure, those the file holds (counted in it);
+        empty once closed."""
+        return {topic: self._counts.get(cid, 0) for topic, cid in self._channel_ids.items()}
 
     @property
     def message_count(self) -> int:
@@ -238,7 +241,6 @@ class BagWriter:
                 or not isinstance(publish_time_ns, (int, np.integer)) or not 0 <= publish_time_ns < 2**64:
             raise BagError(f"{self.bag_dir}: cannot write a message at log time {log_time_ns!r} ns (publish time "
                            f"{publish_time_ns!r} ns): times must be integers in [0, 2**64)")
-        before = self._file.offset
         self._counts[channel_id] += 1
         first, last = self._time_range
         self._time_range = ((log_time_ns, log_time_ns) if self.message_count == 1
@@ -247,8 +249,6 @@ class BagWriter:
             self._writer.add_message(channel_id, int(log_time_ns), data, int(publish_time_ns))
         except OSError as err:
             self._write_failed(err)
-        if self._file.offset != before and self.on_chunk_written is not None:
-            self.on_chunk_written()
 
     def write_raw(self, topic: str, cdr: bytes, log_time_ns: int,
                   publish_time_ns: int | None = None) -> None:
@@ -360,14 +360,11 @@ class BagWriter:
     def flush_metadata(self) -> None:
         """Write the chunk in progress to the file and rewrite metadata.yaml to match."""
         if self.failure is None:
-            before = self._file.offset
             try:
                 self._writer.flush()
                 write_metadata(self.bag_dir, self._information())
             except (OSError, BagError) as err:
                 self._write_failed(err)
-            if self._file.offset != before and self.on_chunk_written is not None:
-                self.on_chunk_written()
         # describing a bag costs a fraction of a millisecond per topic: past TOPICS_PER_INTERVAL topics the period
         # grows with their number, so that rewriting metadata.yaml stays a small part of the time
         stretch = max(1.0, len(self._topics) / TOPICS_PER_INTERVAL)

@@ -22,6 +22,7 @@ reproduce the run from the bag alone. SIGINT or SIGTERM (and, with `stop_after_e
 that long after a final /grid/status) ends it: messages already received are written, then
 the summary, the index and the final metadata.yaml.
 """
+import bisect
 import importlib
 import pathlib
 import re
@@ -81,17 +82,26 @@ def subscription_qos(profiles, queue_depth: int) -> QoSProfile:
 
 class TopicProgress:
     """The steps one recorded topic has delivered: the largest (any stage; a writer delivers in
-    order, so every earlier message came) and how many distinct stage-0 steps."""
-    __slots__ = ("last_step", "stage0")
+    order, so every earlier message came), how many distinct stage-0 steps, and which of its
+    messages (by their order) were not a new stage-0 step, so that the stage-0 steps among its
+    first n messages are known (`stage0_of`: what a file cut short by a write failure holds)."""
+    __slots__ = ("last_step", "stage0", "messages", "others")
 
     def __init__(self):
-        self.last_step, self.stage0 = -1, 0
+        self.last_step, self.stage0, self.messages, self.others = -1, 0, 0, []
 
     def add(self, step: int, stage: int):
         if stage == 0 and step > self.last_step:
             self.stage0 += 1
+        else:
+            self.others.append(self.messages)
         if step > self.last_step:
             self.last_step = step
+        self.messages += 1
+
+    def stage0_of(self, n: int) -> int:
+        """The distinct stage-0 steps among the first n messages."""
+        return n - bisect.bisect_left(self.others, n)
 
 
 class RecorderNode(Node):
@@ -152,14 +162,13 @@ class RecorderNode(Node):
         if isinstance(params, dict) and "step_s" in params:
             self.h = float(params["step_s"])
         self.bag = BagWriter(g("bag_dir"), self.scenario_yaml, params or {})
-        self.bag.on_chunk_written = self._chunk_written
+        self.held = {}                # topic -> messages the file holds, from a write failure on
         self.subs = {}
         self.skipped = set()
         self.own_topics = {self.resolve_topic_name(t) for t in (RECORDER_READY_TOPIC, RECORDER_PROGRESS_TOPIC)}
         self.ready_pub = self.create_publisher(String, RECORDER_READY_TOPIC, qos.LATCHED_INFO)
         self.progress_pub = self.create_publisher(RecorderProgress, RECORDER_PROGRESS_TOPIC, qos.PROGRESS)
         self.steps = {}               # topic -> TopicProgress, for the topics whose messages carry a step
-        self.written = {}             # topic -> stage-0 steps in the chunks written to the file
         self.reported = None
         self.dropped = 0              # messages received after writing stopped
         self.key = run_key.from_environment()   # record and act on this run's control messages only
@@ -323,16 +332,17 @@ class RecorderNode(Node):
         """Writing failed (a full disk): stop writing, say so once, and report it at once on
         /recorder/_progress (a grid holding for this recorder stops the run, or goes on)."""
         self.dropped += 1
+        self.held = self.bag.topic_message_counts()    # what the file holds (the writer counted it)
         self.get_logger().error(f"recording failed: {reason}")
         self.report_progress(force=True)
 
-    def _chunk_written(self):
-        self.written = {t: p.stage0 for t, p in self.steps.items()}
-
     def recorded_steps(self) -> dict:
-        """topic -> stage-0 steps in the file: all received, unless a write failed (then those of
-        the chunks written before it)."""
-        return dict(self.written) if self.failure is not None else {t: p.stage0 for t, p in self.steps.items()}
+        """topic -> stage-0 steps in the file: all received, unless a write failed (then those among
+        the messages the file holds, counted in it by the writer)."""
+        if self.failure is None:
+            return {t: p.stage0 for t, p in self.steps.items()}
+        self.held = self.held or self.bag.topic_message_counts()   # a failure outside a message's write
+        return {t: p.stage0_of(self.held.get(t, 0)) for t, p in self.steps.items()}
 
     def report_progress(self, force=False):
         """Publish RecorderProgress when a topic's last step moved (or force)."""
