@@ -4,6 +4,8 @@
   own `ROS_DOMAIN_ID` (so that concurrent test runs on one machine do not hear each other) and
   without `_ROS_WHEELS_BOOTSTRAP_COMPLETE` (so that the child's ROS wheels bootstrap sets up
   its own library path). Modify it freely: every test gets its own copy.
+- `one_turbine_scenario(path, network, events, duration_s, ...)` and `weak_connection(dir, fault_steps,
+  ...)`: scenario files of one turbine at bus `gen` (the verdict's tests, offline and live).
 - `run_bounded(cmd, timeout_s=..., env=..., cwd=...)`: run a command to completion, capturing
   text output; on timeout kill it and everything it started (by its process-group id, which
   is its PID) and raise `subprocess.TimeoutExpired` carrying the output so far. Import it
@@ -19,6 +21,7 @@ import yaml
 
 from wind_emulator.live import kill_by_argument, processes_with_argument  # noqa: F401  (used by the tests)
 
+ROOT = pathlib.Path(__file__).resolve().parents[1]
 #: This session's ROS domain, 1-100, derived from the pytest process's PID.
 ROS_DOMAIN_ID = 1 + os.getpid() % 100
 
@@ -76,3 +79,34 @@ def derived_scenario(base, path, **changes):
     sc.update({k: v for k, v in changes.items() if v is not None})
     pathlib.Path(path).write_text(yaml.safe_dump(doc, sort_keys=False))
     return pathlib.Path(path)
+
+
+def one_turbine_scenario(path, network, events, duration_s, wind_mps=15.0, extra=""):
+    """A scenario of one two-inertia turbine wt01 (config/turbines/windpact_break50.yaml,
+    config/generators/ig_1p68.yaml) at bus `gen` of `network`; events: YAML flow mappings;
+    extra: more `scenario:` lines (e.g. a stability section). Returns the path."""
+    lines = ["scenario:", f"  name: {pathlib.Path(path).stem}", f"  network: {network}", f"  duration_s: {duration_s}",
+             "  devices:",
+             f"    - {{name: wt01, bus: gen, turbine: {ROOT / 'config/turbines/windpact_break50.yaml'}, "
+             f"generator: {ROOT / 'config/generators/ig_1p68.yaml'}, wind_mps: {wind_mps}}}",
+             "  events:"] + [f"    - {e}" for e in events]
+    pathlib.Path(path).write_text("\n".join(lines) + "\n" + extra)
+    return pathlib.Path(path)
+
+
+def weak_connection(directory, fault_steps, duration_s=15.0, xe=0.15, h=1.0 / 240.0):
+    """One turbine at 15 m/s behind X_e (pu on its 1.68 MVA base; 0.15 pu is 8.9286 pu on 100 MVA)
+    from a 1 pu infinite bus, a bolted terminal fault at t = 1 s for fault_steps steps of h."""
+    directory = pathlib.Path(directory)
+    net = directory / f"weak_{xe:g}.yaml"
+    net.write_text(f"""network:
+  name: weak
+  buses:
+    - {{id: "inf", name: infinite bus, base_kv: 0.69, type: infinite, v_pu: 1.0}}
+    - {{id: "gen", name: generator terminals, base_kv: 0.69, type: pq}}
+  branches:
+    - {{id: "xe", from_bus: "inf", to_bus: "gen", r_pu: 0.0, x_pu: {xe * 100.0 / 1.68!r}}}
+""")
+    return one_turbine_scenario(directory / f"weak_{xe:g}_{fault_steps}.yaml", net,
+                                [f"{{kind: apply_fault, target: gen, at_s: 1.0, duration_s: {fault_steps * h!r}}}"],
+                                duration_s)

@@ -7,6 +7,7 @@ import pathlib
 
 import pytest
 
+from conftest import weak_connection
 from wind_emulator.cli import main
 from wind_emulator.scenario import load_scenario
 from wind_emulator.studies.cct import fault_event, resolving_step, with_fault_duration
@@ -16,31 +17,11 @@ H = 1.0 / 240.0
 
 
 def weak_case(tmp_path):
-    """One turbine at 15 m/s behind X_e = 0.20 pu (11.905 pu on 100 MVA) from an infinite bus, a
-    bolted terminal fault at 1 s. By hand (bisection with the verdict off, runs taken to 40 s,
+    """One turbine at 15 m/s behind X_e = 0.20 pu from an infinite bus, a bolted terminal fault at 1 s
+    (conftest.weak_connection). By hand (bisection with the verdict off, runs taken to 40 s,
     docs/model.md 14): at h = 1/240 s a fault of 107 steps (0.44583 s) is survived, one of 108
     (0.45 s) is not (the slip runs away to -1.16 by 25 s)."""
-    net = tmp_path / "weak.yaml"
-    net.write_text("""network:
-  name: weak_020
-  buses:
-    - {id: "inf", name: infinite bus, base_kv: 0.69, type: infinite, v_pu: 1.0}
-    - {id: "gen", name: generator terminals, base_kv: 0.69, type: pq}
-  branches:
-    - {id: "xe", from_bus: "inf", to_bus: "gen", r_pu: 0.0, x_pu: 11.904761904761905}
-""")
-    sc = tmp_path / "weak_cct.yaml"
-    sc.write_text(f"""scenario:
-  name: weak_cct
-  network: {net}
-  duration_s: 10.0
-  devices:
-    - {{name: wt01, bus: gen, turbine: {ROOT / "config/turbines/windpact_break50.yaml"},
-       generator: {ROOT / "config/generators/ig_1p68.yaml"}, wind_mps: 15.0}}
-  events:
-    - {{kind: apply_fault, target: gen, at_s: 1.0, duration_s: 0.1}}
-""")
-    return sc
+    return weak_connection(tmp_path, 24, duration_s=10.0, xe=0.20)
 
 
 def test_the_cct_of_a_weak_connection_is_the_boundary_found_by_hand(tmp_path, capsys):

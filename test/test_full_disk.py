@@ -65,7 +65,6 @@ def test_a_full_disk_leaves_a_closed_bag_whose_metadata_counts_the_file(tmp_path
         with pytest.raises(BagError, match="No space left on device"):   # every later write is refused
             writer.write("/clock", clock_message(0), 0)
         tried += 1
-        held = writer.topic_message_counts()                                     # what the recorder's end record uses
         writer.add_metadata("wind_emulator.end", {"state": "finished"})  # the reserve makes room for it
         writer.close()
         assert not (bag_dir / RESERVE_FILE).exists()
@@ -78,7 +77,7 @@ def test_a_full_disk_leaves_a_closed_bag_whose_metadata_counts_the_file(tmp_path
         assert [m.message.clock.sec for m in read] == list(range(len(read)))   # in order, no gap
         assert sum(counts.values()) + writer.lost_messages == tried             # every message accounted for
         assert writer.lost_messages > 1
-        assert held["/clock"] == len(read)
+        assert writer.topic_message_counts()["/clock"] == len(read)             # what the recorder's end record uses
 
 
 def test_the_stage_0_steps_among_the_messages_a_cut_short_file_holds():

@@ -101,6 +101,8 @@ def test_a_bad_load_conversion_on_the_command_line_names_the_option(case14, tmp_
         main(["import", str(case14), "-o", str(tmp_path / "c.yaml"), "--loads", "0,1,2"])
     assert ex.value.code == 2
     assert "--loads: '0,1,2': give four fractions PI,PZ,QI,QZ in [0, 1]" in capsys.readouterr().err
+    assert main(["import", str(case14), "-o", str(tmp_path / "c.yaml"), "--loads", "0.5,0.6,0,1"]) == 2
+    assert "load conversion PI + PZ = 1.1 and QI + QZ = 1 must each be at most 1" in capsys.readouterr().err
 
 
 def test_a_classical_machine_swings_at_the_frequency_of_its_closed_form(tmp_path):

@@ -324,61 +324,32 @@ def test_live_equals_offline(live_run, offline_bags):
           f"({max(worst, key=worst.get)})")
 
 
-def test_a_runaway_turbine_ends_the_live_run_as_it_ends_the_offline_one(tmp_path):
-    """One turbine at 15 m/s behind X_e = 0.065 pu, bolted terminal fault for 2 s: the generator passes
-    its pull-out slip for good (test_grid_dynamics). Offline and live apply the same rule
-    (grid_bus.stability, the live grid judging the slips of the device hosts' replies): the same end
+@pytest.mark.parametrize("events, extra, cause", [
+    # bolted terminal fault for 2 s: the generator passes its pull-out slip for good (test_grid_dynamics)
+    (["{kind: apply_fault, target: gen, at_s: 1.0, duration_s: 2.0}"], "", "wt01 ran away"),
+    # its only branch opens at 0.5 s: islanded, it overspeeds past the scenario's 1.05 pu
+    # (stability.overspeed_pu; 1.1 pu about 0.72 s later by default, test_stability_verdict)
+    (["{kind: trip_branch, target: xe, at_s: 0.5}"], "  stability: {overspeed_pu: 1.05}\n", "wt01 islanded")],
+    ids=["runaway", "islanded"])
+def test_a_stop_rule_ends_the_live_run_as_it_ends_the_offline_one(tmp_path, events, extra, cause):
+    """One turbine at 15 m/s behind X_e = 0.065 pu. Offline and live apply the same rule
+    (grid_bus.stability: the live grid judges the slips and torques of the host's replies and the
+    islands of its own topology, with the scenario's thresholds as its parameters): the same end
     state, cause, time and last step."""
+    from conftest import one_turbine_scenario
     from wind_emulator.scenario import load_scenario
     from wind_emulator.simulator import simulate as simulate_offline
-    scenario = tmp_path / "runaway.yaml"
-    scenario.write_text(f"""scenario:
-  name: runaway
-  network: {ROOT / "config/networks/infinite_bus_xe0065.yaml"}
-  duration_s: 8.0
-  devices:
-    - {{name: wt01, bus: gen, turbine: {ROOT / "config/turbines/windpact_break50.yaml"},
-       generator: {ROOT / "config/generators/ig_1p68.yaml"}, wind_mps: 15.0}}
-  events:
-    - {{kind: apply_fault, target: gen, at_s: 1.0, duration_s: 2.0}}
-""")
+    scenario = one_turbine_scenario(tmp_path / "stop_rule.yaml", ROOT / "config/networks/infinite_bus_xe0065.yaml",
+                                    events, 8.0 if cause == "wt01 ran away" else 3.0, extra=extra)
     offline = simulate_offline(load_scenario(scenario))
-    assert offline.status == "unstable" and "wt01 ran away" in offline.message, offline.message
+    assert offline.status == "unstable" and cause in offline.message, offline.message
+    if extra:
+        assert "beyond 1.05 pu" in offline.message            # the scenario's threshold, a grid parameter live
     res = run_to_end([WIND_EMULATOR, "run", scenario, "--real-time-factor", "0", "--record", tmp_path / "bag",
                       "--run-dir", tmp_path / "run"], tmp_path / "run")
     out = res.stdout + res.stderr
     assert res.returncode == 1, out                                   # 1: failed or unstable (run --help)
     assert offline.message in out, (offline.message, out)            # same device, time, slip and pull-out slip
-    live_last = max(m.step for _, m in bag_messages(tmp_path / "bag", lambda t: t == "/grid/bus_voltages"))
-    assert live_last == offline.step[-1], (live_last, offline.step[-1])
-
-
-def test_an_islanded_turbine_ends_the_live_run_as_it_ends_the_offline_one(tmp_path):
-    """One turbine at 15 m/s behind X_e = 0.065 pu whose only branch opens at t = 0.5 s: islanded, it overspeeds past the
-    scenario's 1.05 pu (stability.overspeed_pu; 1.1 pu about 0.72 s later by default, test_stability_verdict). The live grid judges the islanding from its own
-    topology and the speed from the host's replies: the same end state, message and last step."""
-    from wind_emulator.scenario import load_scenario
-    from wind_emulator.simulator import simulate as simulate_offline
-    scenario = tmp_path / "island.yaml"
-    scenario.write_text(f"""scenario:
-  name: island
-  network: {ROOT / "config/networks/infinite_bus_xe0065.yaml"}
-  duration_s: 3.0
-  devices:
-    - {{name: wt01, bus: gen, turbine: {ROOT / "config/turbines/windpact_break50.yaml"},
-       generator: {ROOT / "config/generators/ig_1p68.yaml"}, wind_mps: 15.0}}
-  events:
-    - {{kind: trip_branch, target: xe, at_s: 0.5}}
-  stability: {{overspeed_pu: 1.05}}
-""")
-    offline = simulate_offline(load_scenario(scenario))
-    assert offline.status == "unstable" and "wt01 islanded" in offline.message, offline.message
-    assert "beyond 1.05 pu" in offline.message            # the scenario's threshold, a grid parameter live
-    res = run_to_end([WIND_EMULATOR, "run", scenario, "--real-time-factor", "0", "--record", tmp_path / "bag",
-                      "--run-dir", tmp_path / "run"], tmp_path / "run")
-    out = res.stdout + res.stderr
-    assert res.returncode == 1, out
-    assert offline.message in out, (offline.message, out)
     live_last = max(m.step for _, m in bag_messages(tmp_path / "bag", lambda t: t == "/grid/bus_voltages"))
     assert live_last == offline.step[-1], (live_last, offline.step[-1])
 

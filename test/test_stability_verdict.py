@@ -10,12 +10,11 @@ import numpy as np
 import pytest
 
 import grid_bus.lockstep as lockstep
+from conftest import one_turbine_scenario, weak_connection
 from wind_emulator.scenario import load_scenario
 from wind_emulator.simulator import simulate
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-TURBINE = ROOT / "config" / "turbines" / "windpact_break50.yaml"
-GENERATOR = ROOT / "config" / "generators" / "ig_1p68.yaml"
 H = 1.0 / 240.0
 MACHINE = ("mva: 900.0, xl_pu: 0.2, ra_pu: 0.0025, xd_pu: 1.8, xd_tr_pu: 0.30, xd_st_pu: 0.25, td0_tr_s: 8.0, "
            "td0_st_s: 0.03, xq_pu: 1.7, xq_tr_pu: 0.55, xq_st_pu: 0.25, tq0_tr_s: 0.4, tq0_st_s: 0.05, h_s: 6.5")
@@ -32,32 +31,6 @@ def monitor_off():
 def write(path, text):
     path.write_text(text)
     return path
-
-
-def turbine(name, bus, wind):
-    return (f'    - {{name: {name}, bus: "{bus}", turbine: {TURBINE}, generator: {GENERATOR}, '
-            f"wind_mps: {wind}}}\n")
-
-
-def weak_connection(tmp_path, fault_steps, duration_s=15.0, xe=0.15):
-    """One turbine at 15 m/s behind X_e (default 0.15 pu) on its 1.68 MVA base (0.15 pu: 8.9286 pu
-    on 100 MVA) from a 1 pu infinite bus; a bolted terminal fault at t = 1 s for fault_steps steps."""
-    net = write(tmp_path / f"weak_{xe:g}.yaml", f"""network:
-  name: weak
-  buses:
-    - {{id: "inf", name: infinite bus, base_kv: 0.69, type: infinite, v_pu: 1.0}}
-    - {{id: "gen", name: generator terminals, base_kv: 0.69, type: pq}}
-  branches:
-    - {{id: "xe", from_bus: "inf", to_bus: "gen", r_pu: 0.0, x_pu: {xe * 100.0 / 1.68!r}}}
-""")
-    return write(tmp_path / f"weak_{xe:g}_{fault_steps}.yaml", f"""scenario:
-  name: weak_{fault_steps}
-  network: {net}
-  duration_s: {duration_s}
-  devices:
-{turbine("wt01", "gen", 15.0)}  events:
-    - {{kind: apply_fault, target: gen, at_s: 1.0, duration_s: {fault_steps * H!r}}}
-""")
 
 
 # ------------------------------------------------------------------ a runaway at low voltage
@@ -112,14 +85,8 @@ def test_an_islanded_turbine_overspeeds_and_ends_the_run(tmp_path):
     t = 3.368 (1.21 - 1.0197) / 0.8929 = 0.718 s after the trip: the speed of the drive train's
     centre of inertia, which the verdict judges (the shaft oscillation moves the generator side
     alone by some tens of ms)."""
-    path = write(tmp_path / "island.yaml", f"""scenario:
-  name: island
-  network: {ROOT / "config" / "networks" / "infinite_bus_xe0065.yaml"}
-  duration_s: 5.0
-  devices:
-{turbine("wt01", "gen", 15.0)}  events:
-    - {{kind: trip_branch, target: xe, at_s: 1.0}}
-""")
+    path = one_turbine_scenario(tmp_path / "island.yaml", ROOT / "config" / "networks" / "infinite_bus_xe0065.yaml",
+                                ["{kind: trip_branch, target: xe, at_s: 1.0}"], 5.0)
     r = simulate(load_scenario(path))
     print(r.message)
     assert r.status == "unstable"

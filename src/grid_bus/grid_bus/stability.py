@@ -192,7 +192,7 @@ class StabilityMonitor:
         self.s_po[~grid.device_on] = np.nan
         self.islanded_devices = np.flatnonzero(islanded & grid.device_on)
         now = {self.names[j] for j in self.islanded_devices}
-        now |= {label for label in isl.machine_groups_islanded}
+        now |= set(isl.machine_groups_islanded)
         self.islanded_since = {k: self.islanded_since.get(k, t_s) for k in now}
         self.run[:] = 0
         if self.low_since is None:

@@ -132,8 +132,8 @@ class BagWriter:
         write_metadata(self.bag_dir, self._information())
 
     def topic_message_counts(self) -> dict:
-        """topic -> messages in the bag: after a write failure, those the file holds (counted in it);
-        empty once closed."""
+        """topic -> messages in the bag: after a write failure, those the file holds (counted in it,
+        and once closed counted again in the finished file)."""
         return {topic: self._counts.get(cid, 0) for topic, cid in self._channel_ids.items()}
 
     @property
@@ -227,10 +227,10 @@ class BagWriter:
         self._topics[name] = topic
 
     def _channel(self, topic: str) -> int:
+        if self._closed:
+            raise BagError(f"{self.bag_dir}: bag is closed; cannot write on {topic}")
         channel_id = self._channel_ids.get(topic)
         if channel_id is None:
-            if self._closed:
-                raise BagError(f"{self.bag_dir}: bag is closed; cannot write on {topic}")
             raise BagError(f"topic {topic}: not added to {self.bag_dir} (call add_topic first); "
                            f"added: {sorted(self._channel_ids)}")
         return channel_id
@@ -391,10 +391,8 @@ class BagWriter:
             try:
                 statistics = finish_in_place(self.path, [(ROSBAG2_RECORD, self._rosbag2_record())])
             except OSError as err:
-                self._channel_ids = {}
                 raise BagError(f"{self.bag_dir}: the bag could not be closed ({err.strerror}); its messages are "
                                f"readable, `wind-emulator reindex` adds the summary") from None
             self._counts = dict(statistics.channel_message_counts)
         self._reserve.unlink(missing_ok=True)
         write_metadata(self.bag_dir, self._information())
-        self._channel_ids = {}  # writing on now says the bag is closed

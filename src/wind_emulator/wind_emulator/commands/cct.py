@@ -1,6 +1,7 @@
 """`wind-emulator cct SCENARIO [--event K] [--tolerance S] [--max-duration S] [--models ...] [--json]`:
 the critical clearing time of a scenario's fault by bisection on the run's verdict, one row per
 model (wind_emulator.studies.cct; docs/model.md 14 for the verdict)."""
+import argparse
 import json
 import pathlib
 import sys
@@ -14,7 +15,6 @@ MODEL_CHOICES = ("two_inertia", "one_inertia", "equivalent")
 
 
 def _models(text: str) -> list:
-    import argparse
     models = [m.strip() for m in text.split(",") if m.strip()]
     bad = [m for m in models if m not in MODEL_CHOICES]
     if not models or bad:

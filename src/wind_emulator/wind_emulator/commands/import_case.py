@@ -40,13 +40,12 @@ def add_arguments(p):
 
 
 def _load_conversion(text: str) -> tuple:
-    parts = text.split(",")
+    """Four numbers PI,PZ,QI,QZ (their ranges are importers.dynamics.convert_loads's to check)."""
     try:
-        values = tuple(float(x) for x in parts)
+        values = tuple(float(x) for x in text.split(","))
     except ValueError:
         values = ()
-    if len(values) != 4 or not all(0.0 <= v <= 1.0 for v in values) or values[0] + values[1] > 1 \
-            or values[2] + values[3] > 1:
+    if len(values) != 4:
         raise argparse.ArgumentTypeError(f"{text!r}: give four fractions PI,PZ,QI,QZ in [0, 1] with PI + PZ <= 1 "
                                          "and QI + QZ <= 1, e.g. 0,1,0,1 (all constant impedance)")
     return values

@@ -108,6 +108,11 @@ class WindGeneratorParams:
         return self.system.device_to_system(self.device_mva) * self.y_transient
 
     @cached_property
+    def tip_inertia_share(self):
+        """H1 / (H1 + H2) of each drive train (rotor_slip)."""
+        return self.drive.h1_s / (self.drive.h1_s + self.drive.h2_s)
+
+    @cached_property
     def circuits(self) -> InductionCircuits:
         """Each device's steady-state circuit on its base and S_dev / S_sys: what grid_bus.stability
         judges a runaway by (its pull-out slip and torque on its Thevenin source)."""
@@ -276,8 +281,7 @@ def rotor_slip(x, p: WindGeneratorParams):
     w1 = w2 for the one-inertia model): the speed grid_bus.stability judges. The 4-5 Hz shaft
     oscillation, which the generator's own slip 1 - w2 carries (in a runaway its slip-frequency
     torque can drive it to tenths of a pu), does not move it."""
-    h1, h2 = p.drive.h1_s, p.drive.h2_s
-    return 1.0 - (h1 * x[W1] + h2 * x[W2]) / (h1 + h2)
+    return 1.0 - x[W2] - p.tip_inertia_share * (x[W1] - x[W2])
 
 
 def driving_torque(x, u: DeviceInputs):

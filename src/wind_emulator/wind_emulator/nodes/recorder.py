@@ -162,7 +162,6 @@ class RecorderNode(Node):
         if isinstance(params, dict) and "step_s" in params:
             self.h = float(params["step_s"])
         self.bag = BagWriter(g("bag_dir"), self.scenario_yaml, params or {})
-        self.held = {}                # topic -> messages the file holds, from a write failure on
         self.subs = {}
         self.skipped = set()
         self.own_topics = {self.resolve_topic_name(t) for t in (RECORDER_READY_TOPIC, RECORDER_PROGRESS_TOPIC)}
@@ -332,7 +331,6 @@ class RecorderNode(Node):
         """Writing failed (a full disk): stop writing, say so once, and report it at once on
         /recorder/_progress (a grid holding for this recorder stops the run, or goes on)."""
         self.dropped += 1
-        self.held = self.bag.topic_message_counts()    # what the file holds (the writer counted it)
         self.get_logger().error(f"recording failed: {reason}")
         self.report_progress(force=True)
 
@@ -341,8 +339,8 @@ class RecorderNode(Node):
         the messages the file holds, counted in it by the writer)."""
         if self.failure is None:
             return {t: p.stage0 for t, p in self.steps.items()}
-        self.held = self.held or self.bag.topic_message_counts()   # a failure outside a message's write
-        return {t: p.stage0_of(self.held.get(t, 0)) for t, p in self.steps.items()}
+        held = self.bag.topic_message_counts()
+        return {t: p.stage0_of(held.get(t, 0)) for t, p in self.steps.items()}
 
     def report_progress(self, force=False):
         """Publish RecorderProgress when a topic's last step moved (or force)."""

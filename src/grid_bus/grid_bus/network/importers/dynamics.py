@@ -39,15 +39,14 @@ def add_default_dynamics(case: CaseFields, machines: str, slack: str, summary) -
     if slack not in SLACK_CHOICES:
         raise ConfigError(f"slack = {slack!r}; allowed: {', '.join(SLACK_CHOICES)}")
     with_machine = {m.fields["bus"] for m in case.machines}
-    for bus in case.buses:
+    for bus in (case.buses if slack == "infinite" else ()):
         f = bus.fields
-        if f["type"] != "swing" or f["id"] in with_machine or slack != "infinite":
-            continue
-        f["type"] = "infinite"
-        summary.converted.append(f"{bus.where}: swing bus {f['id']} without a machine: an infinite bus at "
-                                 f"{f.get('v_pu', 1.0):g} pu, {f.get('angle_deg', 0.0):g} deg in the dynamics "
-                                 "(--slack infinite)")
-        summary.took("infinite buses")
+        if f["type"] == "swing" and f["id"] not in with_machine:
+            f["type"] = "infinite"
+            summary.converted.append(f"{bus.where}: swing bus {f['id']} without a machine: an infinite bus at "
+                                     f"{f.get('v_pu', 1.0):g} pu, {f.get('angle_deg', 0.0):g} deg in the dynamics "
+                                     "(--slack infinite)")
+            summary.took("infinite buses")
     if machines != "classical":
         return
     for bus in case.buses:
