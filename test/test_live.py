@@ -261,9 +261,11 @@ if _out and any(a.endswith("/lib/grid_bus/grid_bus") for a in sys.orig_argv):
 '''
 
 LIVE_CASES = {                  # base scenario, duration (None: the scenario's), how the devices are spread
-    "example1-park": (EXAMPLE1, None, []),
+    "example1-park": (EXAMPLE1, None, []),                 # the park in the grid's process (composed)
+    "example1-separate-processes": (EXAMPLE1, None, ["--separate-processes"]),
     "example1-process-per-device": (EXAMPLE1, None, ["--process-per-device"]),
     "park7-park": (PARK7, 2.0, []),
+    # park_1 in the grid's process, park_2 and park_3 apart: both exchanges at every step
     "park7-3-park-processes": (PARK7, 2.0, ["--device-processes", "3"]),
     "park7-process-per-device": (PARK7, 2.0, ["--process-per-device"]),
 }
@@ -371,8 +373,13 @@ def test_a_run_removes_the_shared_memory_a_killed_process_left(tmp_path):
 
 
 def test_grid_process_never_imports_wind_emulator_during_a_run(live_run):
-    """The hook wrote sys.modules of the grid-bus process at its exit (after a whole run)."""
+    """The hook wrote sys.modules of the grid-bus process at its exit (after a whole run), in the
+    placements that run the grid_bus executable (in the others the grid shares wind_emulator's
+    emulator process with a park, by design)."""
     assert live_run["result"].returncode == 0
+    params = yaml.safe_load((live_run["run_dir"] / "params.yaml").read_text())
+    if "/**/emulator" in params:
+        pytest.skip("the grid is composed with a park (wind_emulator's emulator executable)")
     dumps = list(live_run["hook_out"].glob("grid_bus-*.json"))
     assert len(dumps) == 1, f"expected one grid_bus module dump, found {dumps}"
     record = json.loads(dumps[0].read_text())

@@ -30,6 +30,7 @@ setup(
             "wind-emulator = wind_emulator.cli:main",
             "turbine = wind_emulator.nodes.turbine:main",
             "park = wind_emulator.nodes.park:main",
+            "emulator = wind_emulator.nodes.emulator:main",
             "recorder = wind_emulator.nodes.recorder:main",
             "player = wind_emulator.nodes.player:main",
         ],

@@ -29,6 +29,7 @@ from grid_bus import messages as gm
 from grid_bus import package_uri, qos, run_key
 from grid_bus.events import Event
 from grid_bus.events.queue import EventQueue, Refused
+from grid_bus.exchange import LISTEN_GAP_S, DdsHosts, DirectHosts, Host, Replies, RunFailed
 from grid_bus.grid_half import GridHalf
 from grid_bus.latency import LatencyStats
 from grid_bus.lockstep import (DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, RUN_RANGES, SOURCES_TOPIC, STEP_TOPIC,
@@ -39,23 +40,17 @@ from grid_bus.network.power_flow import SolveError
 from grid_bus.node_main import run_node_main
 from grid_bus.schema import from_dict
 from grid_bus.stability import InductionCircuits, StabilityCriteria
-from grid_bus.supervision import (PROGRESS_PREFIX, ignore_recorder_end, recorder_ended, silent_process_cause,
-                                  supervisor_gone, watch_for_recorder_end)
-from wind_emulator_interfaces.msg import (BusVoltages, BranchFlows, DeviceGroup, DeviceSources, GridEvent,
-                                          GridStatus, Machines, RecorderProgress, StepCommand)
+from grid_bus.supervision import (PROGRESS_PREFIX, ignore_recorder_end, recorder_ended, supervisor_gone,
+                                  watch_for_recorder_end)
+from wind_emulator_interfaces.msg import (BusVoltages, BranchFlows, DeviceGroup, GridEvent, GridStatus, Machines,
+                                          RecorderProgress, StepCommand)
 from wind_emulator_interfaces.srv import ApplyFault, BrakePulse, ClearFault, InitialiseDevices, SetWind, SwitchBranch
 import yaml
 
 COMMIT_DERIVATIVE_TOL = 1e-6     #: a device's committed steady state must have |dx/dt| below this
-RESEND_S = 0.5                   #: the first exchange is re-sent this often until answered (discovery)
-#: a later exchange not answered this long is re-sent (hosts answer a repeated exchange again): a
-#: sample the shared-memory transport dropped is otherwise recovered only at the writer's next
-#: heartbeat, seconds later, and a large park was declared lost that way (measured: 1,000 devices)
-RESEND_LATE_S = 0.1
-#: longest gap between two looks at the replies that counts as the hosts' silence [s]: the loop looks
-#: every 20 ms; a longer gap means this process was not running (a VM or scheduler stall), and the
-#: replies that came meanwhile are waiting to be read, so the excess does not count against the hosts
-LISTEN_GAP_S = 0.1
+#: a free-running run whose exchange does not spin (every host in this process) serves its services
+#: and subscriptions this often [s wall] (an idle spin_once costs about 0.1 ms: not every step)
+SERVE_EVERY_S = 0.005
 #: a progress line on stdout this often while stepping [s wall] (supervision.PROGRESS_PREFIX)
 PROGRESS_EVERY_S = 5.0
 #: a start-up call (initialise_devices; a forwarded device event, which the host answers again) not
@@ -68,23 +63,6 @@ FINAL_SPIN_S, FINAL_ACK_S = 0.5, 2.0
 RECORD_TIMEOUT_S = 10.0
 
 
-class Host:
-    """One device process as the grid sees it: its devices (a block of /grid/_step's arrays from
-    `offset`), its initialise client and the reply awaited."""
-
-    def __init__(self, group: DeviceGroup, offset: int):
-        self.name, self.devices, self.buses = group.host, list(group.devices), list(group.buses)
-        self.machine, self.pid = group.machine, group.pid
-        self.device_mva = np.asarray(group.n_turbines, dtype=float) * np.asarray(group.rated_mva, dtype=float)
-        self.offset = offset
-        self.stop = offset + len(self.devices)
-        self.lost = False
-
-
-class RunFailed(RuntimeError):
-    """The run cannot go on (a device missing at start-up, a failed power flow, ...)."""
-
-
 def _run_fp(name, description, read_only=False):
     """The descriptor of a run setting, its range from lockstep.RUN_RANGES."""
     lo, hi, _ = RUN_RANGES[name]
@@ -92,8 +70,13 @@ def _run_fp(name, description, read_only=False):
 
 
 class GridBusNode(Node):
-    def __init__(self):
+    """direct_hosts: {host name: answer} of the device hosts in this process (wind_emulator's
+    composed placement; grid_bus.exchange.DirectHosts): the exchange calls them instead of
+    /grid/_step; every other host is reached over DDS."""
+
+    def __init__(self, direct_hosts: dict | None = None):
         super().__init__("grid_bus")
+        self.direct = dict(direct_hosts or {})
         ro = descriptor
         self.declare_parameter("network_file", "", ro("network case file (config/networks/*.yaml, .raw, .m), a path or a package:// URI"))
         self.declare_parameter("devices", [""], ro("names of the devices the run waits for"))
@@ -172,7 +155,7 @@ class GridBusNode(Node):
         self.groups = {}               # host name -> its DeviceGroup, as announced on /device_hosts
         self.create_subscription(DeviceGroup, DEVICE_HOSTS_TOPIC, self._on_group, qos.LATCHED_HOSTS)
         self.hosts = []                # Host, in the order of /grid/_step's arrays (set at start-up)
-        self.awaiting, self.waiting = None, set()
+        self.transports = []           # DdsHosts, DirectHosts over them (grid_bus.exchange; set at start-up)
         self.ready_seen = set()
         for t in self.ready_topics:
             self.create_subscription(String, t, lambda m, t=t: self.ready_seen.add(t), qos.LATCHED_INFO)
@@ -206,16 +189,6 @@ class GridBusNode(Node):
 
     def _on_group(self, msg: DeviceGroup):
         self.groups[msg.host] = msg
-
-    def _on_sources(self, host: Host, msg: DeviceSources):
-        """A host's reply: its devices' Norton currents for the exchange being awaited (stale ones dropped)."""
-        if (msg.step, msg.stage) == self.awaiting and host.name in self.waiting:
-            i = self.source_i[host.offset:host.stop]
-            i.real = np.frombuffer(msg.i_re_pu, dtype=np.float64)
-            i.imag = np.frombuffer(msg.i_im_pu, dtype=np.float64)
-            self.slip[host.offset:host.stop] = np.frombuffer(msg.slip, dtype=np.float64)
-            self.torque[host.offset:host.stop] = np.frombuffer(msg.driving_torque_pu, dtype=np.float64)
-            self.waiting.discard(host.name)
 
     def _on_progress(self, msg: RecorderProgress):
         if self.progress is None or list(msg.last_step) != list(self.progress.last_step):
@@ -375,9 +348,16 @@ class GridBusNode(Node):
             host = Host(g, offset)
             offset = host.stop
             self.hosts.append(host)
-            self.create_subscription(DeviceSources, f"{g.host}/{SOURCES_TOPIC}",
-                                     lambda m, host=host: self._on_sources(host, m), qos.LOCKSTEP)
             self.init_clients[host.name] = self.create_client(InitialiseDevices, f"{g.host}/{INITIALISE_SERVICE}")
+        missing = [n for n in self.direct if n not in {h.name for h in self.hosts}]
+        if missing:
+            raise RunFailed(f"device host(s) {', '.join(missing)} of this process step no device of this run")
+        self.replies = Replies(np.zeros(offset, dtype=complex))
+        apart = [h for h in self.hosts if h.name not in self.direct]
+        here = {h: self.direct[h.name] for h in self.hosts if h.name in self.direct}
+        # hosts apart first: their exchange is on its way while this process steps its own
+        self.transports = ([DdsHosts(self, self.step_pub, apart, self.replies, self.key, SOURCES_TOPIC, qos.LOCKSTEP)]
+                           * bool(apart) + [DirectHosts(here, self.replies)] * bool(here))
         return [d for h in self.hosts for d in h.devices], [b for h in self.hosts for b in h.buses]
 
     def initialise_hosts(self, executor, v_dev, what, commit=False):
@@ -421,9 +401,7 @@ class GridBusNode(Node):
         worst = max((r.max_derivative for r in res.values()), default=0.0)
         if worst > COMMIT_DERIVATIVE_TOL:
             raise RunFailed(f"devices committed with derivatives up to {worst:.3g} (allowed {COMMIT_DERIVATIVE_TOL:g})")
-        self.source_i = column("i_re_pu") + 1j * column("i_im_pu")
-        self.slip = np.zeros(len(order))                   # the devices' slips of the latest replies
-        self.torque = np.zeros(len(order))                 # and their driving torques
+        self.replies.source_i[:] = column("i_re_pu") + 1j * column("i_im_pu")
         device_mva = np.concatenate([h.device_mva for h in self.hosts])
         self.circuits = InductionCircuits.of(column("rs_pu"), column("xs_pu"), column("xm_pu"), column("rr_pu"),
                                              column("xr_pu"), self.case.system.device_to_system(device_mva))
@@ -493,65 +471,28 @@ class GridBusNode(Node):
                               resend_s=INIT_RESEND_S)
 
     def exchange(self, ex, executor):
-        """Publish one StepCommand, then the solution's outputs while the devices compute, and wait
-        for every host's reply (hosts declared lost excepted)."""
-        sol = ex.solution
-        msg = StepCommand(stamp=gm.stamp(ex.step * self.h), step=ex.step, stage=ex.stage, integrate=ex.integrate,
-                          step_s=self.h, v_re_pu=gm.f64(sol.v_dev.real), v_im_pu=gm.f64(sol.v_dev.imag),
-                          vth_re_pu=gm.f64(sol.vth.real), vth_im_pu=gm.f64(sol.vth.imag),
-                          zth_re_pu=gm.f64(sol.zth.real), zth_im_pu=gm.f64(sol.zth.imag),
-                          dvth_re_pu_per_s=gm.f64(sol.dvth.real), dvth_im_pu_per_s=gm.f64(sol.dvth.imag),
-                          run_tag=run_key.step_tag(self.key, ex.step, ex.stage, ex.integrate))
-        self.awaiting = (ex.step, ex.stage)
-        self.waiting = {h.name for h in self.hosts if not h.lost}     # _on_sources crosses off each reply
+        """One exchange: send it to every host (grid_bus.exchange), publish the solution's outputs
+        while the devices compute, and wait for every reply (hosts declared lost excepted); hosts
+        silent too long are declared lost. Returns the devices' Norton currents after it."""
         t_send = time.monotonic()
         # the first exchange also waits for discovery (matching /grid/_step and every /<host>/_sources
         # takes seconds in a large park): it is bounded by the start-up timeout, later ones by the device timeout
         timeout_s = self.startup_s if ex.step == 0 else self.timeout_s
-        self.step_pub.publish(msg)
+        for transport in self.transports:
+            transport.send(ex)
         self.publish_solution(ex)                       # needs only the solution: overlaps the devices' step
-        last_send = before = t_send
-        silent_s = 0.0                    # how long the hosts had to answer, while this process could listen
-        while self.waiting:
-            now = time.monotonic()
-            silent_s += min(now - before, LISTEN_GAP_S)   # a pause of this process itself (a VM stall) is not theirs
-            before = now
-            if silent_s > timeout_s:
-                for h in self.hosts:
-                    if h.name in self.waiting:
-                        self.declare_lost(h, ex.step, f"no reply within {timeout_s:g} s: {self.silence_cause(h)}")
-                self.waiting.clear()
-                break
-            if now - last_send > (RESEND_S if ex.step == 0 else RESEND_LATE_S):
-                if supervisor_gone():
-                    raise RunFailed("the wind-emulator run that started this process is gone")
-                for h in [h for h in self.hosts if h.name in self.waiting]:
-                    ended, why = silent_process_cause(h.machine, h.pid)
-                    if ended:                           # no need to wait out the timeout
-                        self.declare_lost(h, ex.step, why)
-                        self.waiting.discard(h.name)
-                self.step_pub.publish(msg)              # discovery, or a dropped sample: send it again
-                last_send = now
-            executor.spin_once(timeout_sec=0.02)
+        for transport in self.transports:
+            for host, cause in transport.wait(ex.step, timeout_s, lambda s: executor.spin_once(timeout_sec=s)):
+                self.declare_lost(host, ex.step, cause)
         if self.first_send is None:
             self.first_send = t_send
         self.last_reply = time.monotonic()
-        return self.source_i
-
-    def silence_cause(self, host) -> str:
-        """Why a host is silent, as far as this process can tell."""
-        why = silent_process_cause(host.machine, host.pid)[1]
-        if why:
-            return why
-        if host.name not in self.get_node_names():
-            return f"its node /{host.name} has left the ROS graph (the process ended, or its machine is unreachable)"
-        return f"its node /{host.name} is still on the ROS graph (a stalled or overloaded process, or a lossy network)"
+        return self.replies.source_i
 
     def declare_lost(self, host, step, cause):
         host.lost = True
         self.lost_hosts.append((host, step, cause))
-        self.slip[host.offset:host.stop] = np.nan       # out of the run: never judged again
-        self.torque[host.offset:host.stop] = np.nan
+        self.replies.drop(host)
         self.recorded = self.recorded_step()          # its states are no longer waited for
         for name in host.devices:
             self.grid.apply("trip_device", name)
@@ -576,13 +517,16 @@ class GridBusNode(Node):
     def run(self, executor):
         self.start(executor)
         self.forward_device_events(executor)
-        run = LockstepRun(self.grid, self.queue, lambda ex: self.exchange(ex, executor), self.source_i,
-                          lambda: (self.slip, self.torque), self.circuits, self.criteria, on_event=self.publish_event)
+        r = self.replies
+        run = LockstepRun(self.grid, self.queue, lambda ex: self.exchange(ex, executor), r.source_i,
+                          lambda: (r.slip, r.torque), self.circuits, self.criteria, on_event=self.publish_event)
         self.state = "running"
         self.t_start = time.monotonic()
         self.pace_from = (self.t_start, 0)
         next_status = self.t_start + 1.0
         next_progress = self.t_start + PROGRESS_EVERY_S
+        next_serve = self.t_start
+        spins = any(isinstance(t, DdsHosts) for t in self.transports)    # the exchange spins while it waits
         while run.running:
             k = self.k = run.k
             self.first_send = None
@@ -604,10 +548,11 @@ class GridBusNode(Node):
                 deadline = t0 + (k + 1 - k0) * self.h / self.rtf
                 while (left := deadline - time.monotonic()) > 0:
                     executor.spin_once(timeout_sec=left)
-            elif not self.hosts:
-                # free-running: services are served while the replies are awaited; a run without
-                # devices has no such wait (an idle spin_once costs about 0.1 ms: not every step)
+            elif not spins and time.monotonic() >= next_serve:
+                # free-running: services are served while the replies of hosts apart are awaited; a
+                # run without them has no such wait
                 executor.spin_once(timeout_sec=0.0)
+                next_serve = time.monotonic() + SERVE_EVERY_S
             if time.monotonic() >= next_status:
                 if supervisor_gone():
                     self.state = "failed"
@@ -645,27 +590,30 @@ class GridBusNode(Node):
                 f"{held}{failed}")
 
 
-def main(args=None):
-    """The grid_bus executable (grid_bus.node_main: exit statuses): run, then the final status
-    and summary, whether the run finished, failed or was stopped by Ctrl-C."""
-    def run(node, executor):
-        try:
-            message = node.run(executor)
-        except RunFailed as err:
-            node.state, message = "failed", f"failed: {err}"
-        except KeyboardInterrupt:
-            node.state, message = "stopped", f"stopped by Ctrl-C (SIGINT) at t = {node.k * node.h:.4f} s"
-        node.status(message)
-        text = node.summary(message)
-        (node.get_logger().info if node.state == "finished" else node.get_logger().error)(text)
-        print(f"grid_bus: {text}", flush=True)
-        node.let_final_messages_out(executor, message)
-        # 4: recording failed; 3: finished without some devices; 130: Ctrl-C (as `wind-emulator run`'s statuses)
-        return 4 if node.recording_failed else {"finished": 3 if node.lost else 0, "stopped": 130}.get(node.state, 1)
+def run_grid(node: GridBusNode, executor) -> int:
+    """The run of the grid node (grid_bus.node_main's `run` hook; also the composed process's,
+    wind_emulator's nodes/emulator.py): run, then the final status and summary, whether the run
+    finished, failed or was stopped by Ctrl-C; the exit status."""
+    try:
+        message = node.run(executor)
+    except RunFailed as err:
+        node.state, message = "failed", f"failed: {err}"
+    except KeyboardInterrupt:
+        node.state, message = "stopped", f"stopped by Ctrl-C (SIGINT) at t = {node.k * node.h:.4f} s"
+    node.status(message)
+    text = node.summary(message)
+    (node.get_logger().info if node.state == "finished" else node.get_logger().error)(text)
+    print(f"grid_bus: {text}", flush=True)
+    node.let_final_messages_out(executor, message)
+    # 4: recording failed; 3: finished without some devices; 130: Ctrl-C (as `wind-emulator run`'s statuses)
+    return 4 if node.recording_failed else {"finished": 3 if node.lost else 0, "stopped": 130}.get(node.state, 1)
 
+
+def main(args=None):
+    """The grid_bus executable (grid_bus.node_main: exit statuses)."""
     # Ctrl-C raises KeyboardInterrupt in run instead of shutting rclpy down (its default handler),
     # so that the grid can still tell the run's other processes, on any host, that the run is over
-    return run_node_main("grid_bus", lambda add: add(GridBusNode()), run, args=args,
+    return run_node_main("grid_bus", lambda add: add(GridBusNode()), run_grid, args=args,
                          signal_handler_options=SignalHandlerOptions.NO)
 
 

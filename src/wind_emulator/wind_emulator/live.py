@@ -56,6 +56,8 @@ def startup_timeout_s(n_devices: int, spread: bool = False) -> float:
     return (120.0 if spread else 30.0) + 0.1 * n_devices
 
 
+#: the node of the composed process (nodes/emulator.py): its `hosts` are stepped in the grid's process
+COMPOSED_NODE = "emulator"
 #: what `run --role` starts on this host: every process, the grid (and the recorder), or device processes
 ROLES = ("all", "grid", "devices")
 #: `run --transport` -> the Fast DDS transports it sets (FASTDDS_BUILTIN_TRANSPORTS; docs/deploy.md)
@@ -81,6 +83,9 @@ class Placement:
     startup_timeout_s: float | None = None
     #: Fast DDS XML profile (None: DDS_PROFILE for a spread run, none for a run on one host)
     dds_profile: str | None = None
+    #: on a host that runs the grid and park processes (role all): the grid and the first park host
+    #: share one process (nodes/emulator.py, the exchange a direct call); False: every one apart
+    composed: bool = True
 
     @property
     def spread(self) -> bool:
@@ -336,6 +341,8 @@ def run_params(scenario, record_dir=None, real_time_factor=1.0, duration_s=None,
     params = params_for(scenario, real_time_factor, duration, device_timeout_s, ready,
                         {} if process_per_device else hosts, RECORDER_PROGRESS_TOPIC if record_dir else "",
                         on_record_failure, startup_s)
+    if placement.composed and placement.role == "all" and not process_per_device and hosts:
+        params[PARAMS_KEY.format(COMPOSED_NODE)] = {"ros__parameters": {"hosts": list(hosts)[:1]}}
     if record_dir:
         topics = recorded_topics(scenario, hosts)
         params[PARAMS_KEY.format("recorder")] = {"ros__parameters": {
@@ -357,16 +364,21 @@ def launch_plan(params: dict) -> list:
     """The processes a parameter file of `run` / `wind-emulator params` describes, in start order:
     (name, package, executable, extra ROS arguments). The recorder if the file has its section;
     one `park` process per device host (a section with `devices` other than the grid's; a host
-    not named park renames only its park node, not the device nodes it hosts), or one `turbine`
-    process per device when there are no hosts; the grid last. emulator.launch.py starts this."""
+    not named park renames only its park node, not the device nodes it hosts) that the grid's
+    process does not step itself, or one `turbine` process per device when there are no hosts;
+    the grid last: `emulator` (grid_bus and the hosts of its `emulator` section, composed), else
+    `grid_bus` alone. Either way the grid's process is named grid_bus (its log, grid_bus.log).
+    emulator.launch.py starts this."""
     nodes = {key.rsplit("/", 1)[-1]: section.get("ros__parameters", {}) for key, section in params.items()}
+    composed = nodes.get(COMPOSED_NODE, {}).get("hosts", [])
     hosts = [n for n, p in nodes.items() if n != "grid_bus" and "devices" in p]
     plan = [("recorder", "wind_emulator", "recorder", [])] if "recorder" in nodes else []
     if hosts:
-        plan += [(h, "wind_emulator", "park", [] if h == "park" else ["-r", f"park:__node:={h}"]) for h in hosts]
+        plan += [(h, "wind_emulator", "park", [] if h == "park" else ["-r", f"park:__node:={h}"])
+                 for h in hosts if h not in composed]
     else:
         plan += [(n, "wind_emulator", "turbine", ["-r", f"__node:={n}"]) for n, p in nodes.items() if "bus" in p]
-    return plan + [("grid_bus", "grid_bus", "grid_bus", [])]
+    return plan + [("grid_bus", "wind_emulator", "emulator", []) if composed else ("grid_bus", "grid_bus", "grid_bus", [])]
 
 
 def clean_stale_shared_memory() -> int:
@@ -423,7 +435,7 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         say(warning)
     try:
         plan = {name: (package, exe, extra) for name, package, exe, extra in launch_plan(params)}
-        for name in ["recorder"] * bool(record_dir) + (here if role != "grid" else []):
+        for name in [n for n in ["recorder"] * bool(record_dir) + (here if role != "grid" else []) if n in plan]:
             package, exe, extra = plan[name]
             live.start(name, [executable(package, exe), *ros, *extra])
         if role == "devices":

@@ -26,12 +26,13 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from wind_emulator.live import launch_plan, run_params, write_params
+    from wind_emulator.live import Placement, launch_plan, run_params, write_params
     sc = load_checked_scenario(args, "params", check_run_shape)
     if sc is None:
         return 2
     params, _ = run_params(sc, args.record, args.real_time_factor, args.duration, args.process_per_device,
-                           args.device_processes, args.device_timeout, args.on_record_failure)
+                           args.device_processes, args.device_timeout, args.on_record_failure,
+                           Placement(composed=not args.separate_processes))
     try:
         path = write_params(params, args.output)
     except OSError as err:

@@ -38,6 +38,10 @@ def add_run_shape_arguments(p):
                    help="spread the devices over K park processes (default: one per 250 devices, at most one "
                         "per core after the grid's: 1 on a 2-core machine)")
     p.add_argument("--process-per-device", action="store_true", help="one OS process per device (default: park processes)")
+    p.add_argument("--separate-processes", action="store_true",
+                   help="the grid and every park in processes of their own, exchanging each step over DDS (default "
+                        "on one host: the grid steps the first park in its own process, by a direct call; the "
+                        "nodes, topics and services are the same)")
     p.add_argument("--device-timeout", type=float, default=1.0, metavar="S",
                    help="wall time in [0.01, 600] s after which a silent device process is declared lost (default 1 s: "
                         "28x the longest silence measured under 4 CPU hogs and a disk writer on a 2-core VM, 36 ms, "
@@ -174,7 +178,7 @@ def placement_of(args, n_devices):
     peers = tuple(args.peers.split(",")) if args.peers else ()
     if args.role == "all":
         return Placement(peers=peers, transport=args.transport, startup_timeout_s=args.startup_timeout,
-                         dds_profile=profile)
+                         dds_profile=profile, composed=not args.separate_processes)
     key = key_file(args.run_key_file, create=args.role == "grid")
     return Placement(args.role, part_numbers(args), key,
                      peers, args.transport, args.startup_timeout, profile)

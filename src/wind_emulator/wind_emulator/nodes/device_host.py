@@ -137,9 +137,12 @@ class DeviceNode(Node):
 
 
 class DeviceHost:
-    """The device half of one process: DeviceHalf over its devices, driven by /grid/_step."""
+    """The device half of one process: DeviceHalf over its devices, driven by /grid/_step, or
+    (direct) called by the grid node of the same process (`answer`, grid_bus.exchange.DirectHosts):
+    then it has no /grid/_step subscription, /<host>/_sources nor /grid/status subscription (the
+    process ends with its grid)."""
 
-    def __init__(self, host_node: Node, devices: list):
+    def __init__(self, host_node: Node, devices: list, direct: bool = False):
         self.name = host_node.get_name()
         self.node = host_node
         self.devices = devices
@@ -156,7 +159,7 @@ class DeviceHost:
         self._out_of_step = False
         self.key = run_key.from_environment()   # act only on this run's grid's steps (docs/security.md)
         self.refused_steps = 0
-        self.sources_pub = host_node.create_publisher(DeviceSources, f"~/{SOURCES_TOPIC}", qos.LOCKSTEP)
+        self.direct = direct
         self.states_pub = host_node.create_publisher(DeviceStates, "~/states", qos.OUTPUT)
         self.reply = dm.Preserialized(dm.device_sources(n))
         self.states = dm.Preserialized(dm.device_states(self.name, self.params.names))
@@ -170,8 +173,10 @@ class DeviceHost:
         self.event_pub = host_node.create_publisher(GridEvent, "grid/events", qos.LATCHED_EVENTS)
         host_node.create_service(InitialiseDevices, f"~/{INITIALISE_SERVICE}", self.initialise_all,
                                  qos_profile=qos.SERVICES)
-        host_node.create_subscription(StepCommand, STEP_TOPIC, self._on_step, qos.LOCKSTEP)
-        host_node.create_subscription(GridStatus, "grid/status", self._on_status, qos.STATUS)
+        if not direct:
+            self.sources_pub = host_node.create_publisher(DeviceSources, f"~/{SOURCES_TOPIC}", qos.LOCKSTEP)
+            host_node.create_subscription(StepCommand, STEP_TOPIC, self._on_step, qos.LOCKSTEP)
+            host_node.create_subscription(GridStatus, "grid/status", self._on_status, qos.STATUS)
         host_node.declare_parameter("grid_timeout_s", 0.0, descriptor(
             "end this process when nothing has come from the run's grid (a step, a status, a start-up call) for "
             "this long [s], also before the grid's first message; 0 = wait for it forever. wind-emulator run sets "
@@ -346,32 +351,48 @@ class DeviceHost:
                     f"host {self.name} is at step {self.half.step}, the grid sent step {msg.step}: the grid has "
                     f"declared this process's devices lost; they no longer take part in the run")
             return
+        a, b = self.offset, self.offset + self.params.n
+        take = lambda re, im: (np.frombuffer(re, dtype=np.float64)[a:b] + 1j * np.frombuffer(im, dtype=np.float64)[a:b]
+                               if len(re) else np.zeros(b - a, dtype=complex))
+        src, slip, torque = self._step(StepInput(msg.step, msg.stage, msg.integrate, msg.step_s,
+                                                 take(msg.v_re_pu, msg.v_im_pu), take(msg.vth_re_pu, msg.vth_im_pu),
+                                                 take(msg.zth_re_pu, msg.zth_im_pu),
+                                                 take(msg.dvth_re_pu_per_s, msg.dvth_im_pu_per_s)))
+        r = self.reply
+        r.set_stamp(_stamp_ns(msg.step, msg.step_s))
+        r.field("step")[0], r.field("stage")[0] = msg.step, msg.stage
+        r.field("slip")[:], r.field("driving_torque_pu")[:] = slip, torque
+        r.field("i_re_pu")[:], r.field("i_im_pu")[:] = src.real, src.imag
+        reply = r.bytes()
+        self.sources_pub.publish(reply)
+        self._last = (msg.step, msg.stage, reply)
+
+    def answer(self, ex):
+        """The exchange `ex` (grid_bus.lockstep.Exchange) from the grid node of this process:
+        (Norton currents after it, slips, driving torques) of this host's devices, its block
+        of the exchange's arrays (grid_bus.exchange.DirectHosts)."""
+        a, b = self.offset, self.offset + self.params.n
+        sol = ex.solution
+        self._last = (ex.step, ex.stage, None)
+        return self._step(StepInput(ex.step, ex.stage, ex.integrate, ex.h, sol.v_dev[a:b], sol.vth[a:b],
+                                    sol.zth[a:b], sol.dvth[a:b]))
+
+    def _step(self, cmd: StepInput):
+        """The device half at one exchange, its states published: (Norton currents after it
+        (system base), slips (the drive train's) and driving torques [pu] at t_k)."""
         if self.h is None:
-            self.h = msg.step_s
+            self.h = cmd.h
             # steps between two /<device>/state of each device (0: never)
             self.state_every = [max(1, round(1.0 / (d.state_rate_hz * self.h))) if d.state_rate_hz > 0 else 0
                                 for d in self.devices]
             self.listen_refresh = max(1, round(1.0 / self.h))
             self.listened = []
-        a, b = self.offset, self.offset + self.params.n
-        take = lambda re, im: (np.frombuffer(re, dtype=np.float64)[a:b] + 1j * np.frombuffer(im, dtype=np.float64)[a:b]
-                               if len(re) else np.zeros(b - a, dtype=complex))
-        cmd = StepInput(msg.step, msg.stage, msg.integrate, msg.step_s, take(msg.v_re_pu, msg.v_im_pu),
-                        take(msg.vth_re_pu, msg.vth_im_pu), take(msg.zth_re_pu, msg.zth_im_pu),
-                        take(msg.dvth_re_pu_per_s, msg.dvth_im_pu_per_s))
-        r = self.reply
-        r.field("slip")[:] = wg.rotor_slip(self.half.x, self.params)    # at t_k, before the device half integrates
-        r.field("driving_torque_pu")[:] = wg.driving_torque(self.half.x, self.half.inputs_at(msg.step))
+        slip = wg.rotor_slip(self.half.x, self.params)    # at t_k, before the device half integrates
+        torque = wg.driving_torque(self.half.x, self.half.inputs_at(cmd.step))
         out, src = self.half.exchange(cmd)
-        t_ns = _stamp_ns(msg.step, msg.step_s)
-        r.set_stamp(t_ns)
-        r.field("step")[0], r.field("stage")[0] = msg.step, msg.stage
-        r.field("i_re_pu")[:], r.field("i_im_pu")[:] = src.real, src.imag
-        reply = r.bytes()
-        self.sources_pub.publish(reply)
-        self._last = (msg.step, msg.stage, reply)
-        if msg.stage in STATE_STAGES:
-            self._publish_states(msg.step, msg.stage, t_ns, out)
+        if cmd.stage in STATE_STAGES:
+            self._publish_states(cmd.step, cmd.stage, _stamp_ns(cmd.step, cmd.h), out)
+        return src, slip, torque
 
     def _publish_states(self, step, stage, t_ns, out):
         s = self.states

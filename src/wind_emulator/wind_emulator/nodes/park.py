@@ -23,8 +23,8 @@ class ParkNode(Node):
     """The park process's own node: which devices it hosts; it receives /grid/_step for all."""
 
 
-    def __init__(self):
-        super().__init__("park")
+    def __init__(self, name: str = "park"):
+        super().__init__(name)
         self.declare_parameter("devices", [""], descriptor(
             "names of the device nodes this process hosts (each configured under /<name>)"))
         self.declare_parameter("device_parameter_services", True, descriptor(
@@ -36,16 +36,20 @@ class ParkNode(Node):
             raise ValueError(f"{self.get_name()}: parameter 'devices' is empty (list the device names in the params file)")
 
 
+def build_park(add, name: str = "park", direct: bool = False) -> DeviceHost:
+    """The park node `name`, its device nodes and their DeviceHost (direct: driven by the grid
+    node of this process, nodes/emulator.py), each node passed to add (grid_bus.node_main)."""
+    park = add(ParkNode(name))
+    options = {} if park.device_parameter_services else dict(start_parameter_services=False)
+    devices = [add(DeviceNode(name, enable_rosout=False, **options)) for name in park.devices]  # the park node logs
+    host = DeviceHost(park, devices, direct=direct)
+    park.get_logger().info(f"{park.get_name()}: {len(devices)} devices ready: {name_list(park.devices)}")
+    return host
+
+
 def main(args=None):
     """The park executable (grid_bus.node_main: exit statuses)."""
-    def build(add):
-        park = add(ParkNode())
-        options = {} if park.device_parameter_services else dict(start_parameter_services=False)
-        devices = [add(DeviceNode(name, enable_rosout=False, **options)) for name in park.devices]  # the park node logs
-        host = DeviceHost(park, devices)
-        park.get_logger().info(f"{park.get_name()}: {len(devices)} devices ready: {name_list(park.devices)}")
-        return host
-    return run_node_main("park", build, run_device_host, args=args)
+    return run_node_main("park", build_park, run_device_host, args=args)
 
 
 if __name__ == "__main__":
