@@ -60,8 +60,9 @@ BARE = ROOT / "bench" / "bare_exchange.py"
 EXAMPLE4 = ROOT / "config" / "scenarios" / "example4_detailed.yaml"
 H240, H120 = 1.0 / 240.0, 1.0 / 120.0
 BARE_STEPS = 2400
-SUMMARY = re.compile(r"real-time factor ([0-9.eE+-]+), overruns (\d+), step latency median ([0-9.]+) ms, "
-                     r"p99 ([0-9.]+) ms, max ([0-9.]+) ms")
+#: the grid's summary line (step time; bare_exchange.py's "step latency", without p99.9)
+SUMMARY = re.compile(r"real-time factor ([0-9.eE+-]+), overruns (\d+), step (?:time|latency) median ([0-9.]+) ms, "
+                     r"p99 ([0-9.]+) ms, (?:p99\.9 ([0-9.]+) ms, )?max ([0-9.]+) ms")
 LOG_ALERT = re.compile(r"error|traceback|exception|warn|lost|failed", re.IGNORECASE)
 DOMAIN = str(120 + os.getpid() % 100)      # away from the test sessions' 1-100
 
@@ -110,8 +111,9 @@ def parse(code, out):
     ok = code == 0 and m is not None and "finished" in out and "devices lost" not in out
     if not m:
         return dict(ok=False, text=out.strip().splitlines()[-1] if out.strip() else f"exit {code}")
-    rtf, overruns, med, p99, mx = float(m.group(1)), int(m.group(2)), *map(float, m.groups()[2:])
-    res = dict(ok=ok, rtf=rtf, overruns=overruns, median_ms=med, p99_ms=p99, max_ms=mx)
+    rtf, overruns, med, p99, mx = float(m.group(1)), int(m.group(2)), float(m.group(3)), float(m.group(4)), float(m.group(6))
+    p999 = float(m.group(5)) if m.group(5) else float("nan")
+    res = dict(ok=ok, rtf=rtf, overruns=overruns, median_ms=med, p99_ms=p99, p999_ms=p999, max_ms=mx)
     if not ok:
         line = next((ln for ln in out.splitlines() if SUMMARY.search(ln)), out.strip().splitlines()[-1])
         lost = re.search(r"devices lost at t = ([0-9.]+) s: ([^(;]+)", line)

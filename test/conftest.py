@@ -6,6 +6,8 @@
   its own library path). Modify it freely: every test gets its own copy.
 - `one_turbine_scenario(path, network, events, duration_s, ...)` and `weak_connection(dir, fault_steps,
   ...)`: scenario files of one turbine at bus `gen` (the verdict's tests, offline and live).
+- `assert_no_crash_in_logs(run_dir)`: no process log of a live run holds a crash of the
+  interpreter or of C++ under it (CRASH_SIGNS); the live tests' run helpers call it after every run.
 - `run_bounded(cmd, timeout_s=..., env=..., cwd=...)`: run a command to completion, capturing
   text output; on timeout kill it and everything it started (by its process-group id, which
   is its PID) and raise `subprocess.TimeoutExpired` carrying the output so far. Import it
@@ -24,6 +26,17 @@ from wind_emulator.live import kill_by_argument, processes_with_argument  # noqa
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 #: This session's ROS domain, 1-100, derived from the pytest process's PID.
 ROS_DOMAIN_ID = 1 + os.getpid() % 100
+#: what a crashed process leaves in its log: faulthandler's dump (rclpy's EventsExecutor enables
+#: it), an uncaught C++ exception, a segmentation fault
+CRASH_SIGNS = ("Fatal Python error", "terminate called", "Segmentation fault")
+
+
+def assert_no_crash_in_logs(run_dir):
+    """No *.log of a live run's directory holds one of CRASH_SIGNS (a process that crashed at its
+    end still exits with the status its run earned, so the status alone does not show it)."""
+    crashes = [f"{log.name}: {line.strip()}" for log in sorted(pathlib.Path(run_dir).glob("*.log"))
+               for line in log.read_text(errors="replace").splitlines() if any(s in line for s in CRASH_SIGNS)]
+    assert not crashes, "a process of the run crashed:\n" + "\n".join(crashes)
 
 
 def run_bounded(cmd, *, timeout_s, env=None, cwd=None):

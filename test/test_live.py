@@ -40,7 +40,8 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import ROS_DOMAIN_ID, derived_scenario, kill_by_argument, processes_with_argument, run_bounded
+from conftest import (ROS_DOMAIN_ID, assert_no_crash_in_logs, derived_scenario, kill_by_argument,
+                      processes_with_argument, run_bounded)
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 VENV = ROOT / ".venv"
@@ -88,11 +89,14 @@ def params_file(run_dir):
 
 
 def run_to_end(cmd, run_dir, env=None, timeout_s=RUN_TIMEOUT_S):
-    """Run a `wind-emulator run` to completion; whatever it started is killed afterwards."""
+    """Run a `wind-emulator run` to completion; whatever it started is killed afterwards; no
+    process of it crashed."""
     try:
-        return run_bounded([str(c) for c in cmd], timeout_s=timeout_s, env=env or live_env())
+        res = run_bounded([str(c) for c in cmd], timeout_s=timeout_s, env=env or live_env())
     finally:
         kill_by_argument(params_file(run_dir))
+    assert_no_crash_in_logs(run_dir)
+    return res
 
 
 class Background:
@@ -124,6 +128,7 @@ class Background:
                 self.proc.wait()
         kill_by_argument(params_file(self.run_dir))
         self._out.close()
+        assert_no_crash_in_logs(self.run_dir)
 
 
 def grid_log(run_dir):
@@ -720,6 +725,28 @@ def test_clear_after_the_automatic_clearing_is_refused_and_the_run_goes_on(tmp_p
     assert "no fault" in clear.message and "finished" in output, (clear.message, output)
 
 
+# ------------------------------------------------------------------ a large park ends cleanly
+
+def test_a_100_device_park_in_two_hosts_ends_without_a_crash(tmp_path):
+    """100 devices in two park hosts (park_1 in the grid's process, park_2 apart), recorded, 1 s
+    free-running: exit 0, every step of both hosts in the bag, and no process log holds a crash
+    (run_to_end). Until the teardown ignored stop signals (grid_bus.node_main), every park process
+    of 100 devices ended in "terminate called after throwing ... error_already_set": `run`'s
+    SIGINT reached it while rclpy destroyed its nodes."""
+    from wind_emulator.bag.coverage import step_coverage
+    sys.path.insert(0, str(ROOT / "bench"))
+    from large_park import write_park
+    scenario = write_park(100, tmp_path)
+    res = run_to_end([WIND_EMULATOR, "run", scenario, "--duration", "1", "--real-time-factor", "0",
+                      "--device-processes", "2", "--record", tmp_path / "bag", "--run-dir", tmp_path / "run"],
+                     tmp_path / "run")
+    assert res.returncode == 0, res.stdout + res.stderr
+    coverage = step_coverage(tmp_path / "bag")
+    assert {"/park_1/states", "/park_2/states"} <= set(coverage), coverage
+    for c in coverage.values():
+        assert c.last_step == 240 and c.missing.size == 0, c.describe()
+
+
 # ------------------------------------------------------------------ 5: a device process killed
 
 KILL_RUN_S = 4.0
@@ -877,7 +904,7 @@ def test_the_processes_of_a_killed_run_stop_by_themselves_and_the_bag_is_closed(
     from wind_emulator.bag.mcap_file import has_footer
     with long_run(tmp_path, "--record", tmp_path / "bag") as (proc, run_dir):
         children = processes_with_argument(params_file(run_dir))
-        assert len(children) == 3, children                       # grid, park, recorder
+        assert len(children) == 2, children                       # the grid with its park, the recorder
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(timeout=10)
         wait_for(lambda: processes_with_argument(params_file(run_dir)) == [], 20.0,
@@ -887,13 +914,14 @@ def test_the_processes_of_a_killed_run_stop_by_themselves_and_the_bag_is_closed(
 
 
 def test_a_killed_grid_stops_the_run_with_status_1_and_a_readable_bag(tmp_path):
-    """kill -9 of the grid while `run` supervises: run names the signal, stops the park and the
-    recorder (the bag is closed and holds a prefix of the run) and exits 1, within seconds."""
+    """kill -9 of the grid's process (with its park, composed) while `run` supervises: run names
+    the signal, stops the recorder (the bag is closed and holds a prefix of the run) and exits 1,
+    within seconds."""
     from wind_emulator.bag.coverage import step_coverage
     from wind_emulator.bag.reader import find_mcap_file
     from wind_emulator.bag.mcap_file import has_footer
     with long_run(tmp_path, "--record", tmp_path / "bag") as (proc, run_dir):
-        os.kill(run_child_pid(run_dir, "/grid_bus/grid_bus"), signal.SIGKILL)
+        os.kill(run_child_pid(run_dir, GRID_PROCESS), signal.SIGKILL)
         assert proc.wait(timeout=20) == 1
         assert processes_with_argument(params_file(run_dir)) == []
     out = (tmp_path / "run.out").read_text()
@@ -1020,6 +1048,10 @@ def test_a_domain_held_by_another_run_is_refused_before_anything_starts(tmp_path
 
 # ------------------------------------------------------------------ a recorder that stalls, dies, or fills the disk
 
+#: the executable of a run's grid process on one host: the grid with its first park (composed)
+GRID_PROCESS = "/wind_emulator/emulator"
+
+
 def run_child_pid(run_dir, executable):
     """PID of the one process of a run whose executable path ends with `executable`."""
     found = [pid for pid, argv in processes_with_argument(params_file(run_dir))
@@ -1116,12 +1148,13 @@ def test_a_stranger_on_the_domain_cannot_stop_step_or_rewrite_the_run(tmp_path):
     """A node of this process forges a final /grid/status, a /grid/events trip said to be by
     grid_bus and /grid/_step messages, and calls trip_branch as 'grid_bus': the run ignores the
     messages (not tagged with its key, grid_bus.run_key), refuses the call, and its bag holds
-    every step and none of the forgeries."""
+    every step and none of the forgeries. The park runs in a process of its own, so that the
+    forged /grid/_step reaches a park that listens to it."""
     from grid_bus import qos
     from wind_emulator.bag.coverage import step_coverage
     from wind_emulator_interfaces import srv
     from wind_emulator_interfaces.msg import GridEvent, GridStatus, StepCommand
-    run, bag = recorded_park7(tmp_path, 8.0)
+    run, bag = recorded_park7(tmp_path, 8.0, "--separate-processes")
     client = Client()
     try:
         node = client.node
@@ -1160,12 +1193,13 @@ def test_a_stranger_on_the_domain_cannot_stop_step_or_rewrite_the_run(tmp_path):
 
 @pytest.mark.parametrize("stopped", ["grid", "park"])
 def test_a_3_s_stall_is_the_stalled_process_s_not_the_others(tmp_path, stopped):
-    """SIGSTOP for 3 s. Of the grid (as a VM stall stops every process): its own pause is not
-    counted against the devices, nothing is lost, exit 0. Of the park process: its devices are
+    """SIGSTOP for 3 s. Of the grid's process (with its park, composed; as a VM stall stops every
+    process): nothing is lost, exit 0. Of a park process apart (--separate-processes): the grid's
+    own pause would not be counted against the devices, but the park's is: its devices are
     declared lost after the 1 s timeout, with the cause, and the run finishes with status 3."""
-    run, bag = recorded_park7(tmp_path, 10.0)
+    run, bag = recorded_park7(tmp_path, 10.0, *(["--separate-processes"] if stopped == "park" else []))
     try:
-        stall_3_s(tmp_path / "run", "/grid_bus/grid_bus" if stopped == "grid" else "/wind_emulator/park")
+        stall_3_s(tmp_path / "run", GRID_PROCESS if stopped == "grid" else "/wind_emulator/park")
         code = run.wait(RUN_TIMEOUT_S)
     finally:
         run.stop()

@@ -23,7 +23,7 @@ import time
 
 import pytest
 
-from conftest import derived_scenario, run_bounded
+from conftest import assert_no_crash_in_logs, derived_scenario, run_bounded
 from test_live import (EXAMPLE1, H, PARK7, RUN_TIMEOUT_S, WIND_EMULATOR, assert_bags_agree, events, live_env,
                        simulate)
 
@@ -102,6 +102,8 @@ class Hosts:
         for i in range(1, self.bed.n + 1):
             self.kill_host(i)
         self.bed.down()
+        for i in range(1, self.bed.n + 1):
+            assert_no_crash_in_logs(self.dir / f"h{i}")
 
 
 @pytest.fixture

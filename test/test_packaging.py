@@ -27,12 +27,13 @@ PY_SITE = f"lib/python{sys.version_info.major}.{sys.version_info.minor}/site-pac
 
 #: The executables docs/architecture.md section 4 and the CLI promise, per ament_python package.
 EXECUTABLES = {
-    "wind_emulator": ["turbine", "park", "recorder", "player", "wind-emulator"],
+    "wind_emulator": ["turbine", "park", "emulator", "recorder", "player", "wind-emulator"],
     "grid_bus": ["grid_bus"],
 }
 #: real nodes started without their parameters: they must stop at once with exit status 2 and
 #: an error naming the missing parameter (bad input stops with a precise error)
 CONFIGURED_NODES = [("wind_emulator", "turbine", "bus"), ("wind_emulator", "park", "devices"),
+                    ("wind_emulator", "emulator", "hosts"),
                     ("wind_emulator", "recorder", "bag_dir"), ("wind_emulator", "player", "bag_dir"),
                     ("grid_bus", "grid_bus", "network_file")]
 
@@ -227,11 +228,13 @@ def test_emulator_launch_starts_grid_and_park():
 
 
 PARK7 = REPO / "config" / "scenarios" / "park7_fig7.yaml"
+SEPARATE = "separate"          # run_params(placement=Placement(composed=False)), made in the test (no import here)
 PLANS = {  # case -> (`wind-emulator params` options, the same as run_params arguments, the processes in start order)
-    "one park": ([], {}, ["park", "grid_bus"]),
+    "one park, in the grid's process": ([], {}, ["grid_bus"]),
+    "one park apart": (["--separate-processes"], dict(placement=SEPARATE), ["park", "grid_bus"]),
     "three parks and the recorder": (["--device-processes", "3", "--record", "BAG"],
                                      dict(device_processes=3, record_dir="BAG"),
-                                     ["recorder", "park_1", "park_2", "park_3", "grid_bus"]),
+                                     ["recorder", "park_2", "park_3", "grid_bus"]),
     "a process per device": (["--process-per-device"], dict(process_per_device=True),
                              [f"wt0{k}" for k in range(1, 8)] + ["grid_bus"]),
 }
@@ -265,7 +268,12 @@ def test_the_launch_plan_is_what_run_starts(tmp_path, case):
             assert extra == ([] if name == "park" else ["-r", f"park:__node:={name}"])
         if executable == "turbine":
             assert extra == ["-r", f"__node:={name}"]
-    kwargs = {k: (tmp_path / v if k == "record_dir" else v) for k, v in kwargs.items()}
+        if name == "grid_bus":          # the grid with the first park (composed) unless every process is apart
+            assert (package, executable) == (("grid_bus", "grid_bus") if "--separate-processes" in options or
+                                             "--process-per-device" in options else ("wind_emulator", "emulator"))
+    from wind_emulator.live import Placement
+    kwargs = {k: (tmp_path / v if k == "record_dir" else Placement(composed=False) if v == SEPARATE else v)
+              for k, v in kwargs.items()}
     run_mapping, _ = run_params(load_scenario(PARK7), **kwargs)
     assert launch_plan(run_mapping) == plan
 

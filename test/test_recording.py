@@ -33,7 +33,7 @@ import warnings
 import pytest
 import yaml
 
-from conftest import derived_scenario, kill_by_argument, processes_with_argument, run_bounded
+from conftest import assert_no_crash_in_logs, derived_scenario, kill_by_argument, processes_with_argument, run_bounded
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 WIND_EMULATOR = ROOT / ".venv" / "bin" / "wind-emulator"
@@ -94,6 +94,8 @@ class LiveRun:
             self.proc.wait(timeout=30)
         kill_by_argument(self.params)
         self._out.close()
+        if exc[0] is None:           # a test that failed keeps its own error
+            assert_no_crash_in_logs(self.run_dir)
 
     @property
     def output(self):

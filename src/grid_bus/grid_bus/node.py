@@ -170,7 +170,7 @@ class GridBusNode(Node):
         self.k = 0                     # the step being exchanged; requests act from k + 1 on
         self.grid = None
         self.lost_hosts = []           # (Host, step, cause) of each host declared lost
-        self.latencies = LatencyStats()
+        self.step_times = LatencyStats()      # wall time of each step's work (docs/architecture.md section 3)
         self.overruns = 0
         self.state = "starting"
 
@@ -312,7 +312,7 @@ class GridBusNode(Node):
                 self.status(message)
 
     def status(self, message=""):
-        lat = self.latencies
+        lat = self.step_times
         wall = time.monotonic() - self.t_start if hasattr(self, "t_start") else 0.0
         self.status_pub.publish(GridStatus(
             header=gm.header(self.k * self.h), step=self.k, state=self.state,
@@ -474,7 +474,6 @@ class GridBusNode(Node):
         """One exchange: send it to every host (grid_bus.exchange), publish the solution's outputs
         while the devices compute, and wait for every reply (hosts declared lost excepted); hosts
         silent too long are declared lost. Returns the devices' Norton currents after it."""
-        t_send = time.monotonic()
         # the first exchange also waits for discovery (matching /grid/_step and every /<host>/_sources
         # takes seconds in a large park): it is bounded by the start-up timeout, later ones by the device timeout
         timeout_s = self.startup_s if ex.step == 0 else self.timeout_s
@@ -484,9 +483,6 @@ class GridBusNode(Node):
         for transport in self.transports:
             for host, cause in transport.wait(ex.step, timeout_s, lambda s: executor.spin_once(timeout_sec=s)):
                 self.declare_lost(host, ex.step, cause)
-        if self.first_send is None:
-            self.first_send = t_send
-        self.last_reply = time.monotonic()
         return self.replies.source_i
 
     def declare_lost(self, host, step, cause):
@@ -529,20 +525,29 @@ class GridBusNode(Node):
         spins = any(isinstance(t, DdsHosts) for t in self.transports)    # the exchange spins while it waits
         while run.running:
             k = self.k = run.k
-            self.first_send = None
+            t_step = time.monotonic()
             self.hold_for_recorder(executor, k)
             if run.step() is None:                             # the network could not be solved, ...
                 self.state = run.status
                 return run.message
-            # step latency (docs/architecture.md section 3): first exchange sent -> last reply received
-            latency = self.last_reply - self.first_send
-            self.latencies.add(latency)
-            if self.rtf > 0 and latency > self.h / self.rtf:
-                self.overruns += 1
             self.clock_pub.publish(Clock(clock=gm.stamp(k * self.h)))
             if run.status in ("unstable", "failed"):          # the stop rules of grid_bus.lockstep
                 self.state = run.status
                 return run.message
+            if time.monotonic() >= next_status:
+                if supervisor_gone():
+                    self.state = "failed"
+                    return f"failed at t = {k * self.h:.4f} s: the wind-emulator run that started this process is gone"
+                self.status()
+                next_status += 1.0
+            if time.monotonic() >= next_progress:
+                next_progress += PROGRESS_EVERY_S
+                print(self.progress_line(), flush=True)
+            # step time (docs/architecture.md section 3): the step's whole work, the pacing wait excepted
+            busy = time.monotonic() - t_step
+            self.step_times.add(busy)
+            if self.rtf > 0 and busy > self.h / self.rtf:
+                self.overruns += 1
             if self.rtf > 0:                                   # pace to the wall clock
                 t0, k0 = self.pace_from
                 deadline = t0 + (k + 1 - k0) * self.h / self.rtf
@@ -553,15 +558,6 @@ class GridBusNode(Node):
                 # run without them has no such wait
                 executor.spin_once(timeout_sec=0.0)
                 next_serve = time.monotonic() + SERVE_EVERY_S
-            if time.monotonic() >= next_status:
-                if supervisor_gone():
-                    self.state = "failed"
-                    return f"failed at t = {k * self.h:.4f} s: the wind-emulator run that started this process is gone"
-                self.status()
-                next_status += 1.0
-            if time.monotonic() >= next_progress:
-                next_progress += PROGRESS_EVERY_S
-                print(self.progress_line(), flush=True)
         # the run is over when its recording is: every step written (the device processes of a
         # spread run end on the final status, and samples of theirs still in flight would be lost)
         self.hold_for_recorder(executor, self.n_steps + self.window)
@@ -572,21 +568,24 @@ class GridBusNode(Node):
 
     def progress_line(self):
         """One line of how the run goes (`wind-emulator run` shows it): PROGRESS_PREFIX, then sim time,
-        real-time factor so far, overruns, and the devices lost and holds for the recorder if any."""
+        real-time factor so far, overruns, the p99.9 and longest step time, and the devices lost and
+        holds for the recorder if any."""
         wall = time.monotonic() - self.t_start
+        times = self.step_times
         return (f"{PROGRESS_PREFIX}t = {self.k * self.h:.2f} s of {self.n_steps * self.h:g} s, real-time factor "
-                f"{self.k * self.h / wall if wall > 0 else 0:.3g}, overruns {self.overruns}"
+                f"{self.k * self.h / wall if wall > 0 else 0:.3g}, overruns {self.overruns}, step time p99.9 "
+                f"{times.percentile_s(99.9) * 1e3:.3f} ms, longest {times.max_s * 1e3:.3f} ms"
                 + (f", {len(self.lost)} device(s) lost" if self.lost else "")
                 + (f", held {self.holds} times for the recorder" if self.holds else ""))
 
     def summary(self, message):
-        lat = self.latencies
+        lat = self.step_times
         wall = time.monotonic() - getattr(self, "t_start", time.monotonic())
         held = f"; held {self.holds} times for the recorder (longest {self.held_s:.3f} s)" if self.holds else ""
         failed = f"; {self.recording_failed}" if self.recording_failed and self.recording_failed not in message else ""
         return (f"{message}; real-time factor {self.k * self.h / wall if wall > 0 else 0:.3g}, overruns {self.overruns}, "
-                f"step latency median {lat.percentile_s(50) * 1e3:.3f} ms, p99 {lat.percentile_s(99) * 1e3:.3f} ms, "
-                f"max {lat.max_s * 1e3:.3f} ms"
+                f"step time median {lat.percentile_s(50) * 1e3:.3f} ms, p99 {lat.percentile_s(99) * 1e3:.3f} ms, "
+                f"p99.9 {lat.percentile_s(99.9) * 1e3:.3f} ms, max {lat.max_s * 1e3:.3f} ms"
                 f"{held}{failed}")
 
 

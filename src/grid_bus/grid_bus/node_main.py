@@ -21,6 +21,7 @@ the device processes' as its own, see its --help):
 - 4: recording failed (grid_bus; the recorder: a full disk);
 - 130: the run was stopped by Ctrl-C (grid_bus; a device process when the grid said so).
 """
+import gc
 import signal
 import sys
 
@@ -77,7 +78,7 @@ def run_node_main(name, build, run, *, args=None, errors=None, finish=None, stop
         stop.request(signal.Signals(signum).name)
 
     previous = {} if stop is None else {s: signal.signal(s, on_signal) for s in STOP_SIGNALS}
-    nodes, code, built, finishing = [], 0, None, False
+    nodes, code, built, executor, finishing = [], 0, None, None, False
 
     def add(node):
         nodes.append(node)
@@ -100,9 +101,22 @@ def run_node_main(name, build, run, *, args=None, errors=None, finish=None, stop
             if finishing:
                 code = finish(built, code)
         finally:
-            for node in nodes:
-                node.destroy_node()
-            rclpy.try_shutdown()
-            for s, handler in previous.items():
-                signal.signal(s, handler)
+            # the run is over: a SIGINT/SIGTERM now (`wind-emulator run` stopping a process that is
+            # still tearing down) would raise KeyboardInterrupt inside rclpy's C++ teardown, which
+            # aborts the process ("terminate called after throwing ... error_already_set", at the
+            # end of every 100-device park process): ignore them until every node, service and
+            # the executor are gone (seconds at most; whoever stops the process escalates to SIGKILL)
+            during_teardown = {s: signal.signal(s, signal.SIG_IGN) for s in STOP_SIGNALS}
+            try:
+                for node in nodes:
+                    node.destroy_node()
+                rclpy.try_shutdown()
+                nodes.clear()
+                built = executor = None
+                gc.unfreeze()                   # a device process froze its nodes (nodes/_spin.py)
+                gc.collect()
+            finally:
+                for s, handler in {**during_teardown, **previous}.items():
+                    if handler is not None:      # None: a handler set outside Python (rclpy's), gone with it
+                        signal.signal(s, handler)
     return code

@@ -444,8 +444,12 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
             return _supervise_devices(live, here, say)
         package, exe, extra = plan["grid_bus"]
         grid = live.start("grid_bus", [executable(package, exe), *ros, *extra])
-        where = "in" if role == "all" else "expected from other hosts, in"
-        say(f"live run of {scenario.data.name}: {len(names)} devices {where} {len(hosts)} device process(es), grid, "
+        composed = params.get(PARAMS_KEY.format(COMPOSED_NODE), {}).get("ros__parameters", {}).get("hosts", [])
+        apart = len(hosts) - len(composed)
+        where = ("in " + " and ".join(([f"the grid's process ({', '.join(composed)})"] if composed else [])
+                                      + ([f"{apart} device process(es)"] if apart else []))
+                 if role == "all" else f"expected from other hosts, in {len(hosts)} device process(es)")
+        say(f"live run of {scenario.data.name}: {len(names)} devices {where}, grid, "
             f"{'recorder -> ' + str(record_dir) if record_dir else 'no recording'}; logs in {run_dir}; voltage "
             f"sources in the dynamics: {voltage_sources(scenario.case)}")
         if role == "grid":
