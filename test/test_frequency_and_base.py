@@ -263,15 +263,16 @@ def test_example_3_on_a_1000_mva_base_is_example_3(tmp_path):
     for f in ("p_mw", "q_mvar", "generator_speed_pu", "blade_tip_speed_pu", "slip", "shaft_twist_rad"):
         assert np.max(np.abs(np.asarray(b.devices[f]) - np.asarray(a.devices[f]))) < 1e-9, f
     # modes: A is taken by central differences (step 1e-6 of each state), whose rounding error, about
-    # 1e-16 / 1e-6 = 1e-10 of an entry, is what the two bases' different round-off shows; measured:
-    # every mode within 5e-10 Hz but the slow governor mode (0.10 Hz, 1.7e-9 Hz, damping 1.4e-8) on
-    # one machine, the 1.55 Hz mode 1.03e-9 Hz apart on another (2026-12-21, the same at f9aff62)
+    # 1e-16 / 1e-6 = 1e-10 of an entry, is what the two bases' different round-off shows, and an
+    # eigenvalue moves by that times its condition number: a bound of 1e-8 Hz (damping 1e-7) is that
+    # noise with room, and a base error (a factor of 10 somewhere) moves modes by far more. Measured
+    # on three machines: up to 1.7e-9 Hz (the 0.10 Hz governor mode), 1.03e-9 Hz (1.55 Hz mode),
+    # 2.9e-9 Hz (the 1.74 Hz mode, 2026-12-24)
     ma, mb = oscillatory(CONFIG / "scenarios" / "example3_two_inertia.yaml"), oscillatory(tmp_path / "ex3_1000.yaml")
     assert len(ma) == len(mb) == 10
     for x, y in zip(ma, mb):
-        tol = 2e-9 if x.frequency_hz > 0.5 else 1e-8
-        assert y.frequency_hz == pytest.approx(x.frequency_hz, abs=tol)
-        assert y.damping_ratio == pytest.approx(x.damping_ratio, abs=10 * tol)
+        assert y.frequency_hz == pytest.approx(x.frequency_hz, abs=1e-8)
+        assert y.damping_ratio == pytest.approx(x.damping_ratio, abs=1e-7)
 
 
 # ------------------------------------------------------------------ 5. how the system reaches everything

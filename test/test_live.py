@@ -904,7 +904,7 @@ def test_the_processes_of_a_killed_run_stop_by_themselves_and_the_bag_is_closed(
     from wind_emulator.bag.mcap_file import has_footer
     with long_run(tmp_path, "--record", tmp_path / "bag") as (proc, run_dir):
         children = processes_with_argument(params_file(run_dir))
-        assert len(children) == 2, children                       # the grid with its park, the recorder
+        assert len(children) == 1, children                       # the grid with its park and the recorder
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(timeout=10)
         wait_for(lambda: processes_with_argument(params_file(run_dir)) == [], 20.0,
@@ -914,21 +914,30 @@ def test_the_processes_of_a_killed_run_stop_by_themselves_and_the_bag_is_closed(
 
 
 def test_a_killed_grid_stops_the_run_with_status_1_and_a_readable_bag(tmp_path):
-    """kill -9 of the grid's process (with its park, composed) while `run` supervises: run names
-    the signal, stops the recorder (the bag is closed and holds a prefix of the run) and exits 1,
-    within seconds."""
+    """kill -9 of the grid's process while `run` supervises: run names the signal and exits 1
+    within seconds. Apart (--separate-processes), run stops the park and the recorder, which
+    closes the bag. Composed, the process killed is the recorder too: the bag holds every chunk
+    written (readable), and `wind-emulator reindex` gives it its summary. Either way the bag
+    holds a prefix of the run, steps 0 ... k with none lost in between."""
     from wind_emulator.bag.coverage import step_coverage
     from wind_emulator.bag.reader import find_mcap_file
     from wind_emulator.bag.mcap_file import has_footer
-    with long_run(tmp_path, "--record", tmp_path / "bag") as (proc, run_dir):
-        os.kill(run_child_pid(run_dir, GRID_PROCESS), signal.SIGKILL)
-        assert proc.wait(timeout=20) == 1
-        assert processes_with_argument(params_file(run_dir)) == []
-    out = (tmp_path / "run.out").read_text()
-    assert "grid_bus was killed by SIGKILL; every other process of the run was stopped" in out, out
-    assert has_footer(find_mcap_file(tmp_path / "bag"))
-    for c in step_coverage(tmp_path / "bag").values():        # steps 0 ... k, none lost in between
-        assert c.steps.size > 0 and np.array_equal(c.steps, np.arange(c.steps.size)), c.describe()
+    for placement, grid_exe in (("composed", GRID_PROCESS), ("--separate-processes", "/grid_bus/grid_bus")):
+        d = tmp_path / placement.strip("-")
+        d.mkdir()
+        with long_run(d, "--record", d / "bag", *[placement] * (placement != "composed")) as (proc, run_dir):
+            os.kill(run_child_pid(run_dir, grid_exe), signal.SIGKILL)
+            assert proc.wait(timeout=20) == 1
+            assert processes_with_argument(params_file(run_dir)) == []
+        out = (d / "run.out").read_text()
+        assert "grid_bus was killed by SIGKILL; every other process of the run was stopped" in out, out
+        if placement == "composed":
+            assert not has_footer(find_mcap_file(d / "bag"))
+            res = run_bounded([str(WIND_EMULATOR), "reindex", str(d / "bag")], timeout_s=60, env=live_env())
+            assert res.returncode == 0, res.stdout + res.stderr
+        assert has_footer(find_mcap_file(d / "bag"))
+        for c in step_coverage(d / "bag").values():
+            assert c.steps.size > 0 and np.array_equal(c.steps, np.arange(c.steps.size)), (placement, c.describe())
 
 
 # ------------------------------------------------------------------ a burst of requests
@@ -1082,7 +1091,7 @@ def test_a_recorder_stalled_for_3_s_loses_no_step(tmp_path):
     """SIGSTOP of the recorder for 3 s (the window is 1 s of steps): the grid holds the lockstep
     (back-pressure) instead of letting the writers' histories overflow; every step is in the bag."""
     from wind_emulator.bag.coverage import step_coverage
-    run, bag = recorded_park7(tmp_path, 10.0)
+    run, bag = recorded_park7(tmp_path, 10.0, "--separate-processes")     # the recorder in a process of its own
     try:
         stall_3_s(tmp_path / "run", "/wind_emulator/recorder")
         code = run.wait(RUN_TIMEOUT_S)
@@ -1102,7 +1111,7 @@ def test_a_recorder_stalled_for_3_s_loses_no_step(tmp_path):
 def test_a_killed_recorder_stops_the_run_with_status_4_and_a_readable_bag(tmp_path):
     from wind_emulator.bag.coverage import step_coverage
     from wind_emulator.bag.reindex import reindex
-    run, bag = recorded_park7(tmp_path, 60.0)
+    run, bag = recorded_park7(tmp_path, 60.0, "--separate-processes")     # the recorder in a process of its own
     try:
         time.sleep(2.0)
         os.kill(run_child_pid(tmp_path / "run", "/wind_emulator/recorder"), signal.SIGKILL)
@@ -1254,5 +1263,6 @@ def test_real_time_factor_changed_while_stepping_is_honoured_and_progress_is_sho
     # at the old one it would take `rest` s
     assert rest / fast <= wall + 0.2 and wall < rest / fast + 3.0, (wall, rest)
     assert re.search(r"real-time factor 4 from step \d+", grid_log(tmp_path / "run")), grid_log(tmp_path / "run")
-    assert re.search(r"^progress: t = [\d.]+ s of 30 s, real-time factor [\d.]+, overruns \d+$",
+    assert re.search(r"^progress: t = [\d.]+ s of 30 s, real-time factor [\d.]+, overruns \d+, step time p99\.9 "
+                     r"[\d.]+ ms, longest [\d.]+ ms$",
                      run.output, re.M), run.output

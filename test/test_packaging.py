@@ -201,7 +201,7 @@ def launch_nodes(path):
                 from wind_emulator.scenario import load_scenario
                 sc = load_scenario(PARK7)
                 for _, kwargs, _ in PLANS.values():
-                    nodes += [(pkg, exe) for _, pkg, exe, _ in launch_plan(run_params(sc, **kwargs)[0])]
+                    nodes += [(pkg, exe) for _, pkg, exe, _ in launch_plan(run_params(sc, **run_params_kwargs(kwargs))[0])]
     return nodes
 
 
@@ -224,20 +224,28 @@ def test_launch_file_names_real_executables(path):
 
 def test_emulator_launch_starts_grid_and_park():
     nodes = launch_nodes(SRC / "wind_emulator/launch/emulator.launch.py")
-    assert {("grid_bus", "grid_bus"), ("wind_emulator", "park"), ("wind_emulator", "recorder")} <= set(nodes)
+    assert {("grid_bus", "grid_bus"), ("wind_emulator", "emulator"), ("wind_emulator", "park"),
+            ("wind_emulator", "recorder")} <= set(nodes)
 
 
 PARK7 = REPO / "config" / "scenarios" / "park7_fig7.yaml"
-SEPARATE = "separate"          # run_params(placement=Placement(composed=False)), made in the test (no import here)
 PLANS = {  # case -> (`wind-emulator params` options, the same as run_params arguments, the processes in start order)
     "one park, in the grid's process": ([], {}, ["grid_bus"]),
-    "one park apart": (["--separate-processes"], dict(placement=SEPARATE), ["park", "grid_bus"]),
+    "one park and the recorder apart": (["--separate-processes", "--record", "BAG"],
+                                        dict(placement=dict(composed=False), record_dir="BAG"),
+                                        ["recorder", "park", "grid_bus"]),
+    # park_1 and the recorder in the grid's process
     "three parks and the recorder": (["--device-processes", "3", "--record", "BAG"],
-                                     dict(device_processes=3, record_dir="BAG"),
-                                     ["recorder", "park_2", "park_3", "grid_bus"]),
+                                     dict(device_processes=3, record_dir="BAG"), ["park_2", "park_3", "grid_bus"]),
     "a process per device": (["--process-per-device"], dict(process_per_device=True),
                              [f"wt0{k}" for k in range(1, 8)] + ["grid_bus"]),
 }
+
+
+def run_params_kwargs(kwargs, bag_dir="BAG"):
+    """A PLANS case's run_params arguments: its placement fields as a Placement, its bag at bag_dir."""
+    from wind_emulator.live import Placement
+    return {k: bag_dir if k == "record_dir" else Placement(**v) if k == "placement" else v for k, v in kwargs.items()}
 
 
 def planned_params(tmp_path, options):
@@ -271,9 +279,7 @@ def test_the_launch_plan_is_what_run_starts(tmp_path, case):
         if name == "grid_bus":          # the grid with the first park (composed) unless every process is apart
             assert (package, executable) == (("grid_bus", "grid_bus") if "--separate-processes" in options or
                                              "--process-per-device" in options else ("wind_emulator", "emulator"))
-    from wind_emulator.live import Placement
-    kwargs = {k: (tmp_path / v if k == "record_dir" else Placement(composed=False) if v == SEPARATE else v)
-              for k, v in kwargs.items()}
+    kwargs = run_params_kwargs(kwargs, tmp_path / "BAG")
     run_mapping, _ = run_params(load_scenario(PARK7), **kwargs)
     assert launch_plan(run_mapping) == plan
 

@@ -398,7 +398,7 @@ def test_no_step_gaps_on_any_lockstep_topic_with_21_devices(env, tmp_path, rtf):
 def test_killed_recorder_leaves_metadata_a_second_behind_and_reindex_makes_it_exact(env, tmp_path):
     from wind_emulator.bag.mcap_file import has_footer
     scenario = derived_scenario(EXAMPLE1_SHORT, tmp_path / "example1_6s.yaml", duration_s=6.0)
-    with LiveRun(scenario, tmp_path, env, "--real-time-factor", "1") as run:
+    with LiveRun(scenario, tmp_path, env, "--real-time-factor", "1", "--separate-processes") as run:   # the recorder apart
         wait_for(lambda: (run.bag / "metadata.yaml").exists()
                  and metadata_counts(run.bag).get("/park/states", 0) > 240, STARTUP_S,
                  "a second of the run in metadata.yaml", poll_s=0.1)
@@ -446,13 +446,17 @@ def test_killed_recorder_leaves_metadata_a_second_behind_and_reindex_makes_it_ex
 
 # ------------------------------------------------------------------ 4. Ctrl-C and SIGTERM
 
-def test_ctrl_c_of_run_record_gives_a_complete_bag(env, tmp_path):
+@pytest.mark.parametrize("placement", ["composed", "--separate-processes"])
+def test_ctrl_c_of_run_record_gives_a_complete_bag(env, tmp_path, placement):
+    """Ctrl-C of `run --record`, with the recorder in the grid's process (composed) or apart: exit
+    130, every child stopped, a finished bag whose counts agree everywhere, and an end record at
+    the bag's last step."""
     from wind_emulator.bag.provenance import END_RECORD, metadata_records
     from wind_emulator.bag.mcap_file import has_footer
     # long enough that Ctrl-C always comes mid-run, even after a slow start on a loaded VM (twice a
     # full suite on a fresh clone saw the first second of the run in metadata.yaml only ~20 s in)
     scenario = derived_scenario(EXAMPLE1_SHORT, tmp_path / "example1_120s.yaml", duration_s=120.0)
-    with LiveRun(scenario, tmp_path, env, "--real-time-factor", "1") as run:
+    with LiveRun(scenario, tmp_path, env, "--real-time-factor", "1", *[placement] * (placement != "composed")) as run:
         wait_for(lambda: (run.bag / "metadata.yaml").exists()
                  and metadata_counts(run.bag).get("/park/states", 0) > 240, STARTUP_S,
                  "a second of the run in metadata.yaml", poll_s=0.1)
@@ -472,7 +476,8 @@ def test_ctrl_c_of_run_record_gives_a_complete_bag(env, tmp_path):
     last = max(m.step for t in ("/park/states", "/grid/bus_voltages") for m in by_rosbags[t])
     assert int(end["last_step"]) == last
     assert yaml.safe_load(end["scenario_yaml"])["scenario"]["duration_s"] == pytest.approx(last * H)
-    assert "(stopped by SIGINT)" in (run.run_dir / "recorder.log").read_text()
+    recorder_log = "grid_bus.log" if placement == "composed" else "recorder.log"    # the recorder's process
+    assert "(stopped by SIGINT)" in (run.run_dir / recorder_log).read_text()
 
 
 @pytest.mark.parametrize("selection, recorded", [

@@ -38,6 +38,7 @@ from grid_bus.network.case import load_case, missing_voltage_source
 from grid_bus.parameters import descriptor, from_param
 from grid_bus.network.power_flow import SolveError
 from grid_bus.node_main import run_node_main
+from grid_bus.outputs import Output
 from grid_bus.schema import from_dict
 from grid_bus.stability import InductionCircuits, StabilityCriteria
 from grid_bus.supervision import (PROGRESS_PREFIX, ignore_recorder_end, recorder_ended, supervisor_gone,
@@ -145,13 +146,14 @@ class GridBusNode(Node):
                                  for k, item in enumerate(yaml.safe_load(g("events_yaml")) or [])])
         # publishers (QoS from grid_bus.qos, chosen once)
         self.step_pub = self.create_publisher(StepCommand, STEP_TOPIC, qos.LOCKSTEP)
-        self.bus_pub = self.create_publisher(BusVoltages, "grid/bus_voltages", qos.OUTPUT)
+        # the per-step outputs (grid_bus.outputs: published while subscribed, or to a recorder in this process);
         # a case without branches or machines has no flows or machines topic
-        self.flow_pub = self.create_publisher(BranchFlows, "grid/branch_flows", qos.OUTPUT) if self.case.branches else None
-        self.mach_pub = self.create_publisher(Machines, "grid/machines", qos.OUTPUT) if self.case.machines else None
+        self.bus_pub = Output(self, BusVoltages, "grid/bus_voltages", qos.OUTPUT)
+        self.flow_pub = Output(self, BranchFlows, "grid/branch_flows", qos.OUTPUT) if self.case.branches else None
+        self.mach_pub = Output(self, Machines, "grid/machines", qos.OUTPUT) if self.case.machines else None
         self.event_pub = self.create_publisher(GridEvent, "grid/events", qos.LATCHED_EVENTS)
         self.status_pub = self.create_publisher(GridStatus, "grid/status", qos.STATUS)
-        self.clock_pub = self.create_publisher(Clock, "clock", qos.CLOCK)
+        self.clock_pub = Output(self, Clock, "clock", qos.CLOCK)
         self.groups = {}               # host name -> its DeviceGroup, as announced on /device_hosts
         self.create_subscription(DeviceGroup, DEVICE_HOSTS_TOPIC, self._on_group, qos.LATCHED_HOSTS)
         self.hosts = []                # Host, in the order of /grid/_step's arrays (set at start-up)
@@ -173,6 +175,11 @@ class GridBusNode(Node):
         self.step_times = LatencyStats()      # wall time of each step's work (docs/architecture.md section 3)
         self.overruns = 0
         self.state = "starting"
+
+    @property
+    def outputs(self) -> list:
+        """The per-step Output topics of the grid (a recorder in this process attaches to them)."""
+        return [o for o in (self.bus_pub, self.flow_pub, self.mach_pub, self.clock_pub) if o is not None]
 
     # ------------------------------------------------------------------ callbacks
     def _on_set_parameters(self, params):
@@ -498,16 +505,18 @@ class GridBusNode(Node):
             self.publish_event(Event.at(step, self.h, "device_lost", name, requester="grid_bus", description=text))
 
     def publish_solution(self, ex):
+        """The solution's outputs, those that go anywhere (grid_bus.outputs)."""
         g, sol, k, st = self.grid, ex.solution, ex.step, ex.stage
         t = k * self.h
-        faulted = np.zeros(len(g.bus_ids), dtype=bool)
-        faulted[list(g.faults)] = True
-        self.bus_pub.publish(gm.bus_voltages(t, k, st, g.bus_ids, sol.v_bus, faulted))
-        if g.branches.ids:
+        if self.bus_pub.wanted():
+            faulted = np.zeros(len(g.bus_ids), dtype=bool)
+            faulted[list(g.faults)] = True
+            self.bus_pub.publish(gm.bus_voltages(t, k, st, g.bus_ids, sol.v_bus, faulted))
+        if self.flow_pub is not None and self.flow_pub.wanted():
             s_f, s_t = g.branch_flows(sol.v_bus)
             self.flow_pub.publish(gm.branch_flows(t, k, st, g.branches.ids, g.branches.from_ids, g.branches.to_ids,
                                                   s_f, s_t, g.closed, base_mva=self.case.base_mva))
-        if g.machines.n:
+        if self.mach_pub is not None and self.mach_pub.wanted():
             self.mach_pub.publish(gm.machines(t, k, st, g.machines.names, g.machines.buses, g.machine_outputs(sol)))
 
     def run(self, executor):

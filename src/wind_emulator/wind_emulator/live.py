@@ -342,7 +342,8 @@ def run_params(scenario, record_dir=None, real_time_factor=1.0, duration_s=None,
                         {} if process_per_device else hosts, RECORDER_PROGRESS_TOPIC if record_dir else "",
                         on_record_failure, startup_s)
     if placement.composed and placement.role == "all" and not process_per_device and hosts:
-        params[PARAMS_KEY.format(COMPOSED_NODE)] = {"ros__parameters": {"hosts": list(hosts)[:1]}}
+        params[PARAMS_KEY.format(COMPOSED_NODE)] = {"ros__parameters": {"hosts": list(hosts)[:1],
+                                                                         "recorder": bool(record_dir)}}
     if record_dir:
         topics = recorded_topics(scenario, hosts)
         params[PARAMS_KEY.format("recorder")] = {"ros__parameters": {
@@ -362,17 +363,19 @@ def write_params(params: dict, path) -> pathlib.Path:
 
 def launch_plan(params: dict) -> list:
     """The processes a parameter file of `run` / `wind-emulator params` describes, in start order:
-    (name, package, executable, extra ROS arguments). The recorder if the file has its section;
+    (name, package, executable, extra ROS arguments). The recorder if the file has its section
+    and the grid's process does not run it;
     one `park` process per device host (a section with `devices` other than the grid's; a host
     not named park renames only its park node, not the device nodes it hosts) that the grid's
     process does not step itself, or one `turbine` process per device when there are no hosts;
-    the grid last: `emulator` (grid_bus and the hosts of its `emulator` section, composed), else
-    `grid_bus` alone. Either way the grid's process is named grid_bus (its log, grid_bus.log).
+    the grid last: `emulator` (grid_bus and the hosts of its `emulator` section, composed, and
+    the recorder when that section says so), else `grid_bus` alone. Either way the grid's process is named grid_bus (its log, grid_bus.log).
     emulator.launch.py starts this."""
     nodes = {key.rsplit("/", 1)[-1]: section.get("ros__parameters", {}) for key, section in params.items()}
     composed = nodes.get(COMPOSED_NODE, {}).get("hosts", [])
     hosts = [n for n, p in nodes.items() if n != "grid_bus" and "devices" in p]
-    plan = [("recorder", "wind_emulator", "recorder", [])] if "recorder" in nodes else []
+    recorder_apart = "recorder" in nodes and not nodes.get(COMPOSED_NODE, {}).get("recorder", False)
+    plan = [("recorder", "wind_emulator", "recorder", [])] if recorder_apart else []
     if hosts:
         plan += [(h, "wind_emulator", "park", [] if h == "park" else ["-r", f"park:__node:={h}"])
                  for h in hosts if h not in composed]
@@ -435,7 +438,7 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         say(warning)
     try:
         plan = {name: (package, exe, extra) for name, package, exe, extra in launch_plan(params)}
-        for name in [n for n in ["recorder"] * bool(record_dir) + (here if role != "grid" else []) if n in plan]:
+        for name in [n for n in ["recorder"] + (here if role != "grid" else []) if n in plan]:
             package, exe, extra = plan[name]
             live.start(name, [executable(package, exe), *ros, *extra])
         if role == "devices":
@@ -450,7 +453,7 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
                                       + ([f"{apart} device process(es)"] if apart else []))
                  if role == "all" else f"expected from other hosts, in {len(hosts)} device process(es)")
         say(f"live run of {scenario.data.name}: {len(names)} devices {where}, grid, "
-            f"{'recorder -> ' + str(record_dir) if record_dir else 'no recording'}; logs in {run_dir}; voltage "
+            f"{'recorder' + (' (in the grid process)' if 'recorder' not in plan else '') + ' -> ' + str(record_dir) if record_dir else 'no recording'}; logs in {run_dir}; voltage "
             f"sources in the dynamics: {voltage_sources(scenario.case)}")
         if role == "grid":
             for i, h in enumerate(hosts, 1):

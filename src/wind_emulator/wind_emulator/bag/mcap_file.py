@@ -35,8 +35,11 @@ from .errors import BagError
 
 MAGIC = b"\x89MCAP0\r\n"
 LIBRARY = "wind_emulator.bag"
-#: uncompressed size at which a chunk is written [bytes]
-DEFAULT_CHUNK_SIZE = 1 << 20
+#: uncompressed size at which a chunk is written [bytes]: 64 KiB, because a chunk is compressed and
+#: written by the write that fills it, in the step of a recorder in the grid's process: replaying
+#: example 4's 24,020 recorded messages, the slowest write took 11.7 ms at 1 MiB (55 over 2 ms),
+#: 1.8 ms at 64 KiB (none over 2 ms), for a file 4 % larger
+DEFAULT_CHUNK_SIZE = 1 << 16
 #: footer fields covered by the summary CRC: opcode, record length, summary start, offsets start
 _FOOTER_CRC_PREFIX = struct.Struct("<BQQQ")
 

@@ -34,6 +34,7 @@ from grid_bus.events import Event, first_step_at_or_after, steps_of
 from grid_bus.events import text as event_text
 from grid_bus.lockstep import DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, SOURCES_TOPIC, STEP_TOPIC
 from grid_bus.messages import FINAL_STATES, grid_event
+from grid_bus.outputs import Output
 from grid_bus.parameters import descriptor, from_param
 from grid_bus.per_unit import BASE_MVA_RANGE, FREQUENCIES_HZ, NOMINAL, SystemBase
 from wind_emulator import messages as dm
@@ -160,7 +161,7 @@ class DeviceHost:
         self.key = run_key.from_environment()   # act only on this run's grid's steps (docs/security.md)
         self.refused_steps = 0
         self.direct = direct
-        self.states_pub = host_node.create_publisher(DeviceStates, "~/states", qos.OUTPUT)
+        self.states_pub = Output(host_node, DeviceStates, "~/states", qos.OUTPUT)    # what a recording keeps
         self.reply = dm.Preserialized(dm.device_sources(n))
         self.states = dm.Preserialized(dm.device_states(self.name, self.params.names))
         self.states_block = [self.states.field(f) for f in dm.STATE_FIELDS]
@@ -395,13 +396,14 @@ class DeviceHost:
         return src, slip, torque
 
     def _publish_states(self, step, stage, t_ns, out):
-        s = self.states
-        s.set_stamp(t_ns)
-        s.field("step")[0], s.field("stage")[0] = step, stage
         rows = out[dm.STATE_ROWS]
-        for view, row in zip(self.states_block, rows):
-            view[:] = row
-        self.states_pub.publish(s.bytes())
+        if self.states_pub.wanted():
+            s = self.states
+            s.set_stamp(t_ns)
+            s.field("step")[0], s.field("stage")[0] = step, stage
+            for view, row in zip(self.states_block, rows):
+                view[:] = row
+            self.states_pub.publish(s.bytes())
         if stage != 0:
             return
         if step % self.listen_refresh == 0:       # who listens to /<device>/state, looked up once a sim second

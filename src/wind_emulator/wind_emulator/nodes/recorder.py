@@ -2,7 +2,8 @@
 
 Discovers topics as they appear (every `discovery_period_s`) and subscribes to each one selected
 (`topics`, a list of names, and/or `topics_regex`; neither: every topic but hidden ones, whose
-name has a part starting with "_", like the lockstep's own) with raw CDR (written
+name has a part starting with "_", like the lockstep's own), unless it is fed directly (`attach`:
+the outputs of nodes in its own process, nodes/emulator.py), with raw CDR (written
 unchanged) and the QoS its publishers offer (reliable if they all are, transient local if they
 all are; a deep reader history, `queue_depth`, so that a stall of this process loses nothing).
 Messages go through the project's BagWriter (docs/architecture.md section 6): chunks are written as
@@ -47,7 +48,7 @@ from grid_bus.supervision import supervisor_gone
 from wind_emulator.bag import coverage, provenance
 from wind_emulator.bag.errors import BagError
 from wind_emulator.bag.schemas import message_definition
-from wind_emulator.bag.writer import BagWriter
+from wind_emulator.bag.writer import BagWriter, message_type_name
 from wind_emulator_interfaces.msg import DeviceStates, GridEvent, GridStatus, RecorderProgress
 
 NODE_NAME = "recorder"
@@ -162,7 +163,7 @@ class RecorderNode(Node):
         if isinstance(params, dict) and "step_s" in params:
             self.h = float(params["step_s"])
         self.bag = BagWriter(g("bag_dir"), self.scenario_yaml, params or {})
-        self.subs = {}
+        self.subs = {}                # topic -> its subscription (None: fed directly, attach)
         self.skipped = set()
         self.own_topics = {self.resolve_topic_name(t) for t in (RECORDER_READY_TOPIC, RECORDER_PROGRESS_TOPIC)}
         self.ready_pub = self.create_publisher(String, RECORDER_READY_TOPIC, qos.LATCHED_INFO)
@@ -232,6 +233,20 @@ class RecorderNode(Node):
                 self.ready_pub.publish(String(data=text))
                 self.ready_sent = True
                 self.get_logger().info(f"ready: {text}")
+
+    def attach(self, outputs) -> None:
+        """Record these per-step outputs of nodes in this process directly (grid_bus.outputs.Output:
+        their CDR bytes, no subscription and no DDS sample; the composed placement of
+        nodes/emulator.py). Each is written, counted and reported as a subscribed topic is."""
+        for output in outputs:
+            if not self.selected(output.name):
+                continue
+            type_name = message_type_name(output.msg_type())
+            topic = self.bag_name(output.name)
+            self.bag.add_topic(topic, type_name, [output.qos_profile])
+            self.subs[output.name] = None
+            callback = self._callback(topic, type_name)
+            output.attach_sink(lambda _name, raw, callback=callback: callback(raw))
 
     def _callback(self, topic: str, type_name: str):
         """The subscription callback of one topic: read its step once, note what the progress
@@ -429,6 +444,21 @@ class RecorderNode(Node):
             self.bag.close()
 
 
+def finish_recording(node: RecorderNode, code: int, why: str) -> int:
+    """Close the recording (RecorderNode.finish) and say what it holds; the exit status
+    (FAILED_EXIT when writing failed): the recorder's end, also in the composed process."""
+    try:
+        node.finish()
+    finally:
+        print(f"{NODE_NAME}: wrote {node.bag.message_count} messages on {len(node.subs)} topics to "
+              f"{node.bag.bag_dir} (stopped by {why}); {node.steps_line()}", flush=True)
+        if node.failure is not None:
+            print(f"{NODE_NAME}: error: recording failed: {node.failure}; {node.dropped} messages "
+                  f"received after it were not written", file=sys.stderr, flush=True)
+            code = code or FAILED_EXIT
+    return code
+
+
 def main(args=None):
     """Record until SIGINT/SIGTERM (or the end of the run); exit status 2 on bad parameters,
     FAILED_EXIT when writing failed (a full disk); grid_bus.node_main has them all."""
@@ -444,17 +474,7 @@ def main(args=None):
         return 0
 
     def finish(node, code):
-        try:
-            node.finish()
-        finally:
-            why = stop.reason or ("end of the run" if node.run_over else "shutdown")
-            print(f"{NODE_NAME}: wrote {node.bag.message_count} messages on {len(node.subs)} topics to "
-                  f"{node.bag.bag_dir} (stopped by {why}); {node.steps_line()}", flush=True)
-            if node.failure is not None:
-                print(f"{NODE_NAME}: error: recording failed: {node.failure}; {node.dropped} messages "
-                      f"received after it were not written", file=sys.stderr, flush=True)
-                code = code or FAILED_EXIT
-        return code
+        return finish_recording(node, code, stop.reason or ("end of the run" if node.run_over else "shutdown"))
 
     return run_node_main(NODE_NAME, lambda add: add(RecorderNode()), record, args=args,
                          errors={BagError: BAD_PARAMETERS}, finish=finish, stop=stop)
