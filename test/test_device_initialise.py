@@ -98,3 +98,23 @@ def test_a_scenario_event_forwarded_again_is_answered_again_and_scheduled_once(h
     assert device._brake_pulse(own, BrakePulse.Response()).success
     assert device._brake_pulse(own, BrakePulse.Response()).success
     assert len(host.half.brakes) == 3
+
+
+def test_a_large_park_reads_its_devices_parameters_once_from_the_run_file(tmp_path):
+    """nodes/park.device_overrides: each device's section of a file laid out as `wind-emulator run`
+    writes it (`/**/<node>`, with `/**` for every node), or None (the usual per-node lookup) for
+    anything else: two files, a `-p` override, another section form, no file."""
+    from wind_emulator.nodes.park import device_overrides
+    f = tmp_path / "params.yaml"
+    f.write_text("/**:\n  ros__parameters: {use_sim_time: false}\n"
+                 "/**/wt01:\n  ros__parameters: {bus: '5', wind_mps: 11.0, n_turbines: 2}\n"
+                 "/**/park:\n  ros__parameters: {devices: [wt01]}\n")
+    got = device_overrides(["park", "--ros-args", "--params-file", str(f), "-r", "__ns:=/a"], ["wt01"])
+    assert {p.name: p.value for p in got["wt01"]} == {"use_sim_time": False, "bus": "5", "wind_mps": 11.0,
+                                                       "n_turbines": 2}
+    other = tmp_path / "other.yaml"
+    other.write_text("/park/wt01:\n  ros__parameters: {bus: '5'}\n")
+    for argv in (["park", "--ros-args", "--params-file", str(f), "--params-file", str(f)],
+                 ["park", "--ros-args", "--params-file", str(f), "-p", "wind_mps:=9.0"],
+                 ["park", "--ros-args", "--params-file", str(other)], ["park"]):
+        assert device_overrides(argv, ["wt01"]) is None, argv

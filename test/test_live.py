@@ -727,16 +727,17 @@ def test_clear_after_the_automatic_clearing_is_refused_and_the_run_goes_on(tmp_p
 
 # ------------------------------------------------------------------ a large park ends cleanly
 
-def test_a_100_device_park_in_two_hosts_ends_without_a_crash(tmp_path):
-    """100 devices in two park hosts (park_1 in the grid's process, park_2 apart), recorded, 1 s
-    free-running: exit 0, every step of both hosts in the bag, and no process log holds a crash
-    (run_to_end). Until the teardown ignored stop signals (grid_bus.node_main), every park process
-    of 100 devices ended in "terminate called after throwing ... error_already_set": `run`'s
-    SIGINT reached it while rclpy destroyed its nodes."""
+def test_a_large_park_in_two_hosts_runs_and_ends_without_a_crash(tmp_path):
+    """120 devices (a large park: device nodes without parameter services, their parameters read
+    once from the run's file, nodes/park.py) in two park hosts (park_1 in the grid's process,
+    park_2 apart), recorded, 1 s free-running: exit 0, every step of both hosts in the bag, and no
+    process log holds a crash (run_to_end). Until the teardown ignored stop signals
+    (grid_bus.node_main), every park process of 100 devices ended in "terminate called after
+    throwing ... error_already_set": `run`'s SIGINT reached it while rclpy destroyed its nodes."""
     from wind_emulator.bag.coverage import step_coverage
     sys.path.insert(0, str(ROOT / "bench"))
     from large_park import write_park
-    scenario = write_park(100, tmp_path)
+    scenario = write_park(120, tmp_path)
     res = run_to_end([WIND_EMULATOR, "run", scenario, "--duration", "1", "--real-time-factor", "0",
                       "--device-processes", "2", "--record", tmp_path / "bag", "--run-dir", tmp_path / "run"],
                      tmp_path / "run")

@@ -21,6 +21,7 @@ as two read-only parameters, `system_frequency_hz` and `system_base_mva`, which 
 run` writes from the scenario's network case (live.params_for): the synchronous speed of its
 equations and the base of what it sends the grid (Norton admittance and current, P and Q).
 """
+import functools
 import math
 import os
 import socket
@@ -61,6 +62,12 @@ def _stamp_ns(step, h):
     return int(round(step * h * 1e9))
 
 
+# a park's devices share a few data files: each is read and validated once per process (the data
+# are frozen dataclasses)
+_turbine = functools.lru_cache(maxsize=None)(load_turbine)
+_generator = functools.lru_cache(maxsize=None)(load_generator)
+
+
 class DeviceNode(Node):
     """One wind generator (or park equivalent) on the ROS graph; no physics here."""
 
@@ -90,8 +97,8 @@ class DeviceNode(Node):
         if g("model") not in wg.MODELS:
             raise ValueError(f"device node {name}: parameter model = {g('model')!r} is not one of {wg.MODELS}")
         self.spec = wg.DeviceSpec(name, g("bus"), g("model"), int(g("n_turbines")),
-                                  load_turbine(package_uri.resolve(g("turbine_file"), "turbine_file")),
-                                  load_generator(package_uri.resolve(g("generator_file"), "generator_file")),
+                                  _turbine(package_uri.resolve(g("turbine_file"), "turbine_file")),
+                                  _generator(package_uri.resolve(g("generator_file"), "generator_file")),
                                   SystemBase(float(g("system_frequency_hz")), float(g("system_base_mva"))))
         self.wind_mps = float(g("wind_mps"))
         self.state_rate_hz = float(g("state_rate_hz"))

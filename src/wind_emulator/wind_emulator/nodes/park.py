@@ -9,7 +9,9 @@ its /<park>/_sources, /<park>/states and /<park>/_initialise_devices carry all i
 """
 import sys
 
+import yaml
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
 from grid_bus.lockstep import name_list
 from grid_bus.node_main import run_node_main
@@ -36,12 +38,50 @@ class ParkNode(Node):
             raise ValueError(f"{self.get_name()}: parameter 'devices' is empty (list the device names in the params file)")
 
 
+def device_overrides(argv, names) -> dict | None:
+    """{device: its parameters} read once from the one parameter file of argv, when it is laid out
+    as `wind-emulator run` writes it (sections `/**/<node>` and `/**`, no `-p` on the command
+    line); None otherwise. rcl matches every section of the file against each node as the node is
+    made, about 10 ms a node for a 1,000-device file (a quadratic start-up): the nodes of a large
+    park take their parameters from this instead, with the process's other arguments ignored."""
+    ros, inside = [], False
+    for a in argv or ():               # the ROS arguments: after each --ros-args, up to a lone --
+        inside = True if a == "--ros-args" else False if a == "--" else inside
+        if inside and a != "--ros-args":
+            ros.append(a)
+    files = [ros[i + 1] for i, a in enumerate(ros[:-1]) if a == "--params-file"]
+    if len(files) != 1 or any(a in ("-p", "--param") for a in ros):
+        return None
+    try:
+        with open(files[0]) as f:
+            sections = yaml.safe_load(f)
+    except (OSError, yaml.YAMLError):
+        return None
+    if not isinstance(sections, dict) or not all(k == "/**" or k.startswith("/**/") for k in sections):
+        return None
+    common = sections.get("/**", {}).get("ros__parameters", {})
+    return {n: [Parameter(k, value=v) for k, v in {**common, **sections.get(f"/**/{n}", {}).get(
+        "ros__parameters", {})}.items()] for n in names}
+
+
 def build_park(add, name: str = "park", direct: bool = False) -> DeviceHost:
     """The park node `name`, its device nodes and their DeviceHost (direct: driven by the grid
-    node of this process, nodes/emulator.py), each node passed to add (grid_bus.node_main)."""
+    node of this process, nodes/emulator.py), each node passed to add (grid_bus.node_main).
+    In a large park (parameter device_parameter_services false: `wind-emulator run` above
+    LARGE_PARK devices) the device nodes start without parameter services and type description
+    service, with their parameters from device_overrides when it can read them (their namespace
+    the park's; other command-line arguments are then not applied to them)."""
     park = add(ParkNode(name))
+    overrides = None if park.device_parameter_services else device_overrides(sys.argv, park.devices)
     options = {} if park.device_parameter_services else dict(start_parameter_services=False)
-    devices = [add(DeviceNode(name, enable_rosout=False, **options)) for name in park.devices]  # the park node logs
+
+    def device(name):
+        if overrides is None:
+            return DeviceNode(name, enable_rosout=False, **options)
+        return DeviceNode(name, enable_rosout=False, use_global_arguments=False, namespace=park.get_namespace(),
+                          parameter_overrides=overrides[name] + [Parameter("start_type_description_service",
+                                                                           value=False)], **options)
+    devices = [add(device(name)) for name in park.devices]  # the park node logs
     host = DeviceHost(park, devices, direct=direct)
     park.get_logger().info(f"{park.get_name()}: {len(devices)} devices ready: {name_list(park.devices)}")
     return host
