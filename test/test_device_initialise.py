@@ -118,3 +118,26 @@ def test_a_large_park_reads_its_devices_parameters_once_from_the_run_file(tmp_pa
                  ["park", "--ros-args", "--params-file", str(f), "-p", "wind_mps:=9.0"],
                  ["park", "--ros-args", "--params-file", str(other)], ["park"]):
         assert device_overrides(argv, ["wt01"]) is None, argv
+
+
+def test_a_park_takes_its_devices_inputs_by_name_and_refuses_a_stranger(host):
+    """/<host>/set_wind and /<host>/brake_pulse (DeviceHost._for_device, the only ones of a large
+    park) schedule the named device's input exactly as its own service would; a name the park
+    does not host, or a device service asked for another device, fails naming it and changes
+    nothing. The step h comes with the commit, so the scenario's events forwarded before step 0
+    are accepted (they were refused as 'the run has not started' before)."""
+    from wind_emulator_interfaces.srv import BrakePulse, SetWind
+    commit = InitialiseDevices.Request(v_re_pu=V_OFFERED.real, v_im_pu=V_OFFERED.imag, commit=True, step_offset=0,
+                                       last_step=2400, step_s=1.0 / 240.0)
+    assert host.initialise_all(commit, InitialiseDevices.Response()).success
+    ok = host._for_device(SetWind.Request(wind_mps=10.0, ramp_s=0.0, at_time_s=0.5, device="wt02"),
+                          SetWind.Response(), "set_wind")
+    assert ok.success and ok.applied_at_s == pytest.approx(0.5), ok.message
+    assert [(r.device, r.start_step, r.target_mps) for r in host.half.ramps] == [(1, 120, 10.0)]
+    stranger = host._for_device(BrakePulse.Request(torque_pu=0.1, duration_s=0.1, at_time_s=1.0, device="wt09"),
+                                BrakePulse.Response(), "brake_pulse")
+    assert not stranger.success and "'wt09' is not one of its 3 devices (wt01, wt02, wt03)" in stranger.message
+    crossed = host.devices[0]._set_wind(SetWind.Request(wind_mps=10.0, at_time_s=1.0, device="wt02"),
+                                        SetWind.Response())
+    assert not crossed.success and "device = 'wt02' is not this device" in crossed.message
+    assert len(host.half.ramps) == 1 and not host.half.brakes

@@ -727,25 +727,31 @@ def test_clear_after_the_automatic_clearing_is_refused_and_the_run_goes_on(tmp_p
 
 # ------------------------------------------------------------------ a large park ends cleanly
 
-def test_a_large_park_in_two_hosts_runs_and_ends_without_a_crash(tmp_path):
-    """120 devices (a large park: device nodes without parameter services, their parameters read
-    once from the run's file, nodes/park.py) in two park hosts (park_1 in the grid's process,
-    park_2 apart), recorded, 1 s free-running: exit 0, every step of both hosts in the bag, and no
-    process log holds a crash (run_to_end). Until the teardown ignored stop signals
-    (grid_bus.node_main), every park process of 100 devices ended in "terminate called after
-    throwing ... error_already_set": `run`'s SIGINT reached it while rclpy destroyed its nodes."""
+def test_a_large_park_in_two_hosts_runs_and_ends_without_a_crash(tmp_path, offline_bags):
+    """120 devices (a large park: device nodes without services of their own, their parameters
+    read once from the run's file, nodes/park.py) in two park hosts (park_1 in the grid's
+    process, park_2 apart), with a set_wind on a device of each host (forwarded through
+    /<host>/set_wind by device name), recorded, 1 s free-running: exit 0, the bag equal to the
+    offline run's to 1e-9 with every step, and no process log holds a crash (run_to_end). Until
+    the teardown ignored stop signals (grid_bus.node_main), every park process of 100 devices
+    ended in "terminate called after throwing ... error_already_set": `run`'s SIGINT reached it
+    while rclpy destroyed its nodes."""
     from wind_emulator.bag.coverage import step_coverage
     sys.path.insert(0, str(ROOT / "bench"))
     from large_park import write_park
     scenario = write_park(120, tmp_path)
-    res = run_to_end([WIND_EMULATOR, "run", scenario, "--duration", "1", "--real-time-factor", "0",
-                      "--device-processes", "2", "--record", tmp_path / "bag", "--run-dir", tmp_path / "run"],
-                     tmp_path / "run")
+    scenario.write_text(scenario.read_text().replace("duration_s: 10.0", "duration_s: 1.0") +
+                        "    - {kind: set_wind, target: wt0005, at_s: 0.25, wind_mps: 9.0}\n"
+                        "    - {kind: set_wind, target: wt0100, at_s: 0.5, wind_mps: 14.5, ramp_s: 0.1}\n")
+    res = run_to_end([WIND_EMULATOR, "run", scenario, "--real-time-factor", "0", "--device-processes", "2",
+                      "--record", tmp_path / "bag", "--run-dir", tmp_path / "run"], tmp_path / "run")
     assert res.returncode == 0, res.stdout + res.stderr
     coverage = step_coverage(tmp_path / "bag")
     assert {"/park_1/states", "/park_2/states"} <= set(coverage), coverage
     for c in coverage.values():
         assert c.last_step == 240 and c.missing.size == 0, c.describe()
+    assert {(60, "set_wind", "wt0005"), (120, "set_wind", "wt0100")} <= {e[:3] for e in events(tmp_path / "bag")}
+    assert_bags_agree(tmp_path / "bag", offline_bags(scenario, None))
 
 
 # ------------------------------------------------------------------ 5: a device process killed

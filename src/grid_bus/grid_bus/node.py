@@ -162,7 +162,7 @@ class GridBusNode(Node):
         for t in self.ready_topics:
             self.create_subscription(String, t, lambda m, t=t: self.ready_seen.add(t), qos.LATCHED_INFO)
         self.init_clients = {}
-        self.wind_clients, self.brake_clients = {}, {}    # per device, made when an event needs one
+        self.wind_clients, self.brake_clients = {}, {}    # per host, made when an event needs one
         services = ((ApplyFault, "grid/apply_fault", self._srv_apply_fault),
                     (ClearFault, "grid/clear_fault", self._srv_clear_fault),
                     (SwitchBranch, "grid/trip_branch", lambda q, r: self._srv_switch(q, r, "trip_branch")),
@@ -371,7 +371,8 @@ class GridBusNode(Node):
         """One initialise_devices call per host at device voltages v_dev (grid order)."""
         requests = {h.name: InitialiseDevices.Request(v_re_pu=gm.f64(v_dev[h.offset:h.stop].real),
                                                       v_im_pu=gm.f64(v_dev[h.offset:h.stop].imag),
-                                                      commit=commit, step_offset=h.offset, last_step=self.n_steps)
+                                                      commit=commit, step_offset=h.offset, last_step=self.n_steps,
+                                                      step_s=self.h)
                     for h in self.hosts}
         res = self.call_all(executor, self.init_clients, requests, what, resend_s=INIT_RESEND_S)
         column = lambda f: np.concatenate([np.asarray(getattr(res[h.name], f), dtype=float) for h in self.hosts])
@@ -458,24 +459,25 @@ class GridBusNode(Node):
 
     # ------------------------------------------------------------------ the run
     def forward_device_events(self, executor):
-        """The scenario's device inputs go to the device processes, which apply them at their steps."""
+        """The scenario's device inputs go to the hosts of their devices (/<host>/set_wind,
+        /<host>/brake_pulse, the device by name: a large park's devices have no services of their
+        own), which apply them at their steps."""
+        host_of = {d: h.name for h in self.hosts for d in h.devices}
         for ev in self.queue.take_device_events():
             clients, kind = (self.wind_clients, SetWind) if ev.kind == "set_wind" else (self.brake_clients, BrakePulse)
-            if ev.target not in clients:
-                clients[ev.target] = self.create_client(kind, f"{ev.target}/{ev.kind}")
-                if not clients[ev.target].wait_for_service(timeout_sec=self.startup_s):
-                    raise RunFailed(f"device {ev.target}: service /{ev.target}/{ev.kind} did not appear within "
+            host = host_of[ev.target]
+            if host not in clients:
+                clients[host] = self.create_client(kind, f"{host}/{ev.kind}")
+                if not clients[host].wait_for_service(timeout_sec=self.startup_s):
+                    raise RunFailed(f"device host {host}: service /{host}/{ev.kind} did not appear within "
                                     f"{self.startup_s:g} s")
             if ev.kind == "set_wind":
                 req = SetWind.Request(wind_mps=ev.wind_mps, ramp_s=ev.ramp_steps * self.h, at_time_s=ev.step * self.h,
-                                      requester=ev.requester)
-                self.call_all(executor, self.wind_clients, {ev.target: req}, f"set_wind of {ev.target}",
-                              resend_s=INIT_RESEND_S)
+                                      requester=ev.requester, device=ev.target)
             else:
                 req = BrakePulse.Request(torque_pu=ev.torque_pu, duration_s=ev.duration_steps * self.h,
-                                         at_time_s=ev.step * self.h, requester=ev.requester)
-                self.call_all(executor, self.brake_clients, {ev.target: req}, f"brake_pulse of {ev.target}",
-                              resend_s=INIT_RESEND_S)
+                                         at_time_s=ev.step * self.h, requester=ev.requester, device=ev.target)
+            self.call_all(executor, clients, {host: req}, f"{ev.kind} of {ev.target}", resend_s=INIT_RESEND_S)
 
     def exchange(self, ex, executor):
         """One exchange: send it to every host (grid_bus.exchange), publish the solution's outputs

@@ -30,8 +30,8 @@ from wind_emulator.run_bag import resolved_parameters
 STOP_WAIT_S = 10.0
 #: params-file key of a node: any namespace (`run --namespace NS` moves every node under /NS)
 PARAMS_KEY = "/**/{}"
-#: devices above which the park processes start their device nodes without parameter services
-#: (nodes/device_host.py: they are most of a large park's start-up)
+#: devices above which the park processes start their device nodes without services of their own
+#: (nodes/park.py: they are most of a large park's start-up; the park's services take their inputs)
 LARGE_PARK = 100
 #: devices one park process steps before `run` spreads a park over more processes by default: at
 #: 250 two-inertia devices a process spends about 0.2 ms of a step on physics and messages
@@ -153,7 +153,7 @@ def params_for(scenario, real_time_factor, duration_s, device_timeout_s, wait_fo
     }
     for host, members in hosts.items():
         params[PARAMS_KEY.format(host)] = {"ros__parameters": {"devices": members, "grid_timeout_s": 2.0 * startup_s,
-                                            "device_parameter_services": len(names) <= LARGE_PARK}}
+                                            "device_services": len(names) <= LARGE_PARK}}
     for d in sc.data.devices:
         own = {"grid_timeout_s": 2.0 * startup_s} if not hosts else {}       # a turbine process is its own host
         params[PARAMS_KEY.format(d.name)] = {"ros__parameters": {**own,

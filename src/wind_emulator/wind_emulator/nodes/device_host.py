@@ -2,11 +2,11 @@
 
 Each device is its own node (name = device name): it publishes `/<device>/info` (transient
 local, once) and `/<device>/state` (at `state_rate_hz`, for dashboards and controllers), and
-serves `/<device>/initialise`, `set_wind` and `brake_pulse`; the events those services schedule
-go out on /grid/events through the host's one publisher. Every DDS entity costs start-up time
-that grows with the number already in the process (rmw announces each process's whole entity
-list on every change): a park of 1,000 device nodes with their parameter services took minutes
-to create here, and without them (park parameter `device_parameter_services`) about 40 s.
+serves `/<device>/initialise`, `set_wind` and `brake_pulse`; a park host also serves
+`/<host>/set_wind` and `/<host>/brake_pulse` for any of its devices by name (SetWind.device),
+which are the only ones in a large park (park parameter `device_services` false: every service
+costs about 4 ms of start-up, 12 s of a 1,000-device park's). The events those services schedule
+go out on /grid/events through the host's one publisher.
 
 A DeviceHost is the device half of one process (the `park` process, or one `turbine`): a
 DeviceHalf over all its devices, driven by /grid/_step. Its traffic is per process, not per
@@ -33,7 +33,7 @@ from rclpy.node import Node
 from grid_bus import package_uri, qos, run_key
 from grid_bus.events import Event, first_step_at_or_after, steps_of
 from grid_bus.events import text as event_text
-from grid_bus.lockstep import DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, SOURCES_TOPIC, STEP_TOPIC
+from grid_bus.lockstep import DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, SOURCES_TOPIC, STEP_TOPIC, name_list
 from grid_bus.messages import FINAL_STATES, grid_event
 from grid_bus.outputs import Output
 from grid_bus.parameters import descriptor, from_param
@@ -107,12 +107,14 @@ class DeviceNode(Node):
         self.info_pub = self.create_publisher(dm.DeviceInfo, "~/info", qos.LATCHED_INFO)
         self.host = None
 
-    def attach(self, host: "DeviceHost", index: int):
-        """Serve this device's services from the host's arrays (device `index` there)."""
+    def attach(self, host: "DeviceHost", index: int, services: bool = True):
+        """Serve this device's services from the host's arrays (device `index` there); without
+        services (a large park), its set_wind and brake_pulse are its park's, by device name."""
         self.host, self.index = host, index
-        self.create_service(Initialise, "~/initialise", self._initialise, qos_profile=qos.SERVICES)
-        self.create_service(SetWind, "~/set_wind", self._set_wind, qos_profile=qos.SERVICES)
-        self.create_service(BrakePulse, "~/brake_pulse", self._brake_pulse, qos_profile=qos.SERVICES)
+        if services:
+            self.create_service(Initialise, "~/initialise", self._initialise, qos_profile=qos.SERVICES)
+            self.create_service(SetWind, "~/set_wind", self._set_wind, qos_profile=qos.SERVICES)
+            self.create_service(BrakePulse, "~/brake_pulse", self._brake_pulse, qos_profile=qos.SERVICES)
         self.info_pub.publish(dm.device_info(self.device, self.spec.bus, self.spec.model, self.spec.n_turbines,
                                              float(host.params.rated_mva[index])))
 
@@ -121,6 +123,8 @@ class DeviceNode(Node):
         return self.host.initialise_one(self.index, req, resp)
 
     def _set_wind(self, req, resp):
+        if req.device not in ("", self.device):
+            return _fail(resp, f"set_wind {self.device}: device = {req.device!r} is not this device (leave it empty)")
         if not (math.isfinite(req.wind_mps) and 3.0 <= req.wind_mps <= 30.0):
             return _fail(resp, f"set_wind {self.device}: wind_mps = {req.wind_mps} is outside [3, 30] m/s")
         if not (math.isfinite(req.ramp_s) and req.ramp_s >= 0.0):
@@ -131,6 +135,8 @@ class DeviceNode(Node):
                                                                          steps_of(req.ramp_s, self.host.h), k))
 
     def _brake_pulse(self, req, resp):
+        if req.device not in ("", self.device):
+            return _fail(resp, f"brake_pulse {self.device}: device = {req.device!r} is not this device (leave it empty)")
         if not (math.isfinite(req.torque_pu) and 0.0 <= req.torque_pu <= 10.0):
             return _fail(resp, f"brake_pulse {self.device}: torque_pu = {req.torque_pu} is outside [0, 10] pu")
         if not (math.isfinite(req.duration_s) and req.duration_s > 0.0):
@@ -150,7 +156,7 @@ class DeviceHost:
     then it has no /grid/_step subscription, /<host>/_sources nor /grid/status subscription (the
     process ends with its grid)."""
 
-    def __init__(self, host_node: Node, devices: list, direct: bool = False):
+    def __init__(self, host_node: Node, devices: list, direct: bool = False, device_services: bool = True):
         self.name = host_node.get_name()
         self.node = host_node
         self.devices = devices
@@ -194,7 +200,13 @@ class DeviceHost:
         self.heard = time.monotonic()  # when the grid was last heard from (start: this process's start)
         self.ended = None             # (state, message) of the grid's final status
         for j, d in enumerate(devices):
-            d.attach(self, j)
+            d.attach(self, j, device_services)
+        self.by_name = {d.device: d for d in devices}
+        if host_node not in devices:          # a park: its devices' inputs by name, /<host>/set_wind ...
+            host_node.create_service(SetWind, "~/set_wind", lambda q, r: self._for_device(q, r, "set_wind"),
+                                     qos_profile=qos.SERVICES)
+            host_node.create_service(BrakePulse, "~/brake_pulse", lambda q, r: self._for_device(q, r, "brake_pulse"),
+                                     qos_profile=qos.SERVICES)
         self.group_pub = host_node.create_publisher(DeviceGroup, DEVICE_HOSTS_TOPIC, qos.LATCHED_HOSTS)
         self.group_pub.publish(dm.device_group(self.name, self.params, socket.gethostname(), os.getpid()))
 
@@ -251,6 +263,7 @@ class DeviceHost:
             self.half.x = x0
             self.offset = int(req.step_offset)
             self.last_step = int(req.last_step)
+            self._set_step(req.step_s)
         resp.success, resp.message = True, "committed" if req.commit else "steady state"
         resp.p_pu, resp.q_pu = s_sys.real, s_sys.imag
         resp.i_re_pu, resp.i_im_pu, resp.y_re_pu, resp.y_im_pu = i.real, i.imag, y.real, y.imag
@@ -283,6 +296,14 @@ class DeviceHost:
         return resp
 
     # ------------------------------------------------------------ device events
+    def _for_device(self, req, resp, kind):
+        """/<host>/set_wind or /<host>/brake_pulse: the request of the device it names."""
+        device = self.by_name.get(req.device)
+        if device is None:
+            return _fail(resp, f"{kind} on {self.name}: device = {req.device!r} is not one of its {len(self.by_name)} "
+                               f"devices ({name_list(self.by_name)})")
+        return (device._set_wind if kind == "set_wind" else device._brake_pulse)(req, resp)
+
     def schedule(self, node, resp, at_time_s, requester, kind, description, do):
         """Schedule a device input at the next step boundary (at_time_s < 0) or at the first
         step at or after at_time_s; log it on /grid/events. A scenario event the grid forwards
@@ -385,16 +406,23 @@ class DeviceHost:
         return self._step(StepInput(ex.step, ex.stage, ex.integrate, ex.h, sol.v_dev[a:b], sol.vth[a:b],
                                     sol.zth[a:b], sol.dvth[a:b]))
 
+    def _set_step(self, h: float):
+        """The run's step h [s] (from the commit, or the first exchange of a grid that does not
+        give it there): device events are scheduled in steps, /<device>/state decimated by it."""
+        if not (math.isfinite(h) and h > 0):
+            return
+        self.h = h
+        # steps between two /<device>/state of each device (0: never)
+        self.state_every = [max(1, round(1.0 / (d.state_rate_hz * self.h))) if d.state_rate_hz > 0 else 0
+                            for d in self.devices]
+        self.listen_refresh = max(1, round(1.0 / self.h))
+        self.listened = []
+
     def _step(self, cmd: StepInput):
         """The device half at one exchange, its states published: (Norton currents after it
         (system base), slips (the drive train's) and driving torques [pu] at t_k)."""
         if self.h is None:
-            self.h = cmd.h
-            # steps between two /<device>/state of each device (0: never)
-            self.state_every = [max(1, round(1.0 / (d.state_rate_hz * self.h))) if d.state_rate_hz > 0 else 0
-                                for d in self.devices]
-            self.listen_refresh = max(1, round(1.0 / self.h))
-            self.listened = []
+            self._set_step(cmd.h)
         slip = wg.rotor_slip(self.half.x, self.params)    # at t_k, before the device half integrates
         torque = wg.driving_torque(self.half.x, self.half.inputs_at(cmd.step))
         out, src = self.half.exchange(cmd)

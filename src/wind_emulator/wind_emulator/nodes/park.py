@@ -29,11 +29,12 @@ class ParkNode(Node):
         super().__init__(name)
         self.declare_parameter("devices", [""], descriptor(
             "names of the device nodes this process hosts (each configured under /<name>)"))
-        self.declare_parameter("device_parameter_services", True, descriptor(
-            "start each device node's parameter services (`ros2 param` on /<device>); they are six services per "
-            f"node, most of a large park's start-up (wind-emulator run turns them off above {LARGE_PARK} devices)"))
+        self.declare_parameter("device_services", True, descriptor(
+            "start each device node's own services (/<device>/set_wind, brake_pulse, initialise and `ros2 param`): "
+            "about 4 ms of start-up each and the most of a large park's; wind-emulator run turns them off above "
+            f"{LARGE_PARK} devices, where the park's /<park>/set_wind and /<park>/brake_pulse take the device's name"))
+        self.device_services = bool(self.get_parameter("device_services").value)
         self.devices = [d for d in self.get_parameter("devices").value if d]
-        self.device_parameter_services = bool(self.get_parameter("device_parameter_services").value)
         if not self.devices:
             raise ValueError(f"{self.get_name()}: parameter 'devices' is empty (list the device names in the params file)")
 
@@ -67,13 +68,13 @@ def device_overrides(argv, names) -> dict | None:
 def build_park(add, name: str = "park", direct: bool = False) -> DeviceHost:
     """The park node `name`, its device nodes and their DeviceHost (direct: driven by the grid
     node of this process, nodes/emulator.py), each node passed to add (grid_bus.node_main).
-    In a large park (parameter device_parameter_services false: `wind-emulator run` above
+    In a large park (parameter device_services false: `wind-emulator run` above
     LARGE_PARK devices) the device nodes start without parameter services and type description
     service, with their parameters from device_overrides when it can read them (their namespace
     the park's; other command-line arguments are then not applied to them)."""
     park = add(ParkNode(name))
-    overrides = None if park.device_parameter_services else device_overrides(sys.argv, park.devices)
-    options = {} if park.device_parameter_services else dict(start_parameter_services=False)
+    overrides = None if park.device_services else device_overrides(sys.argv, park.devices)
+    options = {} if park.device_services else dict(start_parameter_services=False)
 
     def device(name):
         if overrides is None:
@@ -82,7 +83,7 @@ def build_park(add, name: str = "park", direct: bool = False) -> DeviceHost:
                           parameter_overrides=overrides[name] + [Parameter("start_type_description_service",
                                                                            value=False)], **options)
     devices = [add(device(name)) for name in park.devices]  # the park node logs
-    host = DeviceHost(park, devices, direct=direct)
+    host = DeviceHost(park, devices, direct=direct, device_services=park.device_services)
     park.get_logger().info(f"{park.get_name()}: {len(devices)} devices ready: {name_list(park.devices)}")
     return host
 
