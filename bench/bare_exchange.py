@@ -8,17 +8,19 @@ Two modes, run as separate OS processes on one ROS domain:
         device host I of K (1-based; default 1 of 1): the host node `park` (K = 1) or `park_I`,
         stepping block I of the N devices as `wind-emulator run --device-processes K` splits
         them (wind_emulator.live.device_hosts). It answers every /grid/_step with ONE
-        DeviceSources on /<host>/_sources, published as CDR bytes filled with numpy
-        (wind_emulator.messages.Preserialized, as nodes/device_host.py), its i_re/i_im arrays a
-        copy of its slice of the step's v_re/v_im; a re-sent step is answered again.
+        DeviceSources on /<host>/_sources (grid_bus.lockstep.SOURCES_TOPIC), published as CDR
+        bytes filled with numpy (wind_emulator.messages.Preserialized, as nodes/device_host.py),
+        its i_re/i_im arrays a copy of its slice of the step's v_re/v_im, its slip and
+        driving_torque_pu arrays zeros; a re-sent step is answered again.
         Start K of these (I = 1 .. K), one per process: `run` starts one OS process per host,
         each with its own interpreter lock and executor, so K hosts in one process would
         measure a different thing (their callbacks serialised on one thread).
     bare_exchange.py grid --n N [--hosts K] --steps S [--real-time-factor X] [--step-s H]
-        publishes S + 1 StepCommands with N-long float64 arrays (array('d') via
-        grid_bus.messages.f64, no names, as grid_bus/node.py's exchange()) and waits for the K
-        hosts' replies on /<host>/_sources (typed subscriptions, the currents taken with
-        np.frombuffer, as the grid node); paced like the grid node (X = 0: as fast as possible).
+        publishes S + 1 StepCommands on /grid/_step (grid_bus.lockstep.STEP_TOPIC) with N-long
+        float64 arrays (array('d') via grid_bus.messages.f64, no names, as grid_bus/exchange.py's
+        DdsHosts) and waits for the K hosts' replies on /<host>/_sources (typed subscriptions,
+        the currents, slips and driving torques taken with np.frombuffer, as DdsHosts); paced
+        like the grid node (X = 0: as fast as possible).
 
 Discovery: the grid waits (bounded by --startup-s) until /grid/_step has K subscribers and every
 /<host>/_sources a publisher, then re-sends step 0 every 0.5 s until all K hosts answer it. Same
@@ -112,20 +114,20 @@ def run_grid(n, k_hosts, steps, rtf, h, startup_s, timeout_s):
     rclpy.init()
     node = Node("bare_grid")
     pub = node.create_publisher(StepCommand, "/" + STEP_TOPIC, qos.LOCKSTEP)
-    source_i = np.zeros(n, dtype=complex)
+    source_i, slip, torque = np.zeros(n, dtype=complex), np.zeros(n), np.zeros(n)
     awaiting, waiting = [None], set()
 
     def on_sources(host, msg):
         if (msg.step, msg.stage) == awaiting[0] and host in waiting:
             a, m = blocks[host]
-            i = source_i[a:a + m]
-            i.real = np.frombuffer(msg.i_re_pu, dtype=np.float64)
-            i.imag = np.frombuffer(msg.i_im_pu, dtype=np.float64)
+            f = lambda raw: np.frombuffer(raw, dtype=np.float64)
+            source_i[a:a + m] = f(msg.i_re_pu) + 1j * f(msg.i_im_pu)
+            slip[a:a + m], torque[a:a + m] = f(msg.slip), f(msg.driving_torque_pu)
             waiting.discard(host)
 
     for host in hosts:
-        node.create_subscription(DeviceSources, f"/{host}/sources", lambda m, host=host: on_sources(host, m),
-                                 qos.LOCKSTEP)
+        node.create_subscription(DeviceSources, f"/{host}/{SOURCES_TOPIC}",
+                                 lambda m, host=host: on_sources(host, m), qos.LOCKSTEP)
     executor = EventsExecutor()
     executor.add_node(node)
     deadline = time.monotonic() + startup_s
