@@ -8,11 +8,14 @@ BagWriter (including close: the summary and metadata.yaml) and, as a reference, 
 ``mcap.writer.Writer`` on a plain file, and prints messages/s and MB/s of each and the rate a
 real-time run at h = 1/240 s needs.
 
-    .venv/bin/python bench/bag_throughput.py [--turbines 1000] [--hosts 1] [--steps 2400]
+    .venv/bin/python bench/bag_throughput.py [--quick] [--turbines 1000] [--hosts 1] [--steps 2400]
 
-A benchmark, never a timed assert in a test.
+--quick (seconds): 240 steps (1 s at h = 1/240 s) instead of 2400, the same step. Exit status 1
+when a writer failed (raised, or BagWriter's bag does not hold every message given to it), else
+0. A benchmark, never a timed assert in a test.
 """
 import argparse
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -60,7 +63,8 @@ def step_messages(turbines: int, hosts: int) -> list[tuple[str, str, bytes]]:
 
 
 def bag_writer_rate(root: Path, messages, steps: int) -> float:
-    """Seconds BagWriter takes for ``steps`` steps, close included."""
+    """Seconds BagWriter takes for ``steps`` steps, close included; RuntimeError when the bag does
+    not hold every message."""
     start = time.perf_counter()
     with BagWriter(root / "bag_writer") as bag:
         for topic, type_name, _ in messages:
@@ -69,7 +73,11 @@ def bag_writer_rate(root: Path, messages, steps: int) -> float:
             t_ns = k * 1_000_000_000 // STEPS_PER_S
             for topic, _, data in messages:
                 bag.write_raw(topic, data, t_ns)
-    return time.perf_counter() - start
+    wall = time.perf_counter() - start
+    if bag.failure is not None or bag.message_count != steps * len(messages):
+        raise RuntimeError(f"the bag holds {bag.message_count} of {steps * len(messages)} messages"
+                           + (f": {bag.failure}" if bag.failure is not None else ""))
+    return wall
 
 
 def library_rate(root: Path, messages, steps: int) -> float:
@@ -88,26 +96,35 @@ def library_rate(root: Path, messages, steps: int) -> float:
     return time.perf_counter() - start
 
 
-def main(argv=None) -> None:
+def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="240 steps (seconds)")
     parser.add_argument("--turbines", type=int, default=1000)
     parser.add_argument("--hosts", type=int, default=1, help="device processes (one DeviceStates topic each)")
-    parser.add_argument("--steps", type=int, default=2400)
+    parser.add_argument("--steps", type=int, default=None, help="steps written (default 2400; --quick 240)")
     args = parser.parse_args(argv)
+    steps = args.steps or (240 if args.quick else 2400)
     messages = step_messages(args.turbines, args.hosts)
     per_step = len(messages)
     step_bytes = sum(len(d) for _, _, d in messages)
     need = per_step * STEPS_PER_S
     print(f"one step: {per_step} messages, {step_bytes / 1e3:.1f} kB ({args.turbines} turbines in {args.hosts} "
           f"device process(es)); real time at h = 1/{STEPS_PER_S} s needs {need} msg/s, "
-          f"{step_bytes * STEPS_PER_S / 1e6:.1f} MB/s")
+          f"{step_bytes * STEPS_PER_S / 1e6:.1f} MB/s; {steps} steps written")
+    failed = []
     with tempfile.TemporaryDirectory() as tmp:
         for name, run in (("BagWriter.write_raw", bag_writer_rate), ("mcap.writer.Writer alone", library_rate)):
-            wall = run(Path(tmp), messages, args.steps)
-            rate = args.steps * per_step / wall
-            print(f"{name:26s} {rate:10.0f} msg/s  {args.steps * step_bytes / wall / 1e6:7.1f} MB/s  "
-                  f"{args.steps / wall / STEPS_PER_S:6.1f}x real time")
+            try:
+                wall = run(Path(tmp), messages, steps)
+            except Exception as err:        # a writer's failure, of whatever kind, is its row
+                failed.append(name)
+                print(f"{name:26s} FAILED: {type(err).__name__}: {err}", flush=True)
+                continue
+            rate = steps * per_step / wall
+            print(f"{name:26s} {rate:10.0f} msg/s  {steps * step_bytes / wall / 1e6:7.1f} MB/s  "
+                  f"{steps / wall / STEPS_PER_S:6.1f}x real time", flush=True)
+    return int(bool(failed))
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

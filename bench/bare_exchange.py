@@ -2,7 +2,7 @@
 bench/live_lockstep.py, on the emulator's protocol (one StepCommand out, one DeviceSources
 reply per device process back; docs/live.md).
 
-Two modes, run as separate OS processes on one ROS domain:
+Two modes, run as separate OS processes on one ROS domain, and a form that runs both:
 
     bare_exchange.py park --n N [--hosts K] [--host I]
         device host I of K (1-based; default 1 of 1): the host node `park` (K = 1) or `park_I`,
@@ -21,6 +21,12 @@ Two modes, run as separate OS processes on one ROS domain:
         DdsHosts) and waits for the K hosts' replies on /<host>/_sources (typed subscriptions,
         the currents, slips and driving torques taken with np.frombuffer, as DdsHosts); paced
         like the grid node (X = 0: as fast as possible).
+    bare_exchange.py [--quick]
+        (no mode) both modes as bench/live_lockstep.py table A starts them (one park process, one
+        grid) and its table (live_lockstep.table_a): N = 1, 21, 100, 1000 devices, 2400 steps
+        each; --quick: N = 1 and 100, 1200 steps each (seconds in all). Exit status 1 when a run
+        failed (a process that failed or exited non-zero, a summary line that could not be
+        parsed), else 0.
 
 Discovery: the grid waits (bounded by --startup-s) until /grid/_step has K subscribers and every
 /<host>/_sources a publisher, then re-sends step 0 every 0.5 s until all K hosts answer it. Same
@@ -34,6 +40,7 @@ overruns when its latency exceeds h / X.
 """
 import argparse
 import math
+import pathlib
 import sys
 import time
 
@@ -180,10 +187,22 @@ def run_grid(n, k_hosts, steps, rtf, h, startup_s, timeout_s):
     return 0
 
 
+def table(quick):
+    """Both modes as live_lockstep.py table A runs them (quick: at its quick sizes); the exit status."""
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+    import live_lockstep as ll
+    print(f"# bare exchange{' --quick' if quick else ''}, {time.strftime('%Y-%m-%d %H:%M:%S %Z')}; ROS_DOMAIN_ID "
+          f"{ll.DOMAIN}; load average {ll.load_average()}", flush=True)
+    rows = ll.table_a(ll.QUICK_BARE_N, ll.QUICK_BARE_STEPS) if quick else ll.table_a(ll.BARE_N, ll.BARE_STEPS)
+    return ll.exit_status(rows)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("mode", choices=("grid", "park"))
-    p.add_argument("--n", type=int, required=True, help="number of devices (all hosts together)")
+    p.add_argument("mode", choices=("grid", "park"), nargs="?",
+                   help="one side of the exchange (none: both, and the table)")
+    p.add_argument("--quick", action="store_true", help="with no mode: N = 1 and 100, 1200 steps (see above)")
+    p.add_argument("--n", type=int, help="number of devices (all hosts together; grid and park modes)")
     p.add_argument("--hosts", type=int, default=1, help="K device hosts (processes), default 1")
     p.add_argument("--host", type=int, default=1, help="which host this park process is, 1 .. K (park mode)")
     p.add_argument("--steps", type=int, default=2400, help="steps (grid mode)")
@@ -192,6 +211,12 @@ def main(argv=None):
     p.add_argument("--startup-s", type=float, default=30.0, help="bound of the discovery wait [s]")
     p.add_argument("--timeout-s", type=float, default=5.0, help="bound of a step's wait for its replies [s]")
     a = p.parse_args(argv)
+    if a.mode is None:
+        return table(a.quick)
+    if a.quick:
+        p.error("--quick goes without a mode (both modes, and the table)")
+    if a.n is None:
+        p.error(f"{a.mode} needs --n N")
     if not 1 <= a.hosts <= a.n:
         p.error(f"--hosts {a.hosts} is outside [1, --n {a.n}]")
     if a.mode == "park":

@@ -24,7 +24,12 @@ Prints a header, a markdown table (ratio = typed / raw: above 1 the raw bytes ar
 one-sentence conclusion for N = 1000. The ROS domain is 200 + PID % 30 (away from the tests).
 The peer is stopped (SIGINT, then SIGKILL) whatever happens.
 
-    .venv/bin/python bench/message_cost.py [--quick]     (--quick: fewer repetitions, < 1 min)
+--quick (seconds): N = 1 and 1000 only, take bursts of 100 messages of N = 1000, and fewer,
+shorter repetitions (3 of 0.05 s, 2 bursts). Exit status 1 when a measurement failed (the peer
+did not start, match or answer, a message did not arrive or decoded wrong, the peer exited
+non-zero), else 0.
+
+    .venv/bin/python bench/message_cost.py [--quick]
 """
 import argparse
 import datetime
@@ -52,8 +57,8 @@ from grid_bus.messages import f64
 from wind_emulator.bag.cdr import RowEncoder, length_function
 from wind_emulator_interfaces.msg import DeviceState, DeviceStates, StepCommand
 
-PUBLISH_SIZES = (1, 21, 100, 1000)
-TAKE_BURSTS = {21: 1000, 1000: 200}     # N: messages per burst (M)
+PUBLISH_SIZES, QUICK_PUBLISH_SIZES = (1, 21, 100, 1000), (1, 1000)
+TAKE_BURSTS, QUICK_TAKE_BURSTS = {21: 1000, 1000: 200}, {1000: 100}     # N: messages per burst (M)
 TAKE_QOS = QoSProfile(history=qos.LOCKSTEP.history, depth=1000, reliability=qos.LOCKSTEP.reliability,
                       durability=qos.LOCKSTEP.durability)
 MATCH_TIMEOUT_S = 10.0
@@ -101,8 +106,8 @@ def encoder(msg):
     return RowEncoder(name, data[:length_function(name)(data)])
 
 
-def publish_cases(pubs):
-    """[(case, N, typed publish of message k, raw publish of message k or None)] of part 1."""
+def publish_cases(pubs, sizes):
+    """[(case, N, typed publish of message k, raw publish of message k or None)] of part 1, for N in sizes."""
     pub = pubs["state"]
     state = device_state()
     state_values = [getattr(state, f) for f in STATE_FLOATS]
@@ -115,9 +120,9 @@ def publish_cases(pubs):
         pub.publish(state)
 
     cases = [("DeviceState, fields / bytes made once", 1, state_typed, lambda k: pub.publish(state_bytes))]
-    for n in PUBLISH_SIZES:
+    for n in sizes:
         cases += states_cases(pubs["states"], n)
-    for n in PUBLISH_SIZES:
+    for n in sizes:
         cases.append(("StepCommand, array('d')", n, step_case(pubs["step"], n), None))
     return cases
 
@@ -197,9 +202,8 @@ def wait_matched(pub, executor=None):
     return True
 
 
-def take_us(executor, peer, kind, n, raw, bursts):
-    """Median drain time per message [us] of `bursts` bursts (after one more as warm-up)."""
-    m = TAKE_BURSTS[n]
+def take_us(executor, peer, kind, n, m, raw, bursts):
+    """Median drain time per message [us] of `bursts` bursts of m messages (after one more as warm-up)."""
     topic = f"/bench/take/{kind}_{n}_{'raw' if raw else 'typed'}"
     node = Node(f"message_cost_take_{kind}_{n}_{'raw' if raw else 'typed'}")
     count = 0
@@ -263,6 +267,7 @@ def start_peer():
 
 
 def stop_peer(peer):
+    """SIGINT, a bounded wait, then SIGKILL; the peer's exit status."""
     if peer.poll() is None:
         peer.send_signal(signal.SIGINT)
         try:
@@ -270,6 +275,7 @@ def stop_peer(peer):
         except subprocess.TimeoutExpired:
             peer.kill()
             peer.wait()
+    return peer.returncode
 
 
 def run_peer():
@@ -311,12 +317,13 @@ def run_peer():
 
 def measure(quick):
     """The table's rows: (case, N, typed us, raw us or None, whether a take row)."""
-    warmup_s, reps, rep_s, bursts = (0.05, 3, 0.1, 3) if quick else (0.2, 7, 0.2, 7)
+    warmup_s, reps, rep_s, bursts = (0.02, 3, 0.05, 2) if quick else (0.2, 7, 0.2, 7)
+    sizes, take_bursts = (QUICK_PUBLISH_SIZES, QUICK_TAKE_BURSTS) if quick else (PUBLISH_SIZES, TAKE_BURSTS)
     rows = []
     rclpy.init()
     node = Node("message_cost")
     pubs = {kind: node.create_publisher(TYPES[kind], topic, profile) for kind, (topic, profile) in TOPICS.items()}
-    cases = publish_cases(pubs)
+    cases = publish_cases(pubs, sizes)
     peer = None
     try:
         for subscriber in ("no subscriber", "subscriber in a peer process"):
@@ -331,14 +338,15 @@ def measure(quick):
                              per_message_us(raw, warmup_s, reps, rep_s) if raw else None, False))
         executor = EventsExecutor()
         for kind, label in (("states", "DeviceStates typed / raw + 2 np.frombuffer"), ("step", "StepCommand typed")):
-            for n, m in TAKE_BURSTS.items():
-                rows.append((f"take {label}, bursts of {m}", n, take_us(executor, peer, kind, n, False, bursts),
-                             take_us(executor, peer, kind, n, True, bursts) if kind == "states" else None, True))
+            for n, m in take_bursts.items():
+                rows.append((f"take {label}, bursts of {m}", n, take_us(executor, peer, kind, n, m, False, bursts),
+                             take_us(executor, peer, kind, n, m, True, bursts) if kind == "states" else None, True))
     finally:
-        if peer is not None:
-            stop_peer(peer)
+        peer_status = stop_peer(peer) if peer is not None else 0
         node.destroy_node()
         rclpy.try_shutdown()
+    if peer_status != 0:
+        raise RuntimeError(f"the peer exited with status {peer_status}")
     return rows
 
 
@@ -366,7 +374,7 @@ def conclusion(rows):
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--quick", action="store_true", help="fewer repetitions (under a minute)")
+    p.add_argument("--quick", action="store_true", help="N = 1 and 1000, fewer repetitions (seconds)")
     p.add_argument("--peer", action="store_true", help=argparse.SUPPRESS)
     a = p.parse_args(argv)
     if a.peer:
