@@ -204,3 +204,33 @@ def test_a_devices_decimated_state_beside_its_hosts_states_is_not_a_second_devic
     assert rec.devices["wt01"].topic == "/park/states"
     assert rec.devices["wt01"].fields["p_mw"].tolist() == [0.0, 1.0, 2.0, 3.0]
     assert rec.devices["wt07"].fields["p_mw"].tolist() == [99.0]
+
+
+def test_grid_tables_read_from_stacked_bytes_and_when_the_ids_change(tmp_path):
+    """BusVoltages and BranchFlows of one id set are read a field at a time from the stacked
+    CDR bytes (analysis.signals._Stacked: 1,000 buses decoded message by message took most of a
+    20 s read); a topic whose ids change (here the second message names a bus the first does
+    not, of the same byte length) is decoded message by message: ids in order of appearance,
+    nan where a message lacks one. Both give the values written."""
+    from grid_bus import messages as gm
+    v = np.array([1.0 + 0.1j, 0.9 - 0.2j])
+    with BagWriter(tmp_path / "same") as bag:
+        bag.add_topic("/grid/bus_voltages", IFACE + "BusVoltages")
+        bag.add_topic("/grid/branch_flows", IFACE + "BranchFlows")
+        for k in range(3):
+            bag.write("/grid/bus_voltages", gm.bus_voltages(k * H_S, k, 0, ["a", "b"], v * (1 + k), [k == 1, False]), k)
+            bag.write("/grid/branch_flows", gm.branch_flows(k * H_S, k, 0, ["ab"], ["a"], ["b"], np.array([0.5 + 0.1j]) * k,
+                                                            np.array([-0.5j]), [True], base_mva=100.0), k)
+    rec = load_recording(tmp_path / "same")
+    assert rec.buses.ids == ("a", "b") and rec.buses.step.tolist() == [0, 1, 2]
+    np.testing.assert_allclose(rec.buses.columns["v_pu"][:, 1], np.abs(v[1]) * np.array([1, 2, 3]), rtol=1e-15)
+    assert rec.branches.ends == {"ab": ("a", "b")}
+    assert rec.branches.columns["p_from_mw"][:, 0].tolist() == [0.0, 50.0, 100.0]
+    assert rec.branches.columns["closed"][:, 0].tolist() == [1.0, 1.0, 1.0]
+    with BagWriter(tmp_path / "moved") as bag:
+        bag.add_topic("/grid/bus_voltages", IFACE + "BusVoltages")
+        bag.write("/grid/bus_voltages", gm.bus_voltages(0.0, 0, 0, ["a", "b"], v, [False, False]), 0)
+        bag.write("/grid/bus_voltages", gm.bus_voltages(H_S, 1, 0, ["a", "c"], v, [False, False]), 1)
+    moved = load_recording(tmp_path / "moved").buses
+    assert moved.ids == ("a", "b", "c")
+    np.testing.assert_allclose(moved.columns["v_pu"], [[abs(v[0]), abs(v[1]), np.nan], [abs(v[0]), np.nan, abs(v[1])]])

@@ -52,6 +52,9 @@ COMMIT_DERIVATIVE_TOL = 1e-6     #: a device's committed steady state must have 
 #: a free-running run whose exchange does not spin (every host in this process) serves its services
 #: and subscriptions this often [s wall] (an idle spin_once costs about 0.1 ms: not every step)
 SERVE_EVERY_S = 0.005
+#: a step whose work takes longer than this is logged as a warning [s wall] (a stall of the machine or
+#: of this process: twice, 8.5 and 10.9 s at step 0 of a composed run here, not reproduced since)
+LONG_STEP_S = 1.0
 #: a progress line on stdout this often while stepping [s wall] (supervision.PROGRESS_PREFIX)
 PROGRESS_EVERY_S = 5.0
 #: a start-up call (initialise_devices; a forwarded device event, which the host answers again) not
@@ -559,6 +562,9 @@ class GridBusNode(Node):
             self.step_times.add(busy)
             if self.rtf > 0 and busy > self.h / self.rtf:
                 self.overruns += 1
+            if busy > LONG_STEP_S:
+                self.get_logger().warning(f"step {k} (t = {k * self.h:.4f} s) took {busy:.3f} s of wall time"
+                                          + (f"; the run catches up on the wall clock from here" if self.rtf > 0 else ""))
             if self.rtf > 0:                                   # pace to the wall clock
                 t0, k0 = self.pace_from
                 deadline = t0 + (k + 1 - k0) * self.h / self.rtf

@@ -57,6 +57,7 @@ from grid_bus.events import Event, message_time_s
 from wind_emulator.bag.cdr import field_layout
 from wind_emulator.bag.errors import BagError
 from wind_emulator.bag.reader import BagReader
+from wind_emulator.bag.schemas import message_definition
 from wind_emulator.bag.mcap_file import McapScanner
 
 PACKAGE = "wind_emulator_interfaces"
@@ -214,35 +215,56 @@ def _device_records(topic, messages, info) -> DeviceRecords:
                          fields=values)
 
 
-class _HostStates:
-    """The DeviceStates of one /<host>/states topic as CDR bytes, appended in file order.
+class _Stacked:
+    """The messages of one topic as CDR bytes stacked in file order, read a field at a time as a
+    (records, count) numpy array (cdr.field_layout) when every message has the first one's
+    layout: the same strings and array lengths (a host's device names, a case's bus ids), which
+    `uniform` checks byte for byte outside the fields read. The first message is also decoded
+    (decode: the topic's decoder), for its strings; `messages` decodes them all (a topic whose
+    layout changes)."""
 
-    The first message (also decoded) gives the host (header.frame_id), its device names and the
-    layout; every later one must have the same length (a host's device names and array
-    lengths do not change), else BagError.
-    """
-
-    def __init__(self, topic: str, cdr: bytes, decoded):
+    def __init__(self, topic: str, type_name: str, cdr: bytes, decode, definition: str):
         if not cdr[1] & 1:
-            raise BagError(f"{topic}: big-endian CDR DeviceStates cannot be read")
-        self.topic, self.host, self.devices = topic, decoded.header.frame_id, list(decoded.devices)
-        self.layout, _ = field_layout(DEVICE_STATES, cdr)
-        self.size = len(cdr)
-        self.data = bytearray()
-        self.append(cdr)
+            raise BagError(f"{topic}: big-endian CDR {type_name} cannot be read")
+        self.topic, self.decode, self.first = topic, decode, decode(cdr)
+        # the layout is this installation's definition's: a bag written with another (an older
+        # BusVoltages) is decoded message by message, with its own schema
+        self.layout = field_layout(type_name, cdr) if definition == message_definition(type_name) else None
+        self.size, self.raw, self._block = len(cdr), [cdr], None
 
     def append(self, cdr: bytes):
-        if len(cdr) != self.size:
-            raise BagError(f"{self.topic}: a DeviceStates of {len(cdr)} bytes after one of {self.size}: "
-                           f"the layout (device names, array lengths) changed within the topic")
-        self.data += cdr
+        self.raw.append(cdr)
+
+    def uniform(self) -> bool:
+        if self.layout is None or any(len(c) != self.size for c in self.raw):
+            return False
+        layout, padding = self.layout
+        fixed = ~padding
+        for offset, dtype, count in layout.values():
+            fixed[offset:offset + np.dtype(dtype).itemsize * count] = False
+        block = self.block
+        return bool((block[:, fixed] == block[0, fixed]).all())
+
+    @property
+    def block(self) -> np.ndarray:
+        """(records, bytes) of the messages (all of the first one's size)."""
+        if self._block is None:
+            self._block = np.frombuffer(b"".join(self.raw), dtype=np.uint8).reshape(-1, self.size)
+        return self._block
+
+    def messages(self) -> list:
+        return [self.decode(c) for c in self.raw]
 
     def column(self, path: str, rows=slice(None)) -> np.ndarray:
         """(records, count) values of one field of the messages (those of ``rows``, in its order)."""
-        offset, dtype, count = self.layout[path]
-        block = np.frombuffer(self.data, dtype=np.uint8).reshape(-1, self.size)
+        offset, dtype, count = self.layout[0][path]
         width = np.dtype(dtype).itemsize * count
-        return np.ascontiguousarray(block[rows, offset:offset + width]).view(dtype)
+        return np.ascontiguousarray(self.block[rows, offset:offset + width]).view(dtype)
+
+    def times(self):
+        """(t [s], stage) of every message, from header.stamp and stage."""
+        t = self.column("header.stamp.sec")[:, 0] + self.column("header.stamp.nanosec")[:, 0] * 1e-9
+        return t, self.column("stage")[:, 0].astype(np.int64)
 
 
 def _group_metadata(groups) -> dict:
@@ -253,17 +275,21 @@ def _group_metadata(groups) -> dict:
             for g in groups}
 
 
-def _host_records(states: _HostStates, metadata: dict) -> list:
-    """One DeviceRecords per device of a host's DeviceStates; metadata from _group_metadata."""
-    t = states.column("header.stamp.sec")[:, 0] + states.column("header.stamp.nanosec")[:, 0] * 1e-9
-    stage = states.column("stage")[:, 0].astype(np.int64)
+def _host_records(states: _Stacked, metadata: dict) -> list:
+    """One DeviceRecords per device of a host's DeviceStates (every message of a host has the
+    first one's layout: its device names do not change, else BagError); metadata from
+    _group_metadata."""
+    if not states.uniform():
+        raise BagError(f"{states.topic}: the layout of its DeviceStates (device names, array lengths) changed "
+                       f"within the topic")
+    t, stage = states.times()
     order = _order(t, stage)
     t, stage, step = t[order], stage[order], states.column("step", order)[:, 0].astype(np.int64)
-    names = [p for p, (_, dtype, _) in states.layout.items() if dtype == "<f8"]   # the float64[] fields
+    names = [p for p, (_, dtype, _) in states.layout[0].items() if dtype == "<f8"]   # the float64[] fields
     values = {f: states.column(f, order) for f in names}                            # (records, devices)
-    own = metadata.get(states.host, {})
+    own = metadata.get(states.first.header.frame_id, {})
     records = []
-    for j, device in enumerate(states.devices):
+    for j, device in enumerate(states.first.devices):
         bus, model, n_turbines, rated_mva = own.get(device) or next(
             (m[device] for m in metadata.values() if device in m), ("", "", 0, float("nan")))
         records.append(DeviceRecords(t, step, stage, name=device, topic=states.topic, bus=bus,
@@ -272,9 +298,21 @@ def _host_records(states: _HostStates, metadata: dict) -> list:
     return records
 
 
-def _table_records(topic, messages, id_field, fields) -> TableRecords:
+def _table_records(stacked: _Stacked, id_field, fields) -> TableRecords:
     """Columns of a grid topic; ids in order of first appearance, nan where a message lacks
-    one."""
+    one. Read a field at a time from the stacked bytes when every message has the same ids (a
+    live run's: 1,000 buses and branches decoded message by message took most of a 20 s read)."""
+    topic = stacked.topic
+    if stacked.uniform():
+        first = stacked.first
+        t, stage = stacked.times()
+        order = _order(t, stage)
+        ends = {i: (f, b) for i, f, b in zip(first.branch_ids, first.from_bus, first.to_bus)} \
+            if id_field == "branch_ids" else {}
+        return TableRecords(t[order], stacked.column("step", order)[:, 0].astype(np.int64), stage[order], topic=topic,
+                            ids=tuple(getattr(first, id_field)),
+                            columns={f: stacked.column(f, order).astype(float) for f in fields}, ends=ends)
+    messages = stacked.messages()
     ids, index, ends = [], {}, {}
     for m in messages:
         for j, i in enumerate(getattr(m, id_field)):
@@ -297,17 +335,21 @@ def _table_records(topic, messages, id_field, fields) -> TableRecords:
                         columns={f: c[order] for f, c in columns.items()}, ends=ends)
 
 
-def _bus_records(topic, messages) -> TableRecords:
-    raw = _table_records(topic, messages, "bus_ids", ("v_re_pu", "v_im_pu"))
+def _bus_records(stacked: _Stacked) -> TableRecords:
+    raw = _table_records(stacked, "bus_ids", ("v_re_pu", "v_im_pu"))
     v = raw.columns["v_re_pu"] + 1j * raw.columns["v_im_pu"]
     columns = dict(raw.columns, v_pu=np.abs(v), angle_rad=np.angle(v))
-    return TableRecords(raw.t_s, raw.step, raw.stage, topic=topic, ids=raw.ids, columns=columns)
+    return TableRecords(raw.t_s, raw.step, raw.stage, topic=raw.topic, ids=raw.ids, columns=columns)
+
+
+#: the array topics read as stacked bytes (_Stacked)
+STACKED = (DEVICE_STATES, BUS_VOLTAGES, BRANCH_FLOWS, MACHINES)
 
 
 def _read_bag(mcap_path):
     """One pass over a bag's MCAP file: ({topic: decoded messages} of every topic but the
-    DeviceStates ones, {topic: _HostStates} of those, {topic: (type, message count)}), topics in
-    the order of their first message."""
+    STACKED ones, {topic: _Stacked} of those, {topic: (type, message count)}), topics in the
+    order of their first message."""
     factory = DecoderFactory()
     decoders = {}                      # channel id -> decoder (None: no ros2msg schema)
     decoded, raw, topics = {}, {}, {}
@@ -322,8 +364,8 @@ def _read_bag(mcap_path):
             raw[topic].append(record.data)
         elif decode is None:
             raise BagError(f"{mcap_path}: topic {topic}: no ros2msg schema to decode its messages")
-        elif type_name == DEVICE_STATES:
-            raw[topic] = _HostStates(topic, record.data, decode(record.data))
+        elif type_name in STACKED:
+            raw[topic] = _Stacked(topic, type_name, record.data, decode, schema.data.decode())
         else:
             decoded.setdefault(topic, []).append(decode(record.data))
     return decoded, raw, topics
@@ -349,7 +391,7 @@ def load_recording(bag_dir) -> Recording:
     read.
     """
     reader = BagReader(bag_dir)
-    by_topic, host_states, topics = _read_bag(reader.mcap_path)
+    by_topic, stacked, topics = _read_bag(reader.mcap_path)
     types = {topic: kind for topic, (kind, _) in topics.items()}
     infos = {_namespace(topic): msgs[-1] for topic, msgs in by_topic.items()
              if types[topic] == DEVICE_INFO}
@@ -358,7 +400,7 @@ def load_recording(bag_dir) -> Recording:
     devices, buses, branches, machines, events = {}, None, None, None, []
     for topic, kind in types.items():
         if kind == DEVICE_STATES:
-            for record in _host_records(host_states[topic], groups):
+            for record in _host_records(stacked[topic], groups):
                 _add_device(devices, record, f"{_topic_path(topic)}.{record.name}")
     every_step = set(devices)        # a /<device>/state beside its host's /<host>/states is a decimated copy
     for topic, kind in types.items():
@@ -368,11 +410,11 @@ def load_recording(bag_dir) -> Recording:
             if record.name not in every_step:
                 _add_device(devices, record, _topic_path(topic))
         elif kind == BUS_VOLTAGES and buses is None:
-            buses = _bus_records(topic, messages)
+            buses = _bus_records(stacked[topic])
         elif kind == BRANCH_FLOWS and branches is None:
-            branches = _table_records(topic, messages, "branch_ids", BRANCH_FIELDS + ("closed",))
+            branches = _table_records(stacked[topic], "branch_ids", BRANCH_FIELDS + ("closed",))
         elif kind == MACHINES and machines is None:
-            machines = _table_records(topic, messages, "names", MACHINE_FIELDS)
+            machines = _table_records(stacked[topic], "names", MACHINE_FIELDS)
         elif kind == GRID_EVENT:
             events += [Event.of_message(m) for m in messages]
     unique = sorted(set(events), key=lambda e: (e.t_s, events.index(e)))

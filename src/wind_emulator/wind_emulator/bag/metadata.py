@@ -28,7 +28,8 @@ ROSBAG2_RECORD = "rosbag2"
 INFINITE_NS = 2**63 - 1
 
 DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)   #: libyaml when available: large parks have big records
-_Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+#: the C YAML loader when PyYAML has libyaml (a 1,000-device run record: 7.6 s pure Python)
+LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 def _duration(ns: int) -> dict:
@@ -93,7 +94,7 @@ class TopicMetadata:
     def from_channel(cls, topic: str, type_name: str, metadata: dict[str, str]):
         """Back from an MCAP channel's topic, schema name and metadata."""
         try:
-            qos = yaml.load(metadata.get("offered_qos_profiles", "") or "[]", Loader=_Loader)
+            qos = yaml.load(metadata.get("offered_qos_profiles", "") or "[]", Loader=LOADER)
         except yaml.YAMLError as err:
             raise BagError(f"topic {topic}: channel metadata offered_qos_profiles is not valid "
                            f"YAML: {err}") from None
@@ -172,7 +173,7 @@ def read_metadata(bag_dir: Path) -> dict:
     if not bag_dir.is_dir():
         raise BagError(f"{bag_dir}: no such bag directory")
     try:
-        document = yaml.load(path.read_text(encoding="utf-8"), Loader=_Loader)
+        document = yaml.load(path.read_text(encoding="utf-8"), Loader=LOADER)
     except FileNotFoundError:
         raise BagError(f"{path}: does not exist (not a bag directory, or a recording that "
                        f"never started; `wind-emulator reindex {bag_dir}` rebuilds it from "

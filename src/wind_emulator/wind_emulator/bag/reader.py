@@ -14,7 +14,7 @@ from mcap_ros2.decoder import DecoderFactory
 
 from .errors import BagError
 from .mcap_file import McapScanner
-from .metadata import RUN_RECORD
+from .metadata import LOADER, RUN_RECORD
 
 
 def find_mcap_file(bag_dir) -> Path:
@@ -88,7 +88,7 @@ class BagReader:
             if isinstance(record, Metadata) and record.name == RUN_RECORD:
                 result = dict(record.metadata)
                 try:
-                    result["parameters"] = yaml.safe_load(result.get("parameters_yaml", ""))
+                    result["parameters"] = yaml.load(result.get("parameters_yaml", ""), Loader=LOADER)
                 except yaml.YAMLError as err:
                     raise BagError(f"{self.mcap_path}: {RUN_RECORD} record: "
                                    f"parameters_yaml is not valid YAML: {err}") from None
