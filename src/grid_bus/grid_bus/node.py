@@ -52,8 +52,9 @@ COMMIT_DERIVATIVE_TOL = 1e-6     #: a device's committed steady state must have 
 #: a free-running run whose exchange does not spin (every host in this process) serves its services
 #: and subscriptions this often [s wall] (an idle spin_once costs about 0.1 ms: not every step)
 SERVE_EVERY_S = 0.005
-#: a step whose work takes longer than this is logged as a warning [s wall] (a stall of the machine or
-#: of this process: twice, 8.5 and 10.9 s at step 0 of a composed run here, not reproduced since)
+#: a step whose work takes longer than this is logged as a warning [s wall]: a stall of the machine or
+#: of this process, or step kernels compiled at their first call (8.5-10.9 s at step 0 here, when
+#: an edit of the sources had invalidated the compiled kernels, grid_bus.jit, and setup had not run)
 LONG_STEP_S = 1.0
 #: a progress line on stdout this often while stepping [s wall] (supervision.PROGRESS_PREFIX)
 PROGRESS_EVERY_S = 5.0
