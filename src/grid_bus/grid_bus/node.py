@@ -2,10 +2,13 @@
 
 Owns the network, the synchronous machines and sim time. It calls the grid half of the step
 (GridHalf through grid_bus.lockstep.LockstepRun, the run the offline simulator runs), publishes
-every grid topic, serves the fault and switching services, and exchanges /grid/_step with the
-device hosts (the processes that step devices), one reply per host on /<host>/_sources. It
-never imports wind_emulator: the devices are known only through their hosts' DeviceGroup
-(/device_hosts), initialise service and Norton sources.
+every grid topic, serves the fault and switching services, and exchanges each step with the
+device hosts: over /grid/_step and one /<host>/_sources reply per host, or by a direct call to
+a host in its own process (grid_bus.exchange). Its parts with a job of their own are modules:
+the exchange (grid_bus.exchange), the per-step outputs (grid_bus.outputs), the hold for the
+recorder (grid_bus.recorder_hold). It never imports wind_emulator: the devices are known only
+through their hosts' DeviceGroup (/device_hosts), initialise service and Norton sources (or the
+answer function a composed process hands it).
 
 Start-up (every wait bounded): wait until the hosts on /device_hosts cover every device of the
 run, lay /grid/_step's arrays out host after host, run the power flow with each device's own P
@@ -29,22 +32,22 @@ from grid_bus import messages as gm
 from grid_bus import package_uri, qos, run_key
 from grid_bus.events import Event
 from grid_bus.events.queue import EventQueue, Refused
-from grid_bus.exchange import LISTEN_GAP_S, DdsHosts, DirectHosts, Host, Replies, RunFailed
+from grid_bus.exchange import DdsHosts, DirectHosts, Host, Replies, RunFailed
 from grid_bus.grid_half import GridHalf
 from grid_bus.latency import LatencyStats
 from grid_bus.lockstep import (DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, RUN_RANGES, SOURCES_TOPIC, STEP_TOPIC,
                                LockstepRun, name_list)
 from grid_bus.network.case import load_case, missing_voltage_source
 from grid_bus.parameters import descriptor, from_param
+from grid_bus.recorder_hold import ON_RECORD_FAILURE, RecorderHold
 from grid_bus.network.power_flow import SolveError
 from grid_bus.node_main import run_node_main
 from grid_bus.outputs import Output
 from grid_bus.schema import from_dict
 from grid_bus.stability import InductionCircuits, StabilityCriteria
-from grid_bus.supervision import (PROGRESS_PREFIX, ignore_recorder_end, recorder_ended, supervisor_gone,
-                                  watch_for_recorder_end)
+from grid_bus.supervision import PROGRESS_PREFIX, ignore_recorder_end, supervisor_gone
 from wind_emulator_interfaces.msg import (BusVoltages, BranchFlows, DeviceGroup, GridEvent, GridStatus, Machines,
-                                          RecorderProgress, StepCommand)
+                                          StepCommand)
 from wind_emulator_interfaces.srv import ApplyFault, BrakePulse, ClearFault, InitialiseDevices, SetWind, SwitchBranch
 import yaml
 
@@ -107,7 +110,7 @@ class GridBusNode(Node):
             fp_range=(0.1, 3600.0)))
         self.declare_parameter("on_record_failure", "stop", descriptor(
             "when recording fails (recorder gone, stalled, disk full): 'stop' the run or 'continue' without "
-            "recording; either way the exit status is 4", choices=("stop", "continue")))
+            "recording; either way the exit status is 4", choices=ON_RECORD_FAILURE))
         for f in dataclasses.fields(StabilityCriteria):
             self.declare_parameter(f"stability.{f.name}", f.default, from_param(StabilityCriteria, f.name))
         g = lambda n: self.get_parameter(n).value
@@ -128,21 +131,8 @@ class GridBusNode(Node):
         self.timeout_s = float(g("device_timeout_s"))
         self.startup_s = float(g("startup_timeout_s"))
         self.ready_topics = [t for t in g("wait_for_ready") if t]
-        self.window = int(g("record_window_steps"))
-        self.record_timeout_s = float(g("record_timeout_s"))
-        self.on_record_failure = g("on_record_failure")
-        if self.on_record_failure not in ("stop", "continue"):
-            raise ValueError(f"grid_bus: parameter on_record_failure = {self.on_record_failure!r}; allowed: stop, continue")
-        self.progress = None              # the last RecorderProgress
-        self.recorded = -1                # recorded_step() of it (kept with it: the per-step check reads this)
-        self.progress_changed = 0.0       # monotonic time its steps last moved
-        self.recording_failed = None      # why, once recording failed
-        self.holds, self.held_s = 0, 0.0  # steps held for the recorder, longest hold [s]
-        self.progress_sub = None
-        if g("recorder_progress_topic"):
-            self.progress_sub = self.create_subscription(RecorderProgress, g("recorder_progress_topic"),
-                                                         self._on_progress, qos.PROGRESS)
-            watch_for_recorder_end()
+        self.recorder = RecorderHold(self, g("recorder_progress_topic"), int(g("record_window_steps")),
+                                     float(g("record_timeout_s")), g("on_record_failure"), self.h)
         self.pace_from = (time.monotonic(), 0)   # (wall time, step) the pacing counts from
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.queue = EventQueue(self.case, self.n_steps, self.h,
@@ -201,64 +191,10 @@ class GridBusNode(Node):
     def _on_group(self, msg: DeviceGroup):
         self.groups[msg.host] = msg
 
-    def _on_progress(self, msg: RecorderProgress):
-        if self.progress is None or list(msg.last_step) != list(self.progress.last_step):
-            self.progress_changed = time.monotonic()
-        self.progress = msg
-        self.recorded = self.recorded_step()
-
     @property
     def lost(self) -> list:
         """Devices declared lost, in the order they were."""
         return [d for h, _, _ in self.lost_hosts for d in h.devices]
-
-    # ------------------------------------------------------------------ the recorder
-    def recorded_step(self) -> int:
-        """The step every recorded topic has reached (the states of hosts declared lost left out)."""
-        if self.progress is None:
-            return -1
-        lost = {f"/{h.name}/states" for h in self.hosts if h.lost}
-        return min((k for t, k in zip(self.progress.topics, self.progress.last_step) if t not in lost), default=-1)
-
-    def hold_for_recorder(self, executor, k):
-        """Back-pressure: before step k, wait until the recorder has written step k - window
-        (grid_bus.qos: then no history overflows); a recorder that fails, ends or writes nothing
-        for record_timeout_s fails the recording (record_failed)."""
-        if self.progress_sub is None or self.recording_failed:
-            return
-        if k - self.window <= self.recorded and (self.progress is None or self.progress.state != "failed"):
-            return                                    # the common case: two comparisons a step
-        t0 = before = time.monotonic()
-        quiet_s = 0.0                     # time the recorder had to report, while this process could listen
-        held = False
-        while True:
-            p = self.progress
-            if p is not None and p.state == "failed":
-                return self.record_failed(k, f"the recorder could not write: {p.message}")
-            if p is not None and self.recorded >= k - self.window:
-                break
-            now = time.monotonic()
-            quiet_s = 0.0 if self.progress_changed > before else quiet_s + min(now - before, LISTEN_GAP_S)
-            before = now
-            if recorder_ended() or (p is not None and self.progress_sub.get_publisher_count() == 0):
-                return self.record_failed(k, "the recorder process ended (its log says why)")
-            if quiet_s > self.record_timeout_s:
-                return self.record_failed(k, f"the recorder wrote nothing for {self.record_timeout_s:g} s "
-                                             f"(stalled at step {self.recorded})")
-            if supervisor_gone():
-                raise RunFailed("the wind-emulator run that started this process is gone")
-            held = True
-            executor.spin_once(timeout_sec=0.005)
-        if held:
-            self.holds += 1
-            self.held_s = max(self.held_s, time.monotonic() - t0)
-
-    def record_failed(self, k, reason):
-        self.recording_failed = f"recording failed at t = {k * self.h:.4f} s: {reason}"
-        if self.on_record_failure == "stop":
-            raise RunFailed(self.recording_failed)
-        self.get_logger().error(self.recording_failed + "; the run goes on without recording "
-                                                        "(on_record_failure: continue)")
 
     # ------------------------------------------------------------------ helpers
     def spin_until(self, executor, done, timeout_s, what):
@@ -502,7 +438,7 @@ class GridBusNode(Node):
         host.lost = True
         self.lost_hosts.append((host, step, cause))
         self.replies.drop(host)
-        self.recorded = self.recorded_step()          # its states are no longer waited for
+        self.recorder.drop_host(host.name)            # its states are no longer waited for
         for name in host.devices:
             self.grid.apply("trip_device", name)
             text = (f"device {name} did not answer step {step} (t = {step * self.h:.4f} s; host {host.name}): "
@@ -541,7 +477,7 @@ class GridBusNode(Node):
         while run.running:
             k = self.k = run.k
             t_step = time.monotonic()
-            self.hold_for_recorder(executor, k)
+            self.recorder.before_step(executor, k)
             if run.step() is None:                             # the network could not be solved, ...
                 self.state = run.status
                 return run.message
@@ -578,7 +514,7 @@ class GridBusNode(Node):
                 next_serve = time.monotonic() + SERVE_EVERY_S
         # the run is over when its recording is: every step written (the device processes of a
         # spread run end on the final status, and samples of theirs still in flight would be lost)
-        self.hold_for_recorder(executor, self.n_steps + self.window)
+        self.recorder.before_step(executor, self.n_steps + self.recorder.window)
         self.state = "finished"
         return (run.message +
                 "".join(f"; devices lost at t = {k * self.h:.4f} s: {name_list(h.devices)} ({cause})"
@@ -594,13 +530,14 @@ class GridBusNode(Node):
                 f"{self.k * self.h / wall if wall > 0 else 0:.3g}, overruns {self.overruns}, step time p99.9 "
                 f"{times.percentile_s(99.9) * 1e3:.3f} ms, longest {times.max_s * 1e3:.3f} ms"
                 + (f", {len(self.lost)} device(s) lost" if self.lost else "")
-                + (f", held {self.holds} times for the recorder" if self.holds else ""))
+                + (f", held {self.recorder.holds} times for the recorder" if self.recorder.holds else ""))
 
     def summary(self, message):
         lat = self.step_times
         wall = time.monotonic() - getattr(self, "t_start", time.monotonic())
-        held = f"; held {self.holds} times for the recorder (longest {self.held_s:.3f} s)" if self.holds else ""
-        failed = f"; {self.recording_failed}" if self.recording_failed and self.recording_failed not in message else ""
+        rec = self.recorder
+        held = f"; held {rec.holds} times for the recorder (longest {rec.held_s:.3f} s)" if rec.holds else ""
+        failed = f"; {rec.failed}" if rec.failed and rec.failed not in message else ""
         return (f"{message}; real-time factor {self.k * self.h / wall if wall > 0 else 0:.3g}, overruns {self.overruns}, "
                 f"step time median {lat.percentile_s(50) * 1e3:.3f} ms, p99 {lat.percentile_s(99) * 1e3:.3f} ms, "
                 f"p99.9 {lat.percentile_s(99.9) * 1e3:.3f} ms, max {lat.max_s * 1e3:.3f} ms"
@@ -623,7 +560,7 @@ def run_grid(node: GridBusNode, executor) -> int:
     print(f"grid_bus: {text}", flush=True)
     node.let_final_messages_out(executor, message)
     # 4: recording failed; 3: finished without some devices; 130: Ctrl-C (as `wind-emulator run`'s statuses)
-    return 4 if node.recording_failed else {"finished": 3 if node.lost else 0, "stopped": 130}.get(node.state, 1)
+    return 4 if node.recorder.failed else {"finished": 3 if node.lost else 0, "stopped": 130}.get(node.state, 1)
 
 
 def main(args=None):
