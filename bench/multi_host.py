@@ -32,7 +32,8 @@ every output topic of the bag holds every step (the recording report of `run`).
 user-space link), 2 s runs.
 Exit status 1 when a row failed (the grid's or the devices' `run` exited non-zero, a summary
 line that could not be parsed, a bag that lacks steps, a process that crashed), else 0; 2
-without root.
+without root. The two rows without the project's settings (Fast DDS defaults, kernel IP
+reassembly defaults) are shown but not counted: losing the devices there is what they show.
 
     sudo .venv/bin/python bench/multi_host.py [--quick] [--duration S] [--cases example4 park100]
 """
@@ -213,7 +214,10 @@ def main(argv=None):
             print(f"# {c} {label}: {r['link']}")
         if r.get("text"):
             print(f"# {c} {label}: {short(r['text'], 300)}")
-    status = exit_status(rows)
+    # the rows without the project's settings show what goes wrong without them: a run that loses its
+    # devices there is the expected result, not a failure of the bench
+    demonstrations = {label for label, _, _, _, defaults, kernel_defaults in CONDITIONS if defaults or kernel_defaults}
+    status = exit_status([row for row in rows if row[1] not in demonstrations])
     print(f"# load average at end {load_average()}; took "
           f"{(datetime.datetime.now().astimezone() - started).total_seconds():.0f} s; "
           f"{'every row ran' if status == 0 else 'FAILED rows: exit status 1'}", flush=True)
