@@ -304,18 +304,7 @@ def test_killed_writer_leaves_a_bag_that_reindex_makes_exact(tmp_path):
     assert BagReader(bag_dir).run_record()["scenario_name"] == "killed"
 
 
-#: a known bug (2026-12-24, 2 runs in 10 here, also at cb11755): when the cut falls among the
-#: MessageIndex records after the last complete chunk, finish_in_place keeps that chunk with the
-#: message indexes of only some of its channels, and rosbags (which reads by message index) then
-#: misses those channels' messages of it (mcap's readers scan the chunk and see them all). The
-#: file's layout, hence where 50 % falls, varies from run to run (hash order, timing). Fix: write
-#: that chunk's message indexes afresh from its content.
-CUT_AMONG_MESSAGE_INDEXES = pytest.mark.xfail(strict=False, reason="finish_in_place keeps a last chunk whose "
-                                              "message indexes were cut short: rosbags misses messages of it")
-
-
-@pytest.mark.parametrize("fraction", [0.0, 0.1, 0.25, pytest.param(0.5, marks=CUT_AMONG_MESSAGE_INDEXES), 0.75, 0.9,
-                                      0.999])
+@pytest.mark.parametrize("fraction", [0.0, 0.1, 0.25, 0.5, 0.75, 0.9, 0.999])
 def test_reindex_repairs_a_file_cut_anywhere(tmp_path, fraction):
     """A file cut mid-record (as a crash inside a write would leave it): reindex keeps exactly
     the messages of the complete chunks, as mcap's StreamReader counts them, and both readers
@@ -340,6 +329,44 @@ def test_reindex_repairs_a_file_cut_anywhere(tmp_path, fraction):
             in expected.items() if topic in flushed}
     assert_decoded_equal(rosbags_messages(bag_dir), {t: v for t, v in kept.items() if v[1]})
     assert_decoded_equal(mcap_ros2_messages(mcap_path), {t: v for t, v in kept.items() if v[1]})
+
+
+@pytest.mark.parametrize("cut", ["inside the first index", "after one index", "inside the second index"])
+def test_reindex_rewrites_the_message_indexes_of_a_last_chunk_cut_among_them(tmp_path, cut):
+    """A file cut among the MessageIndex records that follow its last chunk (one index per
+    channel; 0.5 of the parametrized file above fell inside the first one in 2 runs of 10, and
+    rosbags, which reads a chunk through its indexes, missed the whole chunk): the repaired file's
+    last chunk has an index for every channel in it again, so that rosbags gets every message of
+    it, as mcap's StreamReader does."""
+    from mcap.records import Chunk, MessageIndex
+    from mcap.stream_reader import StreamReader
+
+    bag_dir = tmp_path / "cut"
+    expected = {}
+    with BagWriter(bag_dir, SCENARIO_YAML, chunk_size=1 << 20) as writer:      # one chunk: the last
+        for i, (topic, type_name, cls) in enumerate(message_types()):
+            writer.add_topic(topic, type_name)
+            expected[topic] = (cls, [samples.populate(cls, 100 * i + j) for j in range(5)])
+        for j in range(5):
+            for topic, (_, messages) in expected.items():
+                writer.write(topic, messages[j], 1000 * j)
+    mcap_path = bag_dir / "cut_0.mcap"
+    data = mcap_path.read_bytes()
+    indexes, position = [], 8
+    with mcap_path.open("rb") as f:
+        reader = StreamReader(f, skip_magic=False, emit_chunks=True)
+        for record in reader.records:
+            if isinstance(record, (Chunk, MessageIndex)):
+                indexes.append((type(record), f.tell()))
+    ends = [end for kind, end in indexes if kind is MessageIndex]
+    assert len(ends) == len(expected) >= 3, "one chunk with an index per channel"
+    mcap_path.write_bytes(data[:{"inside the first index": ends[0] - 3, "after one index": ends[0],
+                                 "inside the second index": ends[1] - 3}[cut]])
+    assert stream_counts(mcap_path) == {topic: 5 for topic in expected}
+    reindex(bag_dir)
+    assert topic_counts(metadata_of(bag_dir)) == {topic: 5 for topic in expected} == summary_counts(mcap_path)
+    assert_decoded_equal(rosbags_messages(bag_dir), expected)
+    assert_decoded_equal(mcap_ros2_messages(mcap_path), expected)
 
 
 def _standard_messages() -> list:

@@ -1273,3 +1273,9 @@ def test_real_time_factor_changed_while_stepping_is_honoured_and_progress_is_sho
     assert re.search(r"^progress: t = [\d.]+ s of 30 s, real-time factor [\d.]+, overruns \d+, step time p99\.9 "
                      r"[\d.]+ ms, longest [\d.]+ ms$",
                      run.output, re.M), run.output
+    # the start-up line, first of the progress lines, with the time from `run` to the first step
+    started = re.search(r"^progress: started: initialised 1 device on 1 host\(s\) \(largest \|dx/dt\| [\d.e+-]+\); "
+                        r"stepping 7200 steps of 0\.00416667 s at real-time factor 1; start-up ([\d.]+) s$",
+                        run.output, re.M)
+    assert started and 0 < float(started.group(1)) < STARTUP_S, run.output
+    assert run.output.index("progress: started") < run.output.index("progress: t = "), run.output

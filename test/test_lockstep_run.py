@@ -95,3 +95,21 @@ def test_a_device_running_away_beyond_its_unstable_equilibrium_ends_the_run_unst
         assert run.k == 120 and run.message.startswith(f"unstable: dev ran away at t = {120 * H:.4f} s")
     else:
         assert "(undecided: dev still beyond its pull-out slip at the end" in run.message, run.message
+
+
+def test_warm_leaves_the_run_as_it_was():
+    """LockstepRun.warm (the live grid loads its step kernels before step 0) works on copies: a run
+    warmed first steps through the same solutions, bit for bit, as one that was not."""
+    events = [(3, "apply_fault", ""), (5, "clear_fault", "")]
+    plain, _ = make_run("fig7.yaml", events)
+    warmed, _ = make_run("fig7.yaml", events)
+    x_before = warmed.grid.x_m.copy()
+    warmed.warm()
+    assert np.array_equal(warmed.grid.x_m, x_before) and warmed.k == 0 and warmed.exchanges == 0
+    for run in (plain, warmed):
+        run.v = []
+        while run.running:
+            run.v.append(run.step().solution.v_bus.copy())
+    assert (warmed.status, warmed.k) == (plain.status, plain.k) == ("finished", N_STEPS)
+    assert all(np.array_equal(a, b) for a, b in zip(plain.v, warmed.v)) and len(plain.v) == len(warmed.v)
+    assert np.array_equal(plain.grid.x_m, warmed.grid.x_m)

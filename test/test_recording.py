@@ -683,9 +683,11 @@ def test_a_run_that_lost_a_device_is_reproduced_with_a_trip_device_event(env, tm
     # UDP, not shared memory: with Fast DDS's shared-memory transport a process killed with SIGKILL
     # can hold up what other processes send for about a second (eProsima/Fast-DDS#5469; seen once
     # in a full suite: 4 of the 6 surviving device processes silent for 0.9 s right after the kill,
-    # and declared lost too). docs/live.md says so.
+    # and declared lost too). docs/live.md says so. Over UDP it was seen once too (2026-12-24, a full
+    # suite: 4 of the 6 silent for 1 s), hence a device timeout of 3 s: the killed process is found
+    # ended by its PID within 0.1 s whatever the timeout, and this test is about what follows.
     with LiveRun(PARK7, tmp_path, env, "--real-time-factor", "1", "--duration", str(duration),
-                 "--process-per-device", "--device-timeout", "1.0", "--transport", "udp") as run:
+                 "--process-per-device", "--device-timeout", "3.0", "--transport", "udp") as run:
         # mid-run, after the scenario's fault is cleared (step 260): metadata.yaml is at most
         # about a second behind, so the run is then between 1.25 s and about 2.3 s of its 3 s
         wait_for(lambda: run.proc.poll() is not None or ((run.bag / "metadata.yaml").exists() and

@@ -72,3 +72,31 @@ def test_an_edit_of_a_called_model_function_recompiles_the_kernels_that_call_it(
     assert after["dw1"] == pytest.approx((t_w - 2 * s) / (2 * h1), rel=1e-9, abs=1e-12)
     assert after["dw2"] == pytest.approx((2 * s - t_load) / (2 * h2), rel=1e-9, abs=1e-12)
     assert abs(after["dw1"] - before["dw1"]) > 1e-3        # the edit is visible (a twist of 0.01 rad)
+
+
+def digest(src):
+    env = dict(os.environ, PYTHONPATH=str(src))
+    env.pop("NUMBA_CACHE_DIR", None)
+    res = subprocess.run([sys.executable, "-c", "from grid_bus import jit; print(jit.source_digest())"],
+                         capture_output=True, text=True, env=env, timeout=120)
+    assert res.returncode == 0, res.stderr
+    return res.stdout.strip()
+
+
+def test_only_an_edit_of_a_kernel_source_starts_a_fresh_cache(tmp_path):
+    """The cache is keyed on the kernels' sources only: an edit of the grid node or the command
+    line keeps the compiled kernels (a fresh compile stalls a live run's step 0 for 7-11 s), an
+    edit of a module a kernel's module imports (drive_train.py through wind_generator.py, the
+    events a lockstep kernel module imports) does not."""
+    src = tmp_path / "src"
+    for pkg in ("grid_bus", "wind_emulator"):
+        shutil.copytree(ROOT / "src" / pkg / pkg, src / pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    first = digest(src)
+    for rel in ("grid_bus/node.py", "wind_emulator/live.py", "wind_emulator/nodes/device_host.py"):
+        (src / rel).write_text((src / rel).read_text() + "\n# an edit outside the kernels\n")
+        assert digest(src) == first, rel
+    for rel in ("wind_emulator/model/drive_train.py", "grid_bus/events/queue.py"):
+        (src / rel).write_text((src / rel).read_text() + "\n# an edit of a kernel source\n")
+        now = digest(src)
+        assert now != first, rel
+        first = now

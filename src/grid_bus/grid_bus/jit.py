@@ -13,14 +13,17 @@ in one place, its module, and a kernel calls the compiled version of it.
 Stale kernels: numba checks a cached kernel against its own source file only, so a kernel of
 wind_generator.py cached before an edit of drive_train.py (whose function it calls, compiled
 into it) would run the old physics. The cache therefore lives in a directory named after a
-digest of every source file of the packages that hold kernels or the functions they call
-(KERNEL_PACKAGES): any edit of them starts a fresh cache (a full compile, about 20 s), and
-directories of other digests not used for an hour are removed.
+digest of the kernels' sources (kernel_sources: every module of KERNEL_PACKAGES that imports this
+one, and every module of those packages they import, transitively): an edit of any of them
+starts a fresh cache (a full compile, about 20 s), an edit elsewhere (the nodes, the command
+line, the bag code) does not, and directories of other digests not used for an hour are removed.
 """
+import ast
 import hashlib
 import importlib.util
 import os
 import pathlib
+import re
 import shutil
 import time
 
@@ -42,12 +45,52 @@ def _package_dir(name: str) -> pathlib.Path | None:
     return pathlib.Path(spec.submodule_search_locations[0]).resolve() if spec else None
 
 
-def source_digest(packages=KERNEL_PACKAGES) -> str:
-    """SHA-256 (16 hex digits) over the path and text of every .py file of `packages`."""
-    h = hashlib.sha256()
+def _imported(tree: ast.Module, module: str, is_package: bool) -> set:
+    """Names of the modules an import statement of `tree` (the source of `module`) may load: each
+    `import A.B`, each `from A import B` as both A and A.B, relative ones resolved."""
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = module if is_package else module.rpartition(".")[0]
+            for _ in range(node.level - 1):
+                base = base.rpartition(".")[0]
+            mod = ".".join(filter(None, [base if node.level else "", node.module or ""]))
+            names.add(mod)
+            names.update(f"{mod}.{a.name}" for a in node.names)
+    return names
+
+
+def kernel_sources(packages=KERNEL_PACKAGES) -> dict:
+    """{module name: its file} of the modules kernels are compiled from: those of `packages`
+    that import this module, and the modules of `packages` they import, transitively."""
+    files = {}
     for root in filter(None, map(_package_dir, packages)):
-        for f in sorted(root.rglob("*.py")):
-            h.update(f.relative_to(root.parent).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+        for f in root.rglob("*.py"):
+            parts = f.relative_to(root.parent).with_suffix("").parts
+            files[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = f
+    texts = {m: f.read_text() for m, f in files.items()}
+    todo = [m for m, text in texts.items() if m != __name__ and re.search(r"from grid_bus\.jit import|"
+                                                                           r"from grid_bus import jit", text)]
+    found = {}
+    while todo:
+        m = todo.pop()
+        if m in found:
+            continue
+        found[m] = files[m]
+        tree = ast.parse(texts[m], filename=str(files[m]))
+        todo += [n for n in _imported(tree, m, files[m].name == "__init__.py") if n in files and n not in found]
+    return found
+
+
+def source_digest(packages=KERNEL_PACKAGES) -> str:
+    """SHA-256 (16 hex digits) over the name and text of every kernel source (kernel_sources) and
+    of this module."""
+    h = hashlib.sha256()
+    sources = dict(kernel_sources(packages), **{__name__: pathlib.Path(__file__)})
+    for name in sorted(sources):
+        h.update(name.encode() + b"\0" + sources[name].read_bytes() + b"\0")
     return h.hexdigest()[:16]
 
 

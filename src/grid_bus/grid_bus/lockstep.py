@@ -9,6 +9,7 @@ simulator calls the device half directly, the grid-bus node publishes /grid/_ste
 every device host's /<host>/_sources. Both run this same sequence, so a live run and an offline run agree to
 round-off.
 """
+import copy
 from dataclasses import dataclass
 
 import numpy as np
@@ -93,6 +94,17 @@ step being run (the last one once ended), `exchanges` counts the exchanges sent.
     @property
     def running(self) -> bool:
         return self.status == "running"
+
+    def warm(self):
+        """Load the compiled kernels of the grid half's step and of the stop rules (numba loads a
+        cached kernel at its first call, which step 0 of a live run paid otherwise) on copies of
+        the grid and the monitor; the run is left as it was."""
+        g, monitor = copy.deepcopy(self.grid), copy.deepcopy(self.monitor)
+        sol = g.solve(self.source_i)
+        g.machine_outputs(sol)
+        g.branch_flows(sol.v_bus)
+        monitor.check(g, sol, *self.device_state(), 0.0)
+        g.advance(sol)
 
     def step(self):
         """Run step k: the exchange at t_k and, unless it is the last, the advance to t_(k+1); then

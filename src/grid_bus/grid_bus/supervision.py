@@ -12,7 +12,8 @@ notices a killed participant only when its lease runs out (20 s by default), so 
 the grid would find out only when its hold for the recorder times out.
 
 What `run` reads from a child's log is named here too: the grid's progress lines start with
-PROGRESS_PREFIX.
+PROGRESS_PREFIX, and the first of them, when the devices are initialised and stepping begins,
+with STARTED_PREFIX (`run` adds how long its start-up took).
 """
 import os
 import pathlib
@@ -22,6 +23,7 @@ import socket
 SUPERVISOR_ENV = "WIND_EMULATOR_SUPERVISOR_PID"
 #: how the grid's progress lines on stdout start (`run` shows them as they come)
 PROGRESS_PREFIX = "progress: "
+STARTED_PREFIX = PROGRESS_PREFIX + "started: "
 RECORDER_ENDED_SIGNAL = signal.SIGUSR1
 _recorder_ended = []
 

@@ -23,7 +23,7 @@ from ament_index_python.packages import get_package_prefix
 from grid_bus import package_uri, run_key
 from grid_bus.lockstep import RECORDER_PROGRESS_TOPIC, RECORDER_READY_TOPIC, name_list
 from grid_bus.network.case import voltage_sources
-from grid_bus.supervision import PROGRESS_PREFIX, RECORDER_ENDED_SIGNAL, SUPERVISOR_ENV
+from grid_bus.supervision import PROGRESS_PREFIX, RECORDER_ENDED_SIGNAL, STARTED_PREFIX, SUPERVISOR_ENV
 from wind_emulator import domain
 from wind_emulator.run_bag import resolved_parameters
 
@@ -408,6 +408,7 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
     set, else the lowest free one); it must be free of other runs on this host (domain.claim:
     raises DomainInUse). namespace: every node of the run under /<namespace> ('' = the root), so
     that runs in different namespaces share a domain."""
+    began = time.monotonic()
     run_dir = pathlib.Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     names = [d.name for d in scenario.data.devices]
@@ -461,7 +462,7 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
             startup_s = params[PARAMS_KEY.format("grid_bus")]["ros__parameters"]["startup_timeout_s"]
             say(f"  start them within {startup_s:g} s with: wind-emulator run {scenario.path.name} --role devices "
                 f"--parts LIST and the same --device-processes, --domain-id and --run-key-file")
-        code = _supervise_grid(live, grid, hosts if role == "all" and not process_per_device else {}, say)
+        code = _supervise_grid(live, grid, hosts if role == "all" and not process_per_device else {}, say, began)
         if isinstance(code, tuple):
             return code
     except KeyboardInterrupt:
@@ -505,15 +506,16 @@ class LogTail:
         return [ln.decode(errors="replace") for ln in lines if ln.startswith(self.prefix.encode())]
 
 
-def _supervise_grid(live, grid, parks, say):
-    """Watch the processes of this host until the grid ends, showing the grid's progress lines;
-    its exit status, or (status, line) when a park process (parks: those whose failure fails the
-    run) failed first."""
+def _supervise_grid(live, grid, parks, say, began):
+    """Watch the processes of this host until the grid ends, showing the grid's progress lines
+    (the first, when stepping begins, with the start-up time since `began`, time.monotonic() when
+    `run` began); its exit status, or (status, line) when a park process (parks: those whose
+    failure fails the run) failed first."""
     warned = set()
     progress = LogTail(live.run_dir / "grid_bus.log", PROGRESS_PREFIX)
     while grid.poll() is None:
         for line in progress.new_lines():
-            say(line)
+            say(line + (f"; start-up {time.monotonic() - began:.1f} s" if line.startswith(STARTED_PREFIX) else ""))
         for c in live.children:
             ended_ok = c.proc.poll() == 0 and c.name != "recorder"   # a recorder ends after the grid
             if c.name == "grid_bus" or c.proc.poll() is None or ended_ok or c.name in warned:

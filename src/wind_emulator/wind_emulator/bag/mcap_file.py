@@ -13,7 +13,10 @@ a scanner that reads a file cut short, and the summary for a file whose writer d
 - ``finish_in_place`` gives a file without a footer (its writer was killed, or stopped by a
   write error) its summary section: schemas, channels, statistics, chunk and metadata indexes,
   summary offsets and the footer, built from what the file holds, appended after its last
-  complete record. It needs room only for the summary, not for a copy of the file.
+  complete record. When the file was cut among the message indexes of its last chunk, those
+  indexes are written again from the chunk's contents (readers that seek, rosbags among them,
+  read a chunk's messages through its indexes and miss the channels without one). It needs room
+  only for the summary and those indexes, not for a copy of the file.
 """
 import os
 import struct
@@ -29,7 +32,7 @@ from mcap.records import (
     Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, Message, MessageIndex, Metadata, MetadataIndex,
     Schema, Statistics, SummaryOffset,
 )
-from mcap.stream_reader import StreamReader, breakup_chunk
+from mcap.stream_reader import StreamReader, breakup_chunk, get_chunk_data_stream
 
 from .errors import BagError
 
@@ -157,6 +160,7 @@ class McapScanner:
         self.has_header = False
         self.chunks: list[ChunkEntry] = []
         self.metadata_indexes: list[MetadataIndex] = []
+        self.tail_chunk: ChunkEntry | None = None   # the last chunk, when only its message indexes follow it
 
     def channel_messages(self) -> Iterator:
         """Yield (Channel, its Schema or None, Message) for each message (raw CDR in
@@ -226,6 +230,7 @@ class McapScanner:
                         if isinstance(record, (Schema, Channel, Message, Metadata)):
                             yield record
             except EndOfFile:
+                self.tail_chunk = last_chunk
                 at = source.position if in_summary else self.data_end
                 self.stop_reason = (f"end of file at offset {at} without a footer" if at == size
                                     else f"record cut short at offset {at}")
@@ -240,6 +245,22 @@ class McapScanner:
         for record in records:
             if isinstance(record, (Schema, Channel, Message)):
                 yield record
+
+
+def message_indexes(chunk: Chunk) -> list:
+    """The MessageIndex records of a chunk, one per channel with messages in it, built from its
+    contents (each message's log time and offset in the uncompressed records), in channel order."""
+    stream, length = get_chunk_data_stream(chunk, validate_crc=True)
+    entries = {}
+    while stream.count < length:
+        at = stream.count
+        opcode, size = stream.read1(), stream.read8()
+        if opcode == Opcode.MESSAGE:
+            message = Message.read(stream, size)
+            entries.setdefault(message.channel_id, []).append((message.log_time, at))
+        else:
+            stream.read(size)
+    return [MessageIndex(channel_id=cid, records=entries[cid]) for cid in sorted(entries)]
 
 
 def _in_summary(record) -> bool:
@@ -279,12 +300,22 @@ def finish_in_place(path, metadata: tuple = ()) -> Statistics:
             schemas.setdefault(record.id, record)
         elif isinstance(record, Channel):
             channels.setdefault(record.id, record)
+    tail = scanner.tail_chunk
+    # what stays of the data section (a cut last chunk's indexes are written again)
+    keep = tail.offset + tail.length if tail is not None else scanner.data_end
     out = DurableFile(path, append=True)
     try:
-        out.truncate(scanner.data_end)
+        out.truncate(keep)
         if not scanner.has_header:          # cut short in its header: an empty file, made whole
             out.truncate(len(MAGIC))
             out.write(encode(Header(profile="ros2", library=LIBRARY)))
+        if tail is not None:                # cut after its last chunk: that chunk's indexes, whole
+            tail.message_indexes, tail.message_index_length = {}, 0
+            for index in message_indexes(tail.chunk):
+                record = encode(index)
+                tail.message_indexes[index.channel_id] = out.offset
+                tail.message_index_length += len(record)
+                out.write(record)
         metadata_indexes = list(scanner.metadata_indexes)
         for name, mapping in metadata:
             record = encode(Metadata(name=name, metadata=dict(mapping)))
@@ -307,7 +338,7 @@ def finish_in_place(path, metadata: tuple = ()) -> Statistics:
             (Opcode.STATISTICS, [statistics]), (Opcode.CHUNK_INDEX, chunk_indexes),
             (Opcode.METADATA_INDEX, metadata_indexes)]))
     except OSError:
-        out.truncate(scanner.data_end if scanner.has_header else len(MAGIC))
+        out.truncate(keep if scanner.has_header else len(MAGIC))
         raise
     finally:
         out.close()

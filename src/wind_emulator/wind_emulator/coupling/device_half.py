@@ -9,6 +9,7 @@ source at t_(k+1). One exchange per step; second order in h through the Vth extr
 exact in the device's own feedback through Zth. The turbine and park nodes and the offline
 simulator call this same class.
 """
+import copy
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -159,6 +160,16 @@ class DeviceHalf:
             self.x = self._rk4(cmd, u)
             self.step += 1
         return out, wg.norton_source(self.x, self.params)
+
+    def warm(self, v, h: float):
+        """Load the compiled kernels of an exchange (numba loads a cached kernel at its first
+        call: about 50 ms in all, which step 0 of a live run took otherwise) by one exchange of a
+        copy of this half at terminal voltages v (complex (n,)); this half is left as it was."""
+        twin = copy.deepcopy(self)
+        v = np.asarray(v, dtype=complex)
+        wg.rotor_slip(twin.x, twin.params)
+        wg.driving_torque(twin.x, twin.inputs_at(twin.step))
+        twin.exchange(StepInput(twin.step, 0, True, h, v, v, np.full(v.shape, 0.1j), np.zeros_like(v)))
 
     def _rk4(self, cmd: StepInput, u):
         self.rhs_evaluations += 4

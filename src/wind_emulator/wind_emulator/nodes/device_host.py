@@ -175,7 +175,6 @@ class DeviceHost:
         self.refused_steps = 0
         self.direct = direct
         self.states_pub = Output(host_node, DeviceStates, "~/states", qos.OUTPUT)    # what a recording keeps
-        self.reply = dm.Preserialized(dm.device_sources(n))
         self.states = dm.Preserialized(dm.device_states(self.name, self.params.names))
         self.states_block = [self.states.field(f) for f in dm.STATE_FIELDS]
         # one DeviceState layout per device, filled only when its rate says so and someone listens
@@ -187,7 +186,8 @@ class DeviceHost:
         self.event_pub = host_node.create_publisher(GridEvent, "grid/events", qos.LATCHED_EVENTS)
         host_node.create_service(InitialiseDevices, f"~/{INITIALISE_SERVICE}", self.initialise_all,
                                  qos_profile=qos.SERVICES)
-        if not direct:
+        if not direct:                # the exchange over DDS: its reply, publisher and subscriptions
+            self.reply = dm.Preserialized(dm.device_sources(n))
             self.sources_pub = host_node.create_publisher(DeviceSources, f"~/{SOURCES_TOPIC}", qos.LOCKSTEP)
             host_node.create_subscription(StepCommand, STEP_TOPIC, self._on_step, qos.LOCKSTEP)
             host_node.create_subscription(GridStatus, "grid/status", self._on_status, qos.STATUS)
@@ -244,7 +244,7 @@ class DeviceHost:
             return _fail(resp, f"initialise_devices {self.name}: v_re_pu, v_im_pu have {len(req.v_re_pu)}, "
                                f"{len(req.v_im_pu)} entries; this host has {n} devices")
         if req.commit and self._last is not None:
-            # the grid makes an unanswered start-up call again (node.call_all): a copy of the commit
+            # the grid makes an unanswered start-up call again (grid_bus.host_registry call_all): a copy of the commit
             # that arrives once the run steps must not put the devices back to their initial state
             return _fail(resp, f"initialise_devices {self.name}: already committed, the run is stepping")
         v = np.asarray(req.v_re_pu, dtype=float) + 1j * np.asarray(req.v_im_pu, dtype=float)
@@ -264,6 +264,7 @@ class DeviceHost:
             self.offset = int(req.step_offset)
             self.last_step = int(req.last_step)
             self._set_step(req.step_s)
+            self.half.warm(v, self.h or 1.0 / 240.0)          # the step's kernels loaded now, not at step 0
         resp.success, resp.message = True, "committed" if req.commit else "steady state"
         resp.p_pu, resp.q_pu = s_sys.real, s_sys.imag
         resp.i_re_pu, resp.i_im_pu, resp.y_re_pu, resp.y_im_pu = i.real, i.imag, y.real, y.imag
@@ -314,7 +315,7 @@ class DeviceHost:
         if refusal and self.half.step > 0:                  # the grid forwards scenario events at step 0
             return _fail(resp, f"{kind} {node.device}: {refusal}")
         key = (kind, node.device, description, at_time_s, requester)
-        if refusal and key in self.forwarded:               # the grid asked again, unanswered (node.call_all)
+        if refusal and key in self.forwarded:               # the grid asked again, unanswered (grid_bus.host_registry call_all)
             resp.success, resp.message, resp.applied_at_s = True, *self.forwarded[key]
             return resp
         k_next = self.half.step
