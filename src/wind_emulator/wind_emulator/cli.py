@@ -16,6 +16,7 @@ COMMANDS = {
     "simulate": "offline run of a scenario to a bag (lockstep, or the DAE reference)",
     "eig": "small-signal modes of a scenario at its initial point",
     "cct": "critical clearing time of a scenario's fault, by bisection on the run's verdict (offline)",
+    "sweep": "every case of a study (values varied, CCTs, peaks, modes) offline on Dask, one table and its plots",
     "analyze": "summary table, plots, modes and CSV export of a recorded run",
     "compare": "error metrics (NRMSE, max, first-swing peak, modes) and overlay plot of two runs",
     "equivalent": "the paper's wind-park equivalent (Section V) of a scenario, as a runnable scenario",

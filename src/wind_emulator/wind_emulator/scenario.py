@@ -13,7 +13,7 @@ import pathlib
 
 from grid_bus.lockstep import RUN_RANGES
 from grid_bus.network.case import NetworkCase, load_case, missing_voltage_source
-from grid_bus.schema import ConfigError, load_yaml, param, resolve_path
+from grid_bus.schema import ConfigError, from_dict, load_yaml, param, resolve_path
 from grid_bus.stability import StabilityCriteria
 from wind_emulator.model.per_unit import F_BASE_HZ
 from wind_emulator.model.turbine import load_generator, load_turbine
@@ -147,20 +147,27 @@ def timed_events(data: ScenarioData, h: float) -> list:
     return sorted(out, key=lambda e: e.step)
 
 
-def load_scenario(path) -> Scenario:
-    """Load a scenario and everything it names; every error names the file and the field."""
+def load_scenario(path, document: dict | None = None, source: str | None = None) -> Scenario:
+    """Load a scenario and everything it names; every error names the file and the field.
+    document: the file's content (its `scenario:` mapping under that key), given instead of read
+    from `path` (a study's case: the base scenario with some fields changed); its paths still
+    resolve against `path`, and errors name `source` (default: the path)."""
     path = pathlib.Path(path)
-    data = load_yaml(ScenarioData, path, section="scenario")
+    where = source or str(path)
+    if document is None:
+        data = load_yaml(ScenarioData, path, section="scenario")
+    else:
+        data = from_dict(ScenarioData, document.get("scenario"), where, "scenario")
     case = load_case(resolve_path(data.network, path))
     missing = missing_voltage_source(case)
     if missing:
-        raise ConfigError(f"{path}: scenario.network: {missing}")
+        raise ConfigError(f"{where}: scenario.network: {missing}")
     bus_ids = {b.id for b in case.buses}
     branch_ids = {b.id for b in case.branches}
     specs, cache = [], {}
     for k, d in enumerate(data.devices):
         if d.bus not in bus_ids:
-            raise ConfigError(f"{path}: scenario.devices[{k}].bus = {d.bus!r} is not a bus of network "
+            raise ConfigError(f"{where}: scenario.devices[{k}].bus = {d.bus!r} is not a bus of network "
                               f"{case.name!r} ({resolve_path(data.network, path)})")
         tp, gp = resolve_path(d.turbine, path), resolve_path(d.generator, path)
         if tp not in cache:
@@ -171,13 +178,13 @@ def load_scenario(path) -> Scenario:
     for k, ev in enumerate(data.events):
         cycles = [f for f in ("at_cycles", "duration_cycles") if getattr(ev, f) is not None]
         if cycles and case.frequency_hz != F_BASE_HZ:
-            raise ConfigError(f"{path}: scenario.events[{k}] ({ev.kind} {ev.target!r}): {cycles[0]} counts cycles of "
+            raise ConfigError(f"{where}: scenario.events[{k}] ({ev.kind} {ev.target!r}): {cycles[0]} counts cycles of "
                               f"{F_BASE_HZ:g} Hz, but network {case.name!r} is a {case.frequency_hz:g} Hz system; "
                               f"give the time in seconds ({'at_s' if cycles[0] == 'at_cycles' else 'duration_s'})")
         if ev.kind in ("apply_fault", "clear_fault") and ev.target not in bus_ids:
-            raise ConfigError(f"{path}: scenario.events[{k}] ({ev.kind}): bus {ev.target!r} is not a bus of "
+            raise ConfigError(f"{where}: scenario.events[{k}] ({ev.kind}): bus {ev.target!r} is not a bus of "
                               f"network {case.name!r}")
         if ev.kind in ("trip_branch", "close_branch") and ev.target not in branch_ids:
-            raise ConfigError(f"{path}: scenario.events[{k}] ({ev.kind}): branch {ev.target!r} is not a branch "
+            raise ConfigError(f"{where}: scenario.events[{k}] ({ev.kind}): branch {ev.target!r} is not a branch "
                               f"of network {case.name!r}")
     return Scenario(data, path, case, tuple(specs), tuple(d.wind_mps for d in data.devices))
