@@ -4,11 +4,14 @@ A. A sweep of example 1 (config/scenarios/example1_infinite_bus.yaml cut to 4 s)
    durations 0.05 ... 0.5 s (10 values) x wind 8 ... 15 m/s (20 values) = 200 cases, each an
    offline run computing its outcome, first swing of the generator speed, minimum voltage,
    settling time and dominant mode (`wind_emulator.studies.sweep.run_study`, a study file written
-   here), on a local Dask cluster of 2 workers, of 1 worker, and serially in this process; wall
-   time of each (cluster start included), cases per second, the 2-worker speed-up over 1 worker,
-   and whether the three tables are equal (every column but wall_s).
-B. `wind-emulator cct config/scenarios/example1_infinite_bus.yaml` (two-inertia, bolted terminal
-   fault, tolerance 1 ms): its wall time and runs, as `cct` prints them.
+   here), on a local Dask cluster of 2 workers, of 1 worker, and serially in this process: the
+   wall time of each (the cluster's start included) and of its cases alone (first case sent to
+   last row), cases per second, the 2-worker speed-up over 1 worker on the cases, and whether
+   the three tables are equal (every column but wall_s).
+B. `wind-emulator cct config/scenarios/example1_weak_grid.yaml --tolerance 0.001` (example 1's
+   two-inertia turbine behind X_e = 0.2 pu, bolted terminal fault; on example 1's own infinite
+   bus a 3 s fault is survived, docs/studies.md): the bounds, runs and wall time `cct` prints,
+   and the whole command's wall time.
 C. One offline run of each case, after a warm-up run: example 1 (one turbine) for 8 s and
    example 4 detailed (21 turbines, 4 machines) for 10 s, wall time and real-time factor
    (`simulate`, no bag).
@@ -28,13 +31,15 @@ import sys
 import tempfile
 import time
 
-import numpy as np
-import yaml
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")      # before numpy loads OpenBLAS
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
 
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "config"
 EXAMPLE1 = CONFIG / "scenarios" / "example1_infinite_bus.yaml"
+#: example 1's turbine behind X_e = 0.2 pu: its terminal fault has a CCT (on the infinite bus it has none below 3 s)
+EXAMPLE1_WEAK = CONFIG / "scenarios" / "example1_weak_grid.yaml"
 EXAMPLE4 = CONFIG / "scenarios" / "example4_detailed.yaml"
 WIND_EMULATOR = ROOT / ".venv" / "bin" / "wind-emulator"
 
@@ -90,9 +95,10 @@ def table_a(tmp, quick):
         if errors:
             failed.append(f"{label}: {len(errors)} case(s) with status error, e.g. {errors[0]['cause']}")
         rows.append((label, wall, result))
-    print("| how | wall s | cases/s | unstable cases |\n|---|---:|---:|---:|")
+    print("| how | wall s | cases alone s | cases/s | unstable cases |\n|---|---:|---:|---:|---:|")
     for label, wall, result in rows:
-        print(f"| {label} | {wall:.1f} | {n / wall:.1f} | {sum(r['status'] == 'unstable' for r in result.rows)} |")
+        print(f"| {label} | {wall:.1f} | {result.cases_s:.1f} | {n / result.cases_s:.1f} | "
+              f"{sum(r['status'] == 'unstable' for r in result.rows)} |")
     strip = lambda res: [{k: (None if isinstance(v, float) and np.isnan(v) else v) for k, v in r.items()
                           if k != "wall_s"} for r in res.rows]
     if len(rows) > 1:
@@ -100,22 +106,25 @@ def table_a(tmp, quick):
         print(f"\n# tables equal (every column but wall_s): {'yes' if same else 'NO'}")
         if not same:
             failed.append("the tables differ")
-    walls = {label: wall for label, wall, _ in rows}
+    walls = {label: (wall, result.cases_s) for label, wall, result in rows}
     if "local cluster, 1 worker" in walls and "local cluster, 2 workers" in walls:
-        print(f"# 2 workers against 1: {walls['local cluster, 1 worker'] / walls['local cluster, 2 workers']:.2f}x")
+        one, two = walls["local cluster, 1 worker"], walls["local cluster, 2 workers"]
+        print(f"# 2 workers against 1: {one[1] / two[1]:.2f}x on the cases, {one[0] / two[0]:.2f}x with the "
+              f"cluster's start")
     return failed
 
 
 def table_b(quick):
     tol = 0.01 if quick else 0.001
-    cmd = [WIND_EMULATOR, "cct", EXAMPLE1, "--tolerance", str(tol)]
-    print(f"\n## B. critical clearing time of example 1 (tolerance {tol * 1e3:g} ms)\n", flush=True)
+    cmd = [WIND_EMULATOR, "cct", EXAMPLE1_WEAK, "--tolerance", str(tol)]
+    print(f"\n## B. critical clearing time of example 1's turbine on a weak connection (tolerance {tol * 1e3:g} ms)\n",
+          flush=True)
     print("$ " + " ".join(str(c) for c in cmd), flush=True)
     t0 = time.perf_counter()
     res = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, timeout=900)
     wall = time.perf_counter() - t0
     print(res.stdout.strip())
-    m = re.search(r"^\S+\s+([0-9.]+)\s+([0-9.]+)\s+(\d+)\s+([0-9.]+)", res.stdout, re.M)
+    m = re.search(r"^as given\s+([0-9.]+|-)\s+([0-9.]+|-)\s+(\d+)\s+([0-9.]+)", res.stdout, re.M)
     if res.returncode != 0 or not m:
         return [f"cct exited with status {res.returncode}: {(res.stdout + res.stderr).strip()[-300:]}"]
     print(f"\n# cct: bounds {m.group(1)} / {m.group(2)} s, {m.group(3)} runs, {m.group(4)} s of bisection, "

@@ -764,9 +764,12 @@ KILLED = "wt02"
 def test_killed_device_is_declared_lost_and_the_run_goes_on(tmp_path):
     from wind_emulator.bag.reader import BagReader
     run_dir = tmp_path / "run"
+    # UDP: over Fast DDS's shared memory a process killed with SIGKILL can hold up what the others
+    # send for about a second (docs/live.md; here once in a full suite, 2026-12-24: wt02 declared
+    # lost 1.11 s after the kill instead of within 0.1 s)
     run = Background([WIND_EMULATOR, "run", PARK7, "--real-time-factor", "1", "--duration", str(KILL_RUN_S),
                       "--process-per-device", "--device-timeout", str(DEVICE_TIMEOUT_S), "--record",
-                      tmp_path / "bag", "--run-dir", run_dir], run_dir)
+                      tmp_path / "bag", "--run-dir", run_dir, "--transport", "udp"], run_dir)
     try:
         wait_for(lambda: "initialised" in grid_log(run_dir) or run.proc.poll() is not None, 60.0, "the grid to start")
         assert run.proc.poll() is None, run.output

@@ -170,7 +170,7 @@ def series_from_run(result, name: str) -> Series:
         j = result.branch_ids.index(parts[1])
         flows = {"p_from_mw": result.s_from[:, j].real, "q_from_mvar": result.s_from[:, j].imag,
                  "p_to_mw": result.s_to[:, j].real, "q_to_mvar": result.s_to[:, j].imag}
-        values = flows[parts[2]] * 100.0
+        values = flows[parts[2]] * result.base_mva          # system-base pu -> MW, Mvar
     elif parts[0] == "bus" and len(parts) == 3:
         v = result.v_bus[:, result.bus_ids.index(parts[1])]
         values = {"v_pu": np.abs(v), "angle_rad": np.angle(v)}[parts[2]]

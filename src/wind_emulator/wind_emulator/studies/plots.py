@@ -1,7 +1,9 @@
 """Summary plots of a study's table (PNG, matplotlib's Agg backend): each of the study's `plots`
 ({x, y, by}: y against x, one line per value of `by`), or, when it gives none and computes a CCT,
 cct_stable_s against its first numeric axis, one line per value of its first other axis.
-Cases without a finite y (no CCT found, a run that failed) are left out of their line.
+Cases without a finite y (a run that failed) are left out of their line; a CCT plot marks with an
+open triangle the cases whose bisection found no CCT up to its limit (cct_unstable_s NaN: the
+value drawn is that limit, a lower bound).
 """
 import math
 import pathlib
@@ -41,16 +43,22 @@ def study_plots(study, columns: list, rows: list, out: pathlib.Path) -> list:
         groups = {}
         for r in rows:
             groups.setdefault(r.get(by) if by else "", []).append(r)
+        bounds = []
         for label, members in groups.items():
             pts = sorted((r[x], r[y]) for r in members
                          if isinstance(r.get(y), (int, float)) and math.isfinite(r[y]))
             if pts:
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=f"{by} = {label}" if by else y)
+            if y == "cct_stable_s":
+                bounds += [(r[x], r[y]) for r in members if _unbounded(r)]
+        if bounds:
+            ax.scatter([b[0] for b in bounds], [b[1] for b in bounds], marker="^", s=90, facecolors="none",
+                       edgecolors="k", zorder=3, label="no CCT up to the search limit (a lower bound)")
         ax.set_xlabel(x)
         ax.set_ylabel(y)
         ax.set_title(f"{study.data.name}: {y} against {x}")
         ax.grid(True, alpha=0.3)
-        if by:
+        if by or bounds:
             ax.legend()
         path = out / f"{study.data.name}_{_slug(y)}_vs_{_slug(x)}.png"
         fig.tight_layout()
@@ -58,6 +66,11 @@ def study_plots(study, columns: list, rows: list, out: pathlib.Path) -> list:
         plt.close(fig)
         paths.append(path)
     return paths
+
+
+def _unbounded(row) -> bool:
+    u = row.get("cct_unstable_s")
+    return isinstance(u, float) and math.isnan(u) and isinstance(row.get("cct_stable_s"), (int, float))
 
 
 def _slug(name: str) -> str:

@@ -5,9 +5,10 @@ scheduler's address) or one after the other in this process; the rows in one tab
 Every finished case is appended at once to OUT/cases.jsonl (one JSON line: the case's key,
 number, values and columns), after a first line naming the study's digest. A study stopped
 (Ctrl-C, a killed client) and run again with the same OUT reruns only the cases not in it; OUT
-holding another study's (or an edited study's) lines is refused, unless `restart`. A worker that
-dies is replaced by its nanny, and the scheduler runs its cases again elsewhere (each case may be
-retried CASE_RETRIES times): no case is lost. The table (OUT/<name>.csv and OUT/<name>.parquet,
+holding another study's (or an edited study's) lines is refused, unless `restart`. The cases go
+to the cluster in batches of consecutive cases (`batches`: about TASKS_PER_WORKER tasks per worker),
+each kept when it finishes. A worker that dies is replaced by its nanny, and the scheduler runs
+its batches again elsewhere: no case is lost. The table (OUT/<name>.csv and OUT/<name>.parquet,
 pyarrow) is written from the journal when every case is done, rows in case order; then the plots.
 """
 import csv
@@ -17,14 +18,19 @@ import os
 import pathlib
 import sys
 import tempfile
+import time
 
 from grid_bus.schema import ConfigError
 from wind_emulator.studies.metrics import case_row
 from wind_emulator.studies.study import Study, study_digest
 
 JOURNAL = "cases.jsonl"
-#: times a case is run again after its worker died (or an unexpected error) before the study fails
+#: times a batch is run again after an unexpected error in it (a dead worker's batches are run again
+#: by the scheduler itself, up to distributed's allowed-failures, 3 by default)
 CASE_RETRIES = 3
+#: Dask tasks per worker a study is cut into (batches of consecutive cases), and the largest batch:
+#: 200 example-1 cases of 20 ms each took 3.1 s one case a task on 2 workers
+TASKS_PER_WORKER, MAX_BATCH = 8, 16
 
 
 @dataclasses.dataclass
@@ -35,13 +41,19 @@ class SweepResult:
     table_parquet: pathlib.Path
     plots: list                      # PNG paths
     ran: int                         # cases run now (the others came from the journal)
+    cases_s: float                   # wall time from the first case sent to the last row [s] (a cluster's start apart)
 
 
 def run_case(scenario, compute, signals, cct, band) -> dict:
     """One case's row (wind_emulator.studies.metrics.case_row); what a worker runs. An error of the
-    case itself (a run that cannot be solved) is its row's status 'error', not the study's end."""
+    case itself (a run that cannot be solved) is its row's status 'error', not the study's end.
+    Its BLAS calls run on one thread (threadpoolctl), so that a row is the same bit for bit in any
+    process: the last bits of a fitted mode (the matrix pencil's SVD) depend on the BLAS thread
+    count, which differs between a worker (one thread) and a client process (one per core)."""
+    from threadpoolctl import threadpool_limits
     try:
-        return case_row(scenario, compute, signals, cct, band)
+        with threadpool_limits(limits=1, user_api="blas"):
+            return case_row(scenario, compute, signals, cct, band)
     except (RuntimeError, ValueError, ArithmeticError) as err:
         return {"status": "error", "cause": f"{type(err).__name__}: {err}"}
 
@@ -96,10 +108,12 @@ def run_study(study: Study, out_dir, scheduler: str | None = None, workers: int 
                 on_row(len(done), len(cases))
         try:
             if serial or not todo:
+                t0 = time.perf_counter()
                 for c in todo:
                     keep(c, run_case(*args(c)))
+                cases_s = time.perf_counter() - t0
             else:
-                _on_dask(todo, args, keep, scheduler, workers)
+                cases_s = _on_dask(todo, args, keep, scheduler, workers)
         finally:
             bar.close()
     rows = [dict(case=c.index, **c.values, **done[c.key]["row"]) for c in cases]
@@ -107,7 +121,7 @@ def run_study(study: Study, out_dir, scheduler: str | None = None, workers: int 
     csv_path, parquet_path = write_table(out / d.name, columns, rows)
     from wind_emulator.studies.plots import study_plots
     plots = study_plots(study, columns, rows, out)
-    return SweepResult(columns, rows, csv_path, parquet_path, plots, len(todo))
+    return SweepResult(columns, rows, csv_path, parquet_path, plots, len(todo), cases_s)
 
 
 def _progress(total, initial, name, enabled):
@@ -116,8 +130,22 @@ def _progress(total, initial, name, enabled):
                 dynamic_ncols=True)
 
 
-def _on_dask(todo, args, keep, scheduler, workers):
-    """The cases on a Dask cluster (a running one at `scheduler`, else a local one), kept as they finish."""
+def run_cases(batch) -> list:
+    """The rows of a batch of cases (each the arguments of run_case): one Dask task, so that a case
+    of a few milliseconds does not pay a task's overhead alone."""
+    return [run_case(*a) for a in batch]
+
+
+def batches(todo: list, n_workers: int) -> list:
+    """todo in consecutive batches, about TASKS_PER_WORKER per worker and at most MAX_BATCH cases each."""
+    size = max(1, min(MAX_BATCH, len(todo) // max(1, TASKS_PER_WORKER * n_workers)))
+    return [todo[i:i + size] for i in range(0, len(todo), size)]
+
+
+def _on_dask(todo, args, keep, scheduler, workers) -> float:
+    """The cases on a Dask cluster (a running one at `scheduler`, else a local one), in batches
+    (`batches`), kept as each batch finishes; the wall time from the first case sent to the last
+    kept [s]."""
     import logging
     from dask.distributed import Client, LocalCluster, as_completed
     if scheduler:
@@ -128,12 +156,18 @@ def _on_dask(todo, args, keep, scheduler, workers):
                                env={"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
         client = Client(cluster)
     try:
+        client.wait_for_workers(1, timeout=60)
+        n_workers = len(client.scheduler_info()["workers"])
+        t0 = time.perf_counter()
         by_future = {}
-        for c in todo:
-            by_future[client.submit(run_case, *args(c), key=f"case-{c.index}-{c.key}", retries=CASE_RETRIES,
-                                    pure=False)] = c
+        for batch in batches(todo, n_workers):
+            key = f"cases-{batch[0].index}-{batch[-1].index}-{batch[0].key}"
+            by_future[client.submit(run_cases, [args(c) for c in batch], key=key, retries=CASE_RETRIES,
+                                    pure=False)] = batch
         for future in as_completed(list(by_future)):
-            keep(by_future[future], future.result())
+            for case, row in zip(by_future[future], future.result()):
+                keep(case, row)
+        return time.perf_counter() - t0
     finally:
         client.close()
         if cluster is not None:
