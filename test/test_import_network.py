@@ -406,3 +406,15 @@ def test_import_on_the_fly_warns_only_when_something_was_left_out(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error", ImportNotice)
         load_case(raw)
+
+
+def test_letters_in_a_raw_number_name_the_line_and_the_value(tmp_path):
+    """A number PSS/E expects (here bus 2's BASKV, value 3 of its record) that is not one: a
+    ConfigError with the file, its line and the value, not a ValueError from float()."""
+    lines = BOOK_RAW.read_text().splitlines()
+    n = next(i for i, ln in enumerate(lines) if ln.strip().startswith("2,'G2"))
+    lines[n] = lines[n].replace("20.0000", "2O.0000", 1)             # a letter O for a zero
+    bad = tmp_path / "bad.raw"
+    bad.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ConfigError, match=rf"bad.raw: line {n + 1}: value 3 = '2O.0000' is not a number"):
+        load_case(bad)

@@ -331,6 +331,19 @@ def test_live_equals_offline(live_run, offline_bags):
           f"({max(worst, key=worst.get)})")
 
 
+def test_a_grid_alone_runs_live_as_offline(tmp_path, offline_bags):
+    """config/scenarios/two_area_book.yaml (four machines, no wind generator) live, recorded: it
+    steps without a device host (it failed with 'need at least one array to concatenate') and its
+    bus voltages and events equal the offline run's."""
+    book = pathlib.Path(EXAMPLE1).parent / "two_area_book.yaml"
+    res = run_to_end([WIND_EMULATOR, "run", book, "--real-time-factor", "0", "--duration", "2", "--record",
+                      tmp_path / "bag", "--run-dir", tmp_path / "run"], tmp_path / "run")
+    assert res.returncode == 0, res.stdout + res.stderr + grid_log(tmp_path / "run")
+    assert "no devices (the grid alone)" in res.stdout and "finished 480 steps" in res.stdout, res.stdout
+    assert_bags_agree(tmp_path / "bag", offline_bags(book, 2.0))
+    assert len(bus_voltages(tmp_path / "bag")) == 481
+
+
 @pytest.mark.parametrize("events, extra, cause", [
     # bolted terminal fault for 2 s: the generator passes its pull-out slip for good (test_grid_dynamics)
     (["{kind: apply_fault, target: gen, at_s: 1.0, duration_s: 2.0}"], "", "wt01 ran away"),
@@ -811,6 +824,37 @@ def test_killed_device_is_declared_lost_and_the_run_goes_on(tmp_path):
 
 
 # ------------------------------------------------------------------ 7: a device that never starts
+
+def test_a_killed_park_process_loses_its_devices_and_the_run_goes_on(tmp_path):
+    """park7 with --device-processes 2 (park_1, wt01-wt04, in the grid's process; park_2,
+    wt05-wt07, apart): SIGKILL of park_2 mid-run declares its three devices lost, the others
+    step on and the run finishes with exit 3, as the README says (it ended with exit 1 and
+    stopped the healthy park before)."""
+    run_dir = tmp_path / "run"
+    run = Background([WIND_EMULATOR, "run", PARK7, "--real-time-factor", "1", "--duration", str(KILL_RUN_S),
+                      "--device-processes", "2", "--device-timeout", str(DEVICE_TIMEOUT_S), "--record",
+                      tmp_path / "bag", "--run-dir", run_dir, "--transport", "udp"], run_dir)
+    try:
+        wait_for(lambda: "initialised" in grid_log(run_dir) or run.proc.poll() is not None, 60.0, "the grid to start")
+        assert run.proc.poll() is None, run.output
+        time.sleep(1.0)                                  # mid-run
+        victims = [p for p, argv in processes_with_argument(params_file(run_dir)) if "park:__node:=park_2" in argv]
+        assert len(victims) == 1, victims
+        os.kill(victims[0], signal.SIGKILL)
+        code = run.wait(RUN_TIMEOUT_S)
+        output = run.output
+    finally:
+        run.stop()
+    assert code == 3, output + grid_log(run_dir)
+    assert f"finished {round(KILL_RUN_S / H)} steps" in output, output
+    assert re.search(r"devices lost at t = [\d.]+ s: wt05, wt06, wt07 \(its process \(PID \d+\) has ended", output), output
+    assert "warning: park_2 exited with status -9" in output and "the run goes on" in output, output
+    lost = sorted(e[2] for e in events(tmp_path / "bag") if e[1] == "device_lost")
+    assert lost == ["wt05", "wt06", "wt07"], lost
+    states = device_states(tmp_path / "bag")
+    for dev in ("wt01", "wt02", "wt03", "wt04"):                     # park_1 stepped to the end
+        assert max(k for k, s in states[dev] if s == 0) == round(KILL_RUN_S / H), dev
+
 
 def test_grid_alone_names_a_device_that_never_starts(tmp_path):
     params = {

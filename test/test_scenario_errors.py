@@ -218,6 +218,9 @@ WIND_EMULATOR = CONFIG.parent / ".venv" / "bin" / "wind-emulator"
     (["run", "--device-processes", "2"], "--device-processes 2 is outside [1, 1] (the scenario has 1 devices)"),
     (["simulate", "--step", "0"], "--step 0.0 must be > 0 and divide the scenario step"),
     (["simulate", "--step", "nan"], "--step nan must be > 0 and divide the scenario step"),
+    (["run", "--record", "/etc/passwd"], "--record /etc/passwd exists and is not a directory"),
+    (["run", "--peers", "not an addr,,"], "--peers 'not an addr,,': 'not an addr' is not an IP address or host name"),
+    (["run", "--peers", ",,"], "--peers ',,': no address an IP address or host name"),
 ])
 def test_bad_command_line_values_stop_before_anything_starts(tmp_path, args, text):
     import subprocess
@@ -247,3 +250,73 @@ def test_a_shipped_scenario_by_name_and_an_unknown_name(tmp_path):
     assert bad.returncode == 2
     assert "example9: cannot read" in bad.stderr and "nor a shipped scenario of that name" in bad.stderr
     assert "example1_infinite_bus" in bad.stderr
+
+
+# ------------------------------------------------------------------------------ files that are not what they say
+@pytest.mark.parametrize("name", ["1abc", "wt-01 bad", "a" * 256])
+def test_a_device_name_that_is_not_a_ros_name(tmp_path, name):
+    """A device name names a node and its topics: what rclpy would refuse at start-up (in every
+    process, with RCLError) is refused at load, as rclpy's own validator refuses it."""
+    from rclpy.exceptions import InvalidNodeNameException
+    from rclpy.validate_node_name import validate_node_name
+    with pytest.raises(InvalidNodeNameException):
+        validate_node_name(name)
+    path = copy_with(tmp_path, EXAMPLE1, ("name: wt01", f"name: {name!r}"))
+    with raises_at(path, f"scenario: devices[0].name = {name!r} is not a ROS 2 name"):
+        load_scenario(path)
+
+
+def test_a_binary_file_is_not_yaml(tmp_path):
+    path = tmp_path / "binary.yaml"
+    path.write_bytes(b"scenario:\n  name: \xc9\x00\xff\n")
+    with raises_at(path, "not a YAML text file (byte 0xc9 at offset 18 is not UTF-8)"):
+        load_scenario(path)
+
+
+def test_a_key_given_twice_is_refused_and_a_merge_may_be_overridden(tmp_path):
+    path = copy_with(tmp_path, EXAMPLE1, ("  duration_s: 5.0\n", "  duration_s: 5.0\n  duration_s: 6.0\n"))
+    with pytest.raises(ConfigError, match=r"(?s)not valid YAML .*found the key 'duration_s' twice \(first on line \d+\)"):
+        load_scenario(path)
+    merged = tmp_path / "merged.yaml"                    # a merged key given again overrides it, as YAML says
+    merged.write_text(copy_with(tmp_path, EXAMPLE1, name="base.yaml").read_text().replace(
+        "scenario:\n", "definitions:\n  common: &common {duration_s: 9.0}\nscenario:\n  <<: *common\n").replace(
+        "  duration_s: 5.0\n", "  duration_s: 4.0\n"))
+    assert load_scenario(merged).data.duration_s == 4.0
+
+
+@pytest.mark.parametrize("change, text", [
+    (("mass_density_kg_per_m", "mass_kg"), "needs columns span_fraction and mass_density_kg_per_m, has span_fraction"),
+    (("\n0.00000,", "\nroot,"), "is not a number"),
+])
+def test_a_blade_file_with_wrong_columns_or_values_stops_loading_its_turbine(tmp_path, change, text):
+    blade = tmp_path / "blade.csv"
+    original = (CONFIG / "turbines" / "windpact_1p5mw_blade.csv").read_text()
+    assert original.count(change[0]) >= 1, change
+    blade.write_text(original.replace(change[0], change[1], 1))
+    turbine = copy_with(tmp_path, TURBINE50, (f"blade_csv: {CONFIG / 'turbines' / 'windpact_1p5mw_blade.csv'}",
+                                              f"blade_csv: {blade}"))
+    with pytest.raises(ConfigError, match=re.escape(f"{blade}: line ") + ".*" + re.escape(text)):
+        load_turbine(turbine)
+
+
+EXAMPLE4 = CONFIG / "scenarios" / "example4_detailed.yaml"
+
+
+@pytest.mark.parametrize("src, change, text", [
+    (EXAMPLE1, (EX1_FAULT, 'kind: clear_fault, target: "1", at_s: 1.0'),
+     "scenario.events[0] (clear_fault '1'): bus '1' has no fault to clear at t = 1 s"),
+    (EXAMPLE1, (EX1_FAULT, EX1_FAULT + '}\n    - {kind: apply_fault, target: "1", at_s: 1.05'),
+     "scenario.events[1] (apply_fault '1'): bus '1' already has a fault at t = 1.05 s (events[0])"),
+    (EXAMPLE4, ("{kind: trip_branch, target: L15-16_1, at_cycles: 65}",
+                "{kind: trip_branch, target: L15-16_1, at_cycles: 65}\n    - {kind: trip_branch, target: L15-16_1, at_s: 2.0}"),
+     "scenario.events[3] (trip_branch 'L15-16_1'): branch 'L15-16_1' is already open at t = 2 s"),
+    (EXAMPLE4, ("{kind: trip_branch, target: L15-16_1, at_cycles: 65}", "{kind: close_branch, target: L15-16_1, at_cycles: 65}"),
+     "scenario.events[2] (close_branch 'L15-16_1'): branch 'L15-16_1' is already closed at t = 1.08333 s"),
+])
+def test_switching_events_out_of_order_are_refused_at_load(tmp_path, src, change, text):
+    """What the run would refuse at the event's step (and end 'failed' there) is refused before
+    anything starts: the faults and branch states are followed through the events in the run's
+    order."""
+    path = copy_with(tmp_path, src, change)
+    with raises_at(path, text):
+        load_scenario(path)

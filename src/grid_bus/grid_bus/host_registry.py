@@ -98,7 +98,7 @@ class HostRegistry:
     @property
     def device_mva(self) -> np.ndarray:
         """Each device's rating [MVA] (n_turbines x rated_mva), in /grid/_step's order."""
-        return np.concatenate([h.device_mva for h in self.hosts])
+        return np.concatenate([np.zeros(0)] + [h.device_mva for h in self.hosts])
 
     def initialise(self, executor, v_dev, what, n_steps: int, h: float, commit=False):
         """One initialise_devices call per host at device voltages v_dev (grid order); (the
@@ -113,7 +113,8 @@ class HostRegistry:
             if len(res[x.name].p_pu) != len(x.devices):
                 raise RunFailed(f"{what}: host {x.name} answered for {len(res[x.name].p_pu)} devices, it has "
                                 f"{len(x.devices)}")
-        column = lambda f: np.concatenate([np.asarray(getattr(res[x.name], f), dtype=float) for x in self.hosts])
+        column = lambda f: np.concatenate([np.zeros(0)] + [np.asarray(getattr(res[x.name], f), dtype=float)
+                                                           for x in self.hosts])
         return res, column
 
     def forward_device_events(self, executor, events, h: float):

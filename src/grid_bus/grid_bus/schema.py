@@ -200,7 +200,26 @@ def from_dict(cls, data: dict, source: str = "<dict>", prefix: str = ""):
 
 class ConfigLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
     """SafeLoader (libyaml's when PyYAML has it: a 1,000-turbine scenario parses 20x faster)
-    that also reads YAML 1.2 floats such as 1e8 and 2.5E-3 as numbers."""
+    that also reads YAML 1.2 floats such as 1e8 and 2.5E-3 as numbers, and refuses a mapping
+    with the same key twice (YAML forbids it; PyYAML would keep the last silently). A key given
+    again after a merge (`<<: *anchor`) overrides the merged one, as YAML says."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.setdefault(key, key_node)
+                except TypeError:              # an unhashable key: the constructor below says so
+                    continue
+                if first is not key_node:
+                    raise yaml.constructor.ConstructorError(
+                        "while reading a mapping", node.start_mark,
+                        f"found the key {key!r} twice (first on line {first.start_mark.line + 1})", key_node.start_mark)
+        return super().construct_mapping(node, deep)
 
 
 ConfigLoader.add_implicit_resolver(
@@ -217,9 +236,12 @@ def read_yaml(path):
     """Parse a YAML file with the project's loader; a ConfigError names the file on failure."""
     path = pathlib.Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except OSError as err:
         raise ConfigError(f"{path}: cannot read ({err.strerror})") from None
+    except UnicodeDecodeError as err:
+        raise ConfigError(f"{path}: not a YAML text file (byte {err.object[err.start]:#04x} at offset {err.start} "
+                          "is not UTF-8)") from None
     try:
         return yaml.load(text, Loader=ConfigLoader)
     except yaml.YAMLError as err:

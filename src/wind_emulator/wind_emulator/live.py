@@ -104,10 +104,10 @@ def device_hosts(names, k: int) -> dict:
 
 def recorded_topics(scenario, hosts) -> list:
     """What `run --record` records: the grid's outputs, events, status and clock, every host's
-    DeviceGroup and `/<host>/states` (every device at every step). Not the lockstep traffic
+    DeviceGroup and `/<host>/states` (every device at every step; a grid alone has neither). Not the lockstep traffic
     (/grid/_step, /<host>/_sources: the states and bus voltages hold what it carries) nor the
     per-device /<device>/state and info (the same data, decimated, and in the DeviceGroups)."""
-    topics = ["grid/bus_voltages", "grid/events", "grid/status", "clock", "device_hosts"]
+    topics = ["grid/bus_voltages", "grid/events", "grid/status", "clock"] + (["device_hosts"] if hosts else [])
     if scenario.case.branches:
         topics.append("grid/branch_flows")
     if scenario.case.machines:
@@ -453,7 +453,8 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         where = ("in " + " and ".join(([f"the grid's process ({', '.join(composed)})"] if composed else [])
                                       + ([f"{apart} device process(es)"] if apart else []))
                  if role == "all" else f"expected from other hosts, in {len(hosts)} device process(es)")
-        say(f"live run of {scenario.data.name}: {len(names)} devices {where}, grid, "
+        devices = f"{len(names)} devices {where}" if names else "no devices (the grid alone)"
+        say(f"live run of {scenario.data.name}: {devices}, grid, "
             f"{'recorder' + (' (in the grid process)' if 'recorder' not in plan else '') + ' -> ' + str(record_dir) if record_dir else 'no recording'}; logs in {run_dir}; voltage "
             f"sources in the dynamics: {voltage_sources(scenario.case)}")
         if role == "grid":
@@ -510,11 +511,14 @@ def _supervise_grid(live, grid, parks, say, began):
     """Watch the processes of this host until the grid ends, showing the grid's progress lines
     (the first, when stepping begins, with the start-up time since `began`, time.monotonic() when
     `run` began); its exit status, or (status, line) when a park process (parks: those whose
-    failure fails the run) failed first."""
+    failure fails the run) failed before the run stepped. A device process that ends while the
+    run steps is the grid's to declare lost (exit status 3), as on another host."""
     warned = set()
+    stepping = False                  # the grid's start-up line has come: it steps
     progress = LogTail(live.run_dir / "grid_bus.log", PROGRESS_PREFIX)
     while grid.poll() is None:
         for line in progress.new_lines():
+            stepping = stepping or line.startswith(STARTED_PREFIX)
             say(line + (f"; start-up {time.monotonic() - began:.1f} s" if line.startswith(STARTED_PREFIX) else ""))
         for c in live.children:
             ended_ok = c.proc.poll() == 0 and c.name != "recorder"   # a recorder ends after the grid
@@ -525,12 +529,13 @@ def _supervise_grid(live, grid, parks, say, began):
                     grid.wait(timeout=GRID_END_WAIT_S)
                     break
                 except subprocess.TimeoutExpired:
-                    if c.name in parks:
-                        say(f"error: {c.name} exited with status {c.proc.returncode}; see {c.log}")
+                    if c.name in parks and not stepping:    # at start-up the grid would wait its bound for it
+                        say(f"error: {c.name} exited with status {c.proc.returncode} before the run stepped; see {c.log}")
                         live.stop()
                         return 1, f"{c.name} failed"
-            warned.add(c.name)                    # a lost device (the grid trips it) or the recorder
-            say(f"warning: {c.name} exited with status {c.proc.returncode} (see {c.log})")
+            warned.add(c.name)                    # lost devices (the grid declares them lost and goes on) or the recorder
+            say(f"warning: {c.name} exited with status {c.proc.returncode} (see {c.log})"
+                + ("; the grid declares its devices lost and the run goes on" if c.name != "recorder" else ""))
             if c.name == "recorder":              # the grid stops the run, or goes on (on_record_failure)
                 os.kill(grid.pid, RECORDER_ENDED_SIGNAL)
         time.sleep(0.1)

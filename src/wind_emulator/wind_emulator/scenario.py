@@ -10,6 +10,7 @@ times (docs/architecture.md section 3). The devices are built in the network's s
 from dataclasses import dataclass
 import math
 import pathlib
+import re
 
 from grid_bus.lockstep import RUN_RANGES
 from grid_bus.network.case import NetworkCase, load_case, missing_voltage_source
@@ -21,6 +22,8 @@ from grid_bus.events import DEVICE_TARGET_KINDS, SCENARIO_EVENT_KINDS, Event, st
 from wind_emulator.model.wind_generator import MODELS, DeviceSpec
 
 TIME_TOL_S = 1e-9
+#: a device name, as ROS 2 allows a node name (rclpy.validate_node_name)
+ROS_NAME, ROS_NAME_MAX = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$"), 255
 
 
 @dataclass(frozen=True)
@@ -88,6 +91,11 @@ class ScenarioData:
 
     def validate(self):
         names = [d.name for d in self.devices]
+        for k, name in enumerate(names):
+            if not ROS_NAME.match(name) or len(name) > ROS_NAME_MAX:
+                raise ConfigError(f"devices[{k}].name = {name!r} is not a ROS 2 name (it names the device's node and "
+                                  f"topics): letters, digits and underscores, not starting with a digit, at most "
+                                  f"{ROS_NAME_MAX} characters")
         if len(set(names)) != len(names):
             dup = next(n for n in names if names.count(n) > 1)
             raise ConfigError(f"devices: duplicate device name {dup!r}")
@@ -187,4 +195,41 @@ def load_scenario(path, document: dict | None = None, source: str | None = None)
         if ev.kind in ("trip_branch", "close_branch") and ev.target not in branch_ids:
             raise ConfigError(f"{where}: scenario.events[{k}] ({ev.kind}): branch {ev.target!r} is not a branch "
                               f"of network {case.name!r}")
+    bad = event_sequence_error(data, case)
+    if bad:
+        raise ConfigError(f"{where}: scenario.{bad}")
     return Scenario(data, path, case, tuple(specs), tuple(d.wind_mps for d in data.devices))
+
+
+def event_sequence_error(data: ScenarioData, case: NetworkCase) -> str:
+    """'' or what is wrong with the order of a scenario's switching events, taken as the run takes
+    them (by step, in file order within a step; a fault's duration clears it): a fault applied at
+    a bus that already has one, a clear_fault with no fault to clear, a branch tripped that is
+    already open or closed that is already closed (the branch's state at t = 0: its `closed`)."""
+    closed = {b.id: b.closed for b in case.branches}
+    faulted = {}                                    # bus -> the event index that faulted it
+    items = []
+    for k, ev in enumerate(data.events):
+        step = steps_of(ev.time_s, data.step_s)
+        items.append((step, k, ev.kind, ev.target, False))
+        if ev.kind == "apply_fault" and ev.duration:
+            items.append((step + steps_of(ev.duration, data.step_s), k, "clear_fault", ev.target, True))
+    for step, k, kind, target, auto in sorted(items, key=lambda x: x[0]):
+        where = f"events[{k}] ({data.events[k].kind} {target!r})"
+        t = step * data.step_s
+        if kind == "apply_fault":
+            if target in faulted:
+                return f"{where}: bus {target!r} already has a fault at t = {t:.6g} s (events[{faulted[target]}])"
+            faulted[target] = k
+        elif kind == "clear_fault" and not auto:
+            if target not in faulted:
+                return f"{where}: bus {target!r} has no fault to clear at t = {t:.6g} s"
+            del faulted[target]
+        elif kind == "clear_fault":
+            faulted.pop(target, None)
+        elif kind in ("trip_branch", "close_branch"):
+            want = kind == "close_branch"
+            if closed[target] == want:
+                return f"{where}: branch {target!r} is already {'closed' if want else 'open'} at t = {t:.6g} s"
+            closed[target] = want
+    return ""

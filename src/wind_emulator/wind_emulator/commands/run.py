@@ -2,6 +2,7 @@
 [--device-processes K | --process-per-device] [--role grid|devices ...]`: a live emulation over
 ROS 2 (docs/architecture.md section 5), on this host or spread over several (docs/deploy.md)."""
 import math
+import os
 import pathlib
 import re
 import sys
@@ -129,9 +130,30 @@ def check_run_shape(args, sc) -> str:
             return (f"--duration {args.duration:g} s ends the run before the scenario's event {late[0].kind} "
                     f"{late[0].target!r} at {late[0].time_s:g} s (and {len(late) - 1} more); allowed from "
                     f"{max(ev.time_s for ev in sc.data.events):g} s")
-    if args.record is not None and args.record.exists() and any(args.record.iterdir()):
-        return f"--record {args.record} exists and is not empty; a bag is never overwritten"
+    if args.record is not None and args.record.exists():
+        if not args.record.is_dir():
+            return f"--record {args.record} exists and is not a directory; give a new directory for the bag"
+        if any(args.record.iterdir()):
+            return f"--record {args.record} exists and is not empty; a bag is never overwritten"
+    if args.record is not None and not args.record.exists():
+        parent = next((d for d in args.record.resolve().parents if d.exists()), None)
+        if parent is None or not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+            return f"--record {args.record}: cannot create it ({parent} is not a writable directory)"
+    bad_peer = next((p for p in peer_list(args.peers) if not PEER.match(p)), None) if args.peers is not None else None
+    if args.peers is not None and (not peer_list(args.peers) or bad_peer is not None):
+        return (f"--peers {args.peers!r}: {'no address' if bad_peer is None else f'{bad_peer!r} is not'} an IP "
+                "address or host name (give a comma-separated list, e.g. 10.0.0.2,10.0.0.3)")
     return ""
+
+
+#: an IPv4/IPv6 address or a host name, as --peers takes them
+PEER = re.compile(r"^(?:[0-9A-Fa-f:.]+|[A-Za-z0-9](?:[A-Za-z0-9-]{0,61}[A-Za-z0-9])?(?:\.[A-Za-z0-9](?:[A-Za-z0-9-]{0,61}"
+                  r"[A-Za-z0-9])?)*)$")
+
+
+def peer_list(text) -> tuple:
+    """The addresses of --peers, blanks around them and empty entries left out."""
+    return tuple(p.strip() for p in (text or "").split(",") if p.strip())
 
 
 def check_placement(args, n_devices) -> str:
@@ -175,7 +197,7 @@ def placement_of(args, n_devices):
     from grid_bus.run_key import key_file
     from wind_emulator.live import Placement
     profile = str(args.dds_profile.resolve()) if args.dds_profile else None
-    peers = tuple(args.peers.split(",")) if args.peers else ()
+    peers = peer_list(args.peers)
     if args.role == "all":
         return Placement(peers=peers, transport=args.transport, startup_timeout_s=args.startup_timeout,
                          dds_profile=profile, composed=not args.separate_processes)

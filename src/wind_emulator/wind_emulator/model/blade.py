@@ -16,6 +16,8 @@ import pathlib
 
 import numpy as np
 
+from grid_bus.schema import ConfigError
+
 
 @dataclass(frozen=True)
 class BladeMass:
@@ -25,16 +27,43 @@ class BladeMass:
 
 
 def read_blade_csv(path) -> BladeMass:
-    """Read span_fraction and mass_density_kg_per_m columns of a blade CSV (comment lines '#')."""
+    """Read span_fraction and mass_density_kg_per_m columns of a blade CSV (comment lines '#');
+    a ConfigError names the file, the line and what is wrong (a missing column, a value that is
+    not a number, span fractions not increasing in [0, 1], a negative mass, fewer than 2 rows)."""
     path = pathlib.Path(path)
-    lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
-    header = [h.strip() for h in lines[0].split(",")]
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot read ({err.strerror})") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a CSV text file (not UTF-8)") from None
+    lines = [(n, ln) for n, ln in enumerate(text.splitlines(), 1) if ln.strip() and not ln.startswith("#")]
+    if not lines:
+        raise ConfigError(f"{path}: no header line (columns span_fraction, mass_density_kg_per_m)")
+    header = [h.strip() for h in lines[0][1].split(",")]
     try:
         i_f, i_m = header.index("span_fraction"), header.index("mass_density_kg_per_m")
     except ValueError:
-        raise ValueError(f"{path}: needs columns span_fraction and mass_density_kg_per_m, has {header}") from None
-    rows = np.array([[float(x) for x in ln.split(",")] for ln in lines[1:]])
-    return BladeMass(rows[:, i_f], rows[:, i_m])
+        raise ConfigError(f"{path}: line {lines[0][0]}: needs columns span_fraction and mass_density_kg_per_m, "
+                          f"has {', '.join(header)}") from None
+    rows = []
+    for n, ln in lines[1:]:
+        cells = ln.split(",")
+        if len(cells) != len(header):
+            raise ConfigError(f"{path}: line {n}: {len(cells)} values, the header has {len(header)} columns")
+        try:
+            rows.append((float(cells[i_f]), float(cells[i_m])))
+        except ValueError:
+            raise ConfigError(f"{path}: line {n}: span_fraction {cells[i_f].strip()!r} or mass_density_kg_per_m "
+                              f"{cells[i_m].strip()!r} is not a number") from None
+    x, m = (np.array(c, dtype=float) for c in zip(*rows)) if len(rows) >= 2 else (None, None)
+    if x is None:
+        raise ConfigError(f"{path}: {len(rows)} data row(s); a blade needs at least 2 stations")
+    if not (np.all(np.isfinite(x)) and x[0] >= 0.0 and x[-1] <= 1.0 and np.all(np.diff(x) > 0)):
+        raise ConfigError(f"{path}: span_fraction must increase strictly within [0, 1] (has {x[0]:g} ... {x[-1]:g})")
+    if not (np.all(np.isfinite(m)) and np.all(m >= 0.0)):
+        raise ConfigError(f"{path}: mass_density_kg_per_m must be finite and >= 0 kg/m")
+    return BladeMass(x, m)
 
 
 def _moment_on_segments(r, m, power):

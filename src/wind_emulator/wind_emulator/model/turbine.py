@@ -60,6 +60,8 @@ class TurbineData:
 def load_turbine(path) -> TurbineData:
     """Load and validate a turbine file (top-level key `turbine`)."""
     data = load_yaml(TurbineData, path, section="turbine")
+    if data.drive_train_physical is not None:        # the blade file's errors at load, not at the first run
+        read_blade_csv(resolve_path(data.drive_train_physical.blade_csv, path))
     return TurbineData(**{**data.__dict__, "source_path": str(path)})
 
 

@@ -26,13 +26,16 @@ class Record:
 
     def value(self, row: int, col: int, default=None):
         """Value `col` of line `row` of the record (0-based), `default` when the line is shorter
-        or the value is empty (PSS/E's rule for trailing data left out)."""
+        or the value is empty (PSS/E's rule for trailing data left out). A value whose default is
+        a number must be one (a ConfigError names its line and position otherwise)."""
         r = self.rows[row] if row < len(self.rows) else ()
         v = r[col] if col < len(r) else ""
         if v == "":
             if default is None:
                 raise ConfigError(f"line {self.line + row}: value {col + 1} is missing and has no default")
             return default
+        if isinstance(default, (int, float)) and not isinstance(v, (int, float)):
+            raise ConfigError(f"line {self.line + row}: value {col + 1} = {v!r} is not a number")
         return v
 
 
