@@ -95,13 +95,26 @@ class DdsHosts:
     def __init__(self, node, step_pub, hosts: list, replies: Replies, key, sources_topic: str, qos_profile):
         self.node, self.step_pub, self.hosts, self.replies, self.key = node, step_pub, hosts, replies, key
         self.awaiting, self.waiting, self.msg = None, set(), None
+        self.misshapen = {}               # host name -> replies dropped for arrays of the wrong length
         for host in hosts:
             node.create_subscription(DeviceSources, f"{host.name}/{sources_topic}",
                                      lambda m, host=host: self._on_sources(host, m), qos_profile)
 
     def _on_sources(self, host: Host, msg: DeviceSources):
-        """A host's reply for the exchange being awaited (stale ones dropped)."""
+        """A host's reply for the exchange being awaited (stale ones dropped; one whose arrays are
+        not one float64 per device of the host is dropped too, logged the first time per host:
+        numpy would broadcast it into the host's block)."""
         if (msg.step, msg.stage) == self.awaiting and host.name in self.waiting:
+            size = 8 * (host.stop - host.offset)
+            fields = (msg.i_re_pu, msg.i_im_pu, msg.slip, msg.driving_torque_pu)
+            if any(len(raw) != size for raw in fields):
+                n = self.misshapen[host.name] = self.misshapen.get(host.name, 0) + 1
+                if n == 1:
+                    self.node.get_logger().warning(
+                        f"dropped a reply on /{host.name}/_sources for step {msg.step}: its arrays hold "
+                        f"{', '.join(str(len(raw) // 8) for raw in fields)} values, the host has "
+                        f"{host.stop - host.offset} devices (a stranger on the domain, or a host of another run)")
+                return
             f = lambda raw: np.frombuffer(raw, dtype=np.float64)
             self.replies.take(host, f(msg.i_re_pu) + 1j * f(msg.i_im_pu), f(msg.slip), f(msg.driving_torque_pu))
             self.waiting.discard(host.name)
