@@ -86,7 +86,13 @@ def event_tag(key, step, kind, target, description, requester) -> bytes:
 
 
 def requester_refusal(requester: str) -> str:
-    """Why a service request's requester is refused ('' if it is not)."""
+    """Why a service request's requester is refused ('' if it is not): a reserved name, or a
+    character outside printable ASCII (space to '~'), so that no look-alike of a reserved name
+    (a zero-width space, a Cyrillic 'i', a soft hyphen) can pass for it in the event log."""
+    odd = next((c for c in requester if not " " <= c <= "~"), None)
+    if odd is not None:
+        return (f"requester {requester!r} contains {odd!r} (U+{ord(odd):04X}); allowed: printable ASCII, space to "
+                "'~' (a requester is recorded as the name of who asked)")
     if requester.strip() in RESERVED_REQUESTERS:
         return (f"requester {requester!r} is reserved for the run's own events ({', '.join(RESERVED_REQUESTERS)}); "
                 f"name the client instead (e.g. its node name)")
