@@ -709,6 +709,35 @@ def test_use_sim_time_node_follows_clock(service_run):
           f"max {np.abs(lag_steps).max():.2f}")
 
 
+def test_a_forged_recorder_report_is_ignored_and_the_run_records_to_its_end(tmp_path):
+    """A stranger on the domain publishes /recorder/_progress reports saying recording failed (one
+    used to stop any recorded run with exit 4 and the stranger's reason): untagged, the grid
+    ignores them (logged, counted) and the run finishes with every step recorded."""
+    from grid_bus import qos
+    from wind_emulator_interfaces.msg import RecorderProgress
+    scenario = derived_scenario(EXAMPLE1, tmp_path / "example1_3s.yaml", name="example1_3s", duration_s=3.0)
+    run = Background([WIND_EMULATOR, "run", scenario, "--real-time-factor", "1", "--record", tmp_path / "bag",
+                      "--run-dir", tmp_path / "run"], tmp_path / "run")
+    client = Client()
+    try:
+        rogue = client.node.create_publisher(RecorderProgress, "/recorder/_progress", qos.PROGRESS)
+        wait_for(lambda: "initialised" in grid_log(tmp_path / "run") or run.proc.poll() is not None, STARTUP_S,
+                 "the grid to start")
+        deadline = time.monotonic() + 2.0
+        while time.monotonic() < deadline and run.proc.poll() is None:
+            rogue.publish(RecorderProgress(topics=["/clock"], last_step=[0], state="failed", message="rogue says so"))
+            client.spin(0.05)
+        code = run.wait(RUN_TIMEOUT_S)
+    finally:
+        client.close()
+        run.stop()
+    assert code == 0, run.output + grid_log(tmp_path / "run")
+    assert "recorded: 721 of 721 steps" in run.output, run.output
+    assert "rogue says so" not in run.output
+    assert "ignored a /recorder/_progress report not from this run's recorder (state 'failed')" in \
+        grid_log(tmp_path / "run")
+
+
 def test_clear_after_the_automatic_clearing_is_refused_and_the_run_goes_on(tmp_path):
     from wind_emulator_interfaces import srv
     # the client may discover the services only a few seconds into the run on a loaded machine

@@ -1,7 +1,8 @@
 """Back-pressure on the lockstep for the run's recorder (docs/live.md, grid_bus.qos).
 
-The recorder reports on /recorder/_progress (RecorderProgress) the last step it has written on
-each recorded topic; before step k the grid holds until every topic has reached k - window, so
+The recorder reports on /recorder/_progress (RecorderProgress, tagged with the run key: a report
+from anyone else is ignored and counted, grid_bus.run_key) the last step it has written on each
+recorded topic; before step k the grid holds until every topic has reached k - window, so
 that no writer's history (grid_bus.qos.OUTPUT_DEPTH) overflows while a recorder is slow. A
 recorder that reports a failure (a full disk), ends (its process, as `wind-emulator run`
 signals, or its publisher gone) or writes nothing for record_timeout_s fails the recording: the
@@ -10,7 +11,7 @@ run stops (on_record_failure "stop": RunFailed) or goes on unrecorded ("continue
 """
 import time
 
-from grid_bus import qos
+from grid_bus import qos, run_key
 from grid_bus.exchange import LISTEN_GAP_S, RunFailed
 from grid_bus.supervision import recorder_ended, supervisor_gone, watch_for_recorder_end
 from wind_emulator_interfaces.msg import RecorderProgress
@@ -34,12 +35,21 @@ class RecorderHold:
         self.failed = None                # why, once recording failed
         self.holds, self.held_s = 0, 0.0
         self.lost_topics = set()          # /<host>/states of hosts declared lost: no longer waited for
+        self.forged = 0                   # reports not tagged with the run key, ignored
         self.sub = None
         if progress_topic:
             self.sub = node.create_subscription(RecorderProgress, progress_topic, self._on_progress, qos.PROGRESS)
             watch_for_recorder_end()
 
     def _on_progress(self, msg: RecorderProgress):
+        key = self.node.key
+        tag = run_key.progress_tag(key, msg.state, msg.message, list(msg.topics), list(msg.last_step))
+        if not run_key.genuine(key, tag, msg.run_tag):      # not the run's recorder (docs/security.md)
+            self.forged += 1
+            if self.forged == 1 or self.forged % 100 == 0:
+                self.node.get_logger().warning(f"ignored a {self.sub.topic_name} report not from this run's recorder "
+                                               f"(state {msg.state!r}); {self.forged} ignored so far")
+            return
         if self.progress is None or list(msg.last_step) != list(self.progress.last_step):
             self.changed = time.monotonic()
         self.progress = msg

@@ -3,10 +3,11 @@
 DDS without SROS2 authenticates nobody: any participant on the domain may publish on /grid/_step,
 /grid/status or /grid/events. `wind-emulator run` gives each run a random key, in the environment
 of its processes only (RUN_KEY_ENV: not a ROS parameter, which the parameter services would hand
-to anyone). The grid tags every StepCommand, GridStatus and GridEvent it publishes, and a device
-host every GridEvent, with the first TAG_BYTES of HMAC-SHA256 over the message's control fields;
-device hosts act only on tagged steps, and the recorder records and acts on tagged statuses and
-events only. A tag covers what a receiver acts on (a step's index, stage and integrate flag: a
+to anyone). The grid tags every StepCommand, GridStatus and GridEvent it publishes, a device
+host every GridEvent, and the recorder every RecorderProgress, with the first TAG_BYTES of
+HMAC-SHA256 over the message's control fields; device hosts act only on tagged steps, the
+recorder records and acts on tagged statuses and events only, and the grid holds for (or stops
+on) tagged recorder reports only. A tag covers what a receiver acts on (a step's index, stage and integrate flag: a
 host computes each (step, stage) once and answers a repeat from its cache; a status's state, step
 and message; an event's every text field), not a step's voltage arrays, so a tag costs a few
 microseconds (measured: 3.4 us for a step, 4.6 us for an event; one tag and one check per
@@ -83,6 +84,10 @@ def status_tag(key, state, step, message) -> bytes:
 
 def event_tag(key, step, kind, target, description, requester) -> bytes:
     return _tag(key, "event", (int(step), kind, target, description, requester))
+
+
+def progress_tag(key, state, message, topics, last_step) -> bytes:
+    return _tag(key, "progress", (state, message, "\x1e".join(topics), ",".join(str(int(k)) for k in last_step)))
 
 
 def requester_refusal(requester: str) -> str:

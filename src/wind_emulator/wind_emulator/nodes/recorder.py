@@ -363,8 +363,10 @@ class RecorderNode(Node):
         if not force and marks == self.reported:
             return
         self.reported = marks
-        msg = RecorderProgress(topics=list(self.steps), last_step=list(marks), messages=self.count,
-                               state="failed" if self.failure else "recording", message=self.failure or "")
+        state, message = ("failed" if self.failure else "recording"), self.failure or ""
+        msg = RecorderProgress(topics=list(self.steps), last_step=list(marks), messages=self.count, state=state,
+                               message=message,
+                               run_tag=run_key.progress_tag(self.key, state, message, list(self.steps), marks))
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.header.frame_id = self.get_name()
         self.progress_pub.publish(msg)
