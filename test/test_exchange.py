@@ -2,6 +2,7 @@
 the exchange awaited, and only when each array holds one float64 per device of that host: a reply
 of another length (numpy would broadcast a one-value array over the host's whole block) is dropped
 and logged once per host, and the host is still awaited. No processes: a fake node."""
+import array
 import types
 
 import numpy as np
@@ -21,7 +22,8 @@ class FakeNode:
 
 
 def reply(step, n, value):
-    raw = np.full(n, value, dtype=np.float64).tobytes()
+    """A DeviceSources as rclpy hands it over: float64[] fields as array('d')."""
+    raw = array.array("d", [value] * n)
     return types.SimpleNamespace(step=step, stage=0, i_re_pu=raw, i_im_pu=raw, slip=raw, driving_torque_pu=raw)
 
 

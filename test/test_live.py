@@ -738,6 +738,39 @@ def test_a_forged_recorder_report_is_ignored_and_the_run_records_to_its_end(tmp_
         grid_log(tmp_path / "run")
 
 
+def test_a_forged_states_sample_with_an_impossible_step_is_not_recorded(tmp_path):
+    """With every process apart the recorder subscribes to /park/states: a stranger's DeviceStates
+    claiming step 2^64 - 1 (it crashed the recorder with an OverflowError, and `info` on the bag)
+    is refused, logged, and the bag holds every real step and nothing else."""
+    from grid_bus import qos
+    from wind_emulator_interfaces.msg import DeviceStates
+    from wind_emulator.bag.reader import BagReader
+    scenario = derived_scenario(EXAMPLE1, tmp_path / "example1_3s.yaml", name="example1_3s", duration_s=3.0)
+    run = Background([WIND_EMULATOR, "run", scenario, "--real-time-factor", "1", "--record", tmp_path / "bag",
+                      "--run-dir", tmp_path / "run", "--separate-processes"], tmp_path / "run")
+    client = Client()
+    try:
+        rogue = client.node.create_publisher(DeviceStates, "/park/states", qos.OUTPUT)
+        wait_for(lambda: "initialised" in grid_log(tmp_path / "run") or run.proc.poll() is not None, STARTUP_S,
+                 "the grid to start")
+        deadline = time.monotonic() + 1.5
+        while time.monotonic() < deadline and run.proc.poll() is None:
+            rogue.publish(DeviceStates(step=2**64 - 1, stage=0, host="park"))
+            client.spin(0.05)
+        code = run.wait(RUN_TIMEOUT_S)
+    finally:
+        client.close()
+        run.stop()
+    assert code == 0, run.output + grid_log(tmp_path / "run")
+    assert "recorded: 721 of 721 steps" in run.output, run.output
+    recorder_log = (tmp_path / "run" / "recorder.log").read_text()
+    assert "step 18446744073709551615, outside this run's 0 ... 720" in recorder_log, recorder_log
+    steps = [m.message.step for m in BagReader(tmp_path / "bag").messages(["/park/states"])]
+    assert max(steps) == 720 and len(steps) == 721 + 2          # two event steps have a second record
+    info = run_bounded([str(WIND_EMULATOR), "info", str(tmp_path / "bag")], timeout_s=60, env=live_env())
+    assert info.returncode == 0, info.stdout + info.stderr
+
+
 def test_clear_after_the_automatic_clearing_is_refused_and_the_run_goes_on(tmp_path):
     from wind_emulator_interfaces import srv
     # the client may discover the services only a few seconds into the run on a loaded machine

@@ -105,18 +105,18 @@ class DdsHosts:
         not one float64 per device of the host is dropped too, logged the first time per host:
         numpy would broadcast it into the host's block)."""
         if (msg.step, msg.stage) == self.awaiting and host.name in self.waiting:
-            size = 8 * (host.stop - host.offset)
-            fields = (msg.i_re_pu, msg.i_im_pu, msg.slip, msg.driving_torque_pu)
-            if any(len(raw) != size for raw in fields):
-                n = self.misshapen[host.name] = self.misshapen.get(host.name, 0) + 1
-                if n == 1:
+            n = host.stop - host.offset
+            i_re, i_im, slip, torque = (np.frombuffer(raw, dtype=np.float64)
+                                        for raw in (msg.i_re_pu, msg.i_im_pu, msg.slip, msg.driving_torque_pu))
+            if not i_re.size == i_im.size == slip.size == torque.size == n:
+                dropped = self.misshapen[host.name] = self.misshapen.get(host.name, 0) + 1
+                if dropped == 1:
                     self.node.get_logger().warning(
                         f"dropped a reply on /{host.name}/_sources for step {msg.step}: its arrays hold "
-                        f"{', '.join(str(len(raw) // 8) for raw in fields)} values, the host has "
-                        f"{host.stop - host.offset} devices (a stranger on the domain, or a host of another run)")
+                        f"{i_re.size}, {i_im.size}, {slip.size}, {torque.size} values, the host has {n} devices "
+                        "(a stranger on the domain, or a host of another run)")
                 return
-            f = lambda raw: np.frombuffer(raw, dtype=np.float64)
-            self.replies.take(host, f(msg.i_re_pu) + 1j * f(msg.i_im_pu), f(msg.slip), f(msg.driving_torque_pu))
+            self.replies.take(host, i_re + 1j * i_im, slip, torque)
             self.waiting.discard(host.name)
 
     def send(self, ex) -> None:

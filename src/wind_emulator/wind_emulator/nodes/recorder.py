@@ -28,6 +28,7 @@ import importlib
 import pathlib
 import re
 import sys
+import struct
 import time
 
 import rclpy
@@ -162,6 +163,9 @@ class RecorderNode(Node):
                 self.get_logger().warning(f"no end record will be written: {err}")
         if isinstance(params, dict) and "step_s" in params:
             self.h = float(params["step_s"])
+        # the run's last step, when known: a sample claiming a step outside 0 .. it is not the run's
+        self.max_step = (int(round(float(params["duration_s"]) / self.h))
+                         if isinstance(params, dict) and "duration_s" in params and self.h else None)
         self.bag = BagWriter(g("bag_dir"), self.scenario_yaml, params or {})
         self.subs = {}                # topic -> its subscription (None: fed directly, attach)
         self.skipped = set()
@@ -259,7 +263,14 @@ class RecorderNode(Node):
             steps = self.steps[topic] = TopicProgress()
 
         def callback(raw: bytes):
-            step, stage = step_of(raw) if step_of is not None else (-1, 0)
+            try:
+                step, stage = step_of(raw) if step_of is not None else (-1, 0)
+            except (IndexError, ValueError, struct.error):          # raw bytes no serializer of the type wrote
+                self.refuse(topic, f"{len(raw)} bytes that are not a {type_name}")
+                return
+            if step_of is not None and self.max_step is not None and not 0 <= step <= self.max_step:
+                self.refuse(topic, f"step {step}, outside this run's 0 ... {self.max_step}")
+                return                         # not recorded: no run has such a step (and it would overflow the reports)
             if note is not None and note(raw, step, stage) is False:
                 return                         # a forged control message: neither recorded nor acted on
             if steps is not None:
