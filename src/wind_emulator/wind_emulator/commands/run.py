@@ -139,10 +139,6 @@ def check_run_shape(args, sc) -> str:
         parent = next((d for d in args.record.resolve().parents if d.exists()), None)
         if parent is None or not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
             return f"--record {args.record}: cannot create it ({parent} is not a writable directory)"
-    bad_peer = next((p for p in peer_list(args.peers) if not PEER.match(p)), None) if args.peers is not None else None
-    if args.peers is not None and (not peer_list(args.peers) or bad_peer is not None):
-        return (f"--peers {args.peers!r}: {'no address' if bad_peer is None else f'{bad_peer!r} is not'} an IP "
-                "address or host name (give a comma-separated list, e.g. 10.0.0.2,10.0.0.3)")
     return ""
 
 
@@ -160,6 +156,10 @@ def check_placement(args, n_devices) -> str:
     """The first bad option of a run spread over hosts ('' if none)."""
     if args.dds_profile is not None and not args.dds_profile.is_file():
         return f"--dds-profile {args.dds_profile}: no such file"
+    bad_peer = next((p for p in peer_list(args.peers) if not PEER.match(p)), None) if args.peers is not None else None
+    if args.peers is not None and (not peer_list(args.peers) or bad_peer is not None):
+        return (f"--peers {args.peers!r}: {'no address' if bad_peer is None else f'{bad_peer!r} is not'} an IP "
+                "address or host name (give a comma-separated list, e.g. 10.0.0.2,10.0.0.3)")
     if args.role == "all":
         for option in ("parts", "run_key_file"):
             if getattr(args, option) is not None:
