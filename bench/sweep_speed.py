@@ -36,6 +36,9 @@ import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "bench"))
+from large_park import scenario_copy  # noqa: E402
+
 CONFIG = ROOT / "config"
 EXAMPLE1 = CONFIG / "scenarios" / "example1_infinite_bus.yaml"
 #: example 1's turbine behind X_e = 0.2 pu: its terminal fault has a CCT (on the infinite bus it has none below 3 s)
@@ -45,15 +48,7 @@ WIND_EMULATOR = ROOT / ".venv" / "bin" / "wind-emulator"
 
 
 def study_file(tmp: pathlib.Path, durations, winds, run_s) -> pathlib.Path:
-    doc = yaml.safe_load(EXAMPLE1.read_text())
-    sc = doc["scenario"]
-    sc["network"] = str(CONFIG / "networks" / "infinite_bus.yaml")
-    for d in sc["devices"]:
-        d["turbine"] = str(CONFIG / "turbines" / "windpact_break50.yaml")
-        d["generator"] = str(CONFIG / "generators" / "ig_1p68.yaml")
-    sc["duration_s"] = run_s
-    base = tmp / "example1_cut.yaml"
-    base.write_text(yaml.safe_dump(doc, sort_keys=False))
+    base = scenario_copy(EXAMPLE1, tmp / "example1_cut.yaml", duration_s=run_s)
     study = {"study": {"name": "bench_example1", "scenario": str(base),
                        "grid": [{"path": "fault.duration_s", "values": [float(x) for x in durations]},
                                 {"path": "devices[*].wind_mps", "name": "wind_mps", "values": [float(w) for w in winds]}],

@@ -709,60 +709,53 @@ def test_use_sim_time_node_follows_clock(service_run):
           f"max {np.abs(lag_steps).max():.2f}")
 
 
-def test_a_forged_recorder_report_is_ignored_and_the_run_records_to_its_end(tmp_path):
-    """A stranger on the domain publishes /recorder/_progress reports saying recording failed (one
-    used to stop any recorded run with exit 4 and the stranger's reason): untagged, the grid
-    ignores them (logged, counted) and the run finishes with every step recorded."""
+def run_beside_a_stranger(tmp_path, topic, qos_name, message, *options, seconds=2.0):
+    """Example 1 for 3 s, paced and recorded, while a node of this process (a stranger to the run:
+    no run key) publishes `message` on `topic` (QoS grid_bus.qos.<qos_name>) every 50 ms for
+    `seconds` once the grid steps; (exit status, run output, grid log)."""
     from grid_bus import qos
-    from wind_emulator_interfaces.msg import RecorderProgress
     scenario = derived_scenario(EXAMPLE1, tmp_path / "example1_3s.yaml", name="example1_3s", duration_s=3.0)
     run = Background([WIND_EMULATOR, "run", scenario, "--real-time-factor", "1", "--record", tmp_path / "bag",
-                      "--run-dir", tmp_path / "run"], tmp_path / "run")
+                      "--run-dir", tmp_path / "run", *options], tmp_path / "run")
     client = Client()
     try:
-        rogue = client.node.create_publisher(RecorderProgress, "/recorder/_progress", qos.PROGRESS)
+        rogue = client.node.create_publisher(type(message), topic, getattr(qos, qos_name))
         wait_for(lambda: "initialised" in grid_log(tmp_path / "run") or run.proc.poll() is not None, STARTUP_S,
                  "the grid to start")
-        deadline = time.monotonic() + 2.0
+        deadline = time.monotonic() + seconds
         while time.monotonic() < deadline and run.proc.poll() is None:
-            rogue.publish(RecorderProgress(topics=["/clock"], last_step=[0], state="failed", message="rogue says so"))
+            rogue.publish(message)
             client.spin(0.05)
         code = run.wait(RUN_TIMEOUT_S)
     finally:
         client.close()
         run.stop()
-    assert code == 0, run.output + grid_log(tmp_path / "run")
-    assert "recorded: 721 of 721 steps" in run.output, run.output
-    assert "rogue says so" not in run.output
-    assert "ignored a /recorder/_progress report not from this run's recorder (state 'failed')" in \
-        grid_log(tmp_path / "run")
+    return code, run.output, grid_log(tmp_path / "run")
+
+
+def test_a_forged_recorder_report_is_ignored_and_the_run_records_to_its_end(tmp_path):
+    """A stranger on the domain publishes /recorder/_progress reports saying recording failed (one
+    used to stop any recorded run with exit 4 and the stranger's reason): untagged, the grid
+    ignores them (logged, counted) and the run finishes with every step recorded."""
+    from wind_emulator_interfaces.msg import RecorderProgress
+    forged = RecorderProgress(topics=["/clock"], last_step=[0], state="failed", message="rogue says so")
+    code, output, log = run_beside_a_stranger(tmp_path, "/recorder/_progress", "PROGRESS", forged)
+    assert code == 0, output + log
+    assert "recorded: 721 of 721 steps" in output and "rogue says so" not in output, output
+    assert "ignored a /recorder/_progress report not from this run's recorder (state 'failed')" in log
 
 
 def test_a_forged_states_sample_with_an_impossible_step_is_not_recorded(tmp_path):
     """With every process apart the recorder subscribes to /park/states: a stranger's DeviceStates
     claiming step 2^64 - 1 (it crashed the recorder with an OverflowError, and `info` on the bag)
     is refused, logged, and the bag holds every real step and nothing else."""
-    from grid_bus import qos
     from wind_emulator_interfaces.msg import DeviceStates
     from wind_emulator.bag.reader import BagReader
-    scenario = derived_scenario(EXAMPLE1, tmp_path / "example1_3s.yaml", name="example1_3s", duration_s=3.0)
-    run = Background([WIND_EMULATOR, "run", scenario, "--real-time-factor", "1", "--record", tmp_path / "bag",
-                      "--run-dir", tmp_path / "run", "--separate-processes"], tmp_path / "run")
-    client = Client()
-    try:
-        rogue = client.node.create_publisher(DeviceStates, "/park/states", qos.OUTPUT)
-        wait_for(lambda: "initialised" in grid_log(tmp_path / "run") or run.proc.poll() is not None, STARTUP_S,
-                 "the grid to start")
-        deadline = time.monotonic() + 1.5
-        while time.monotonic() < deadline and run.proc.poll() is None:
-            rogue.publish(DeviceStates(step=2**64 - 1, stage=0, host="park"))
-            client.spin(0.05)
-        code = run.wait(RUN_TIMEOUT_S)
-    finally:
-        client.close()
-        run.stop()
-    assert code == 0, run.output + grid_log(tmp_path / "run")
-    assert "recorded: 721 of 721 steps" in run.output, run.output
+    code, output, log = run_beside_a_stranger(tmp_path, "/park/states", "OUTPUT",
+                                              DeviceStates(step=2**64 - 1, stage=0, host="park"),
+                                              "--separate-processes", seconds=1.5)
+    assert code == 0, output + log
+    assert "recorded: 721 of 721 steps" in output, output
     recorder_log = (tmp_path / "run" / "recorder.log").read_text()
     assert "step 18446744073709551615, outside this run's 0 ... 720" in recorder_log, recorder_log
     steps = [m.message.step for m in BagReader(tmp_path / "bag").messages(["/park/states"])]

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 import yaml
 
+from conftest import derived_scenario
 from grid_bus.schema import ConfigError
 from wind_emulator.studies.metrics import settling_time
 from wind_emulator.studies.study import load_study
@@ -34,17 +35,9 @@ def write_study(tmp_path, body: dict, name="s") -> Path:
 
 
 def short_example1(tmp_path, duration_s=2.0) -> Path:
-    """Example 1 shortened (fault at 1 s for 0.1 s), as a scenario file with absolute paths."""
-    doc = yaml.safe_load((CONFIG / "scenarios" / "example1_infinite_bus.yaml").read_text())
-    sc = doc["scenario"]
-    sc["network"] = str(CONFIG / "networks" / "infinite_bus.yaml")
-    for d in sc["devices"]:
-        d["turbine"] = str(CONFIG / "turbines" / "windpact_break50.yaml")
-        d["generator"] = str(CONFIG / "generators" / "ig_1p68.yaml")
-    sc["duration_s"] = duration_s
-    path = tmp_path / "example1_2s.yaml"
-    path.write_text(yaml.safe_dump(doc, sort_keys=False))
-    return path
+    """Example 1 (fault at 1 s for 0.1 s) cut to duration_s, a copy with absolute paths."""
+    return derived_scenario(CONFIG / "scenarios" / "example1_infinite_bus.yaml", tmp_path / "example1_2s.yaml",
+                            duration_s=duration_s)
 
 
 # ------------------------------------------------------------------ the cases a study file says
