@@ -87,7 +87,7 @@ class StudyData:
     compute: tuple[str, ...] = param(doc=f"what each case computes: {', '.join(COMPUTE)}", default=("outcome",))
     signals: tuple[str, ...] = param(doc="signals of first_swing, settling and modes (analysis.signals names)",
                                      default=())
-    fault_event: int = param("-", "which apply_fault the fault.* paths and the first swing refer to", (1, 10_000),
+    fault_event: int = param("-", "which apply_fault of the scenario the fault.* paths refer to (1 = its first)", (1, 10_000),
                              default=1)
     cct: CctSettings = param(doc="the critical-clearing-time search", default=CctSettings())
     settling_band: float = param("-", "settled: within this fraction of the largest deviation from the final value",
