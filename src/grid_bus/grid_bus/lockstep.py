@@ -38,6 +38,9 @@ RECORDER_PROGRESS_TOPIC = "recorder/_progress"   #: RecorderProgress, what the r
 RUN_RANGES = {"step_s": (1e-5, 0.05, True), "duration_s": (0.0, 1e6, True),
               "real_time_factor": (0.0, 1000.0, False), "device_timeout_s": (0.01, 600.0, False),
               "startup_timeout_s": (1.0, 3600.0, False)}
+#: defaults of a run's settings, stated once: the scenario's step, the grid node's parameters and
+#: `wind-emulator run`'s options (h = 1/240 s: four steps per 60 Hz cycle, docs/architecture.md section 3)
+RUN_DEFAULTS = {"step_s": 1.0 / 240.0, "real_time_factor": 1.0, "device_timeout_s": 1.0}
 
 
 def name_list(names, most=10) -> str:

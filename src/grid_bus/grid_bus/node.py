@@ -39,7 +39,7 @@ from grid_bus.exchange import RunFailed
 from grid_bus.grid_half import GridHalf
 from grid_bus.grid_services import GridServices
 from grid_bus.host_registry import HostRegistry
-from grid_bus.lockstep import RUN_RANGES, STEP_TOPIC, LockstepRun, name_list
+from grid_bus.lockstep import RUN_DEFAULTS, RUN_RANGES, STEP_TOPIC, LockstepRun, name_list
 from grid_bus.network.case import load_case, missing_voltage_source
 from grid_bus.parameters import descriptor, from_param
 from grid_bus.recorder_hold import ON_RECORD_FAILURE, RecorderHold
@@ -80,12 +80,12 @@ class GridBusNode(Node):
         ro = descriptor
         self.declare_parameter("network_file", "", ro("network case file (config/networks/*.yaml, .raw, .m), a path or a package:// URI"))
         self.declare_parameter("devices", [""], ro("names of the devices the run waits for"))
-        self.declare_parameter("step_s", 1.0 / 240.0, _run_fp("step_s", "integration and exchange step h [s]", True))
+        self.declare_parameter("step_s", RUN_DEFAULTS["step_s"], _run_fp("step_s", "integration and exchange step h [s]", True))
         self.declare_parameter("duration_s", 10.0, _run_fp("duration_s", "simulated time of the run [s]", True))
-        self.declare_parameter("real_time_factor", 1.0, _run_fp(
+        self.declare_parameter("real_time_factor", RUN_DEFAULTS["real_time_factor"], _run_fp(
             "real_time_factor", "sim seconds per wall second (0 = as fast as possible); may be changed while the "
             "run steps (slow down, speed up): the pacing restarts from the next step"))
-        self.declare_parameter("device_timeout_s", 1.0, _run_fp(
+        self.declare_parameter("device_timeout_s", RUN_DEFAULTS["device_timeout_s"], _run_fp(
             "device_timeout_s", "wall time after which a silent device is declared lost [s]; may be changed "
             "while the run steps"))
         self.declare_parameter("startup_timeout_s", 30.0, _run_fp("startup_timeout_s", "bound of every start-up wait [s]",
@@ -100,7 +100,7 @@ class GridBusNode(Node):
         self.declare_parameter("record_timeout_s", RECORD_TIMEOUT_S, descriptor(
             "wall time a held run waits for a recorder that writes nothing before recording is declared failed [s]",
             fp_range=(0.1, 3600.0)))
-        self.declare_parameter("on_record_failure", "stop", descriptor(
+        self.declare_parameter("on_record_failure", ON_RECORD_FAILURE[0], descriptor(
             "when recording fails (recorder gone, stalled, disk full): 'stop' the run or 'continue' without "
             "recording; either way the exit status is 4", choices=ON_RECORD_FAILURE))
         for f in dataclasses.fields(StabilityCriteria):

@@ -21,8 +21,9 @@ import yaml
 from ament_index_python.packages import get_package_prefix
 
 from grid_bus import package_uri, run_key
-from grid_bus.lockstep import RECORDER_PROGRESS_TOPIC, RECORDER_READY_TOPIC, name_list
+from grid_bus.lockstep import RECORDER_PROGRESS_TOPIC, RECORDER_READY_TOPIC, RUN_DEFAULTS, name_list
 from grid_bus.network.case import voltage_sources
+from grid_bus.recorder_hold import ON_RECORD_FAILURE
 from grid_bus.supervision import PROGRESS_PREFIX, RECORDER_ENDED_SIGNAL, STARTED_PREFIX, SUPERVISOR_ENV
 from wind_emulator import domain
 from wind_emulator.run_bag import resolved_parameters
@@ -130,7 +131,7 @@ def grid_events_yaml(scenario) -> str:
 
 
 def params_for(scenario, real_time_factor, duration_s, device_timeout_s, wait_for_ready=(), hosts=None,
-               recorder_progress_topic="", on_record_failure="stop", startup_s=None):
+               recorder_progress_topic="", on_record_failure=ON_RECORD_FAILURE[0], startup_s=None):
     """The params-file mapping (`/**/<node name>` -> ros__parameters: the file works in any
     namespace) of a scenario's run; hosts: park
     process node name -> devices (default: one `park`); recorder_progress_topic: the recorder's
@@ -326,7 +327,8 @@ def last_line(log: pathlib.Path, prefix: str) -> str:
 
 
 def run_params(scenario, record_dir=None, real_time_factor=1.0, duration_s=None, process_per_device=False,
-               device_processes=None, device_timeout_s=1.0, on_record_failure="stop", placement=Placement()):
+               device_processes=None, device_timeout_s=RUN_DEFAULTS["device_timeout_s"], on_record_failure=ON_RECORD_FAILURE[0],
+               placement=Placement()):
     """The params-file mapping of a run (params_for, and the recorder's section when recording
     into record_dir) and its device hosts (host -> devices; one per device with
     process_per_device): what `run` starts from, and what `wind-emulator params` writes."""
@@ -399,8 +401,9 @@ def clean_stale_shared_memory() -> int:
 
 
 def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_s=None,
-             process_per_device=False, device_timeout_s=1.0, out=sys.stdout, device_processes=None,
-             domain_id=None, discovery_range=None, on_record_failure="stop", placement=Placement(), namespace=""):
+             process_per_device=False, device_timeout_s=RUN_DEFAULTS["device_timeout_s"], out=sys.stdout,
+             device_processes=None,
+             domain_id=None, discovery_range=None, on_record_failure=ON_RECORD_FAILURE[0], placement=Placement(), namespace=""):
     """Run a scenario live, or this host's part of it (placement); returns (exit status, the
     summary line: the grid's, or on a devices host the line its device processes ended with).
     device_processes: K park processes (default: default_device_processes); process_per_device:

@@ -12,7 +12,7 @@ import math
 import pathlib
 import re
 
-from grid_bus.lockstep import RUN_RANGES
+from grid_bus.lockstep import RUN_DEFAULTS, RUN_RANGES
 from grid_bus.network.case import NetworkCase, load_case, missing_voltage_source
 from grid_bus.schema import ConfigError, from_dict, load_yaml, param, resolve_path
 from grid_bus.stability import StabilityCriteria
@@ -83,7 +83,7 @@ class ScenarioData:
     duration_s: float = param("s", "simulated time", RUN_RANGES["duration_s"][:2], open_low=RUN_RANGES["duration_s"][2])
     devices: tuple[DeviceEntry, ...] = param(doc="wind generators and park equivalents", default=())
     step_s: float = param("s", "integration and exchange step h", RUN_RANGES["step_s"][:2], open_low=RUN_RANGES["step_s"][2],
-                          default=1.0 / 240.0)
+                          default=RUN_DEFAULTS["step_s"])
     description: str = param("", "what the scenario shows", default="")
     events: tuple[EventEntry, ...] = param(doc="timed events", default=())
     stability: StabilityCriteria = param(doc="the thresholds of the run's stability verdict (docs/model.md 14)",

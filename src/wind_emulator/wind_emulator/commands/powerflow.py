@@ -35,7 +35,9 @@ class BusSolution:
 def solve_case(case) -> BusSolution:
     """The case's power flow as the emulator initialises a run without devices (GridHalf)."""
     from grid_bus.grid_half import GridHalf
-    grid = GridHalf(case, [], [], np.zeros(0, dtype=complex), 1.0 / 240.0)
+    from grid_bus.lockstep import RUN_DEFAULTS
+    # the step plays no part in a power flow
+    grid = GridHalf(case, [], [], np.zeros(0, dtype=complex), RUN_DEFAULTS["step_s"])
     grid.initialise(lambda v_dev: np.zeros(0, dtype=complex))
     res = grid.power_flow_result
     return BusSolution(grid.bus_ids, res.v, res.s_bus * case.base_mva, res.max_mismatch_pu,

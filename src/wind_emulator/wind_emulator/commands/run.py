@@ -8,7 +8,8 @@ import re
 import sys
 import tempfile
 
-from grid_bus.lockstep import RUN_RANGES
+from grid_bus.lockstep import RUN_DEFAULTS, RUN_RANGES
+from grid_bus.recorder_hold import ON_RECORD_FAILURE
 from wind_emulator.commands import load_checked_scenario
 from wind_emulator.domain import DISCOVERY_RANGES, requested_domain
 from wind_emulator.live import ROLES, TRANSPORTS, default_device_processes
@@ -31,7 +32,7 @@ RANGES = tuple((option, attribute, *RUN_RANGES[setting][:2]) for option, attribu
 def add_run_shape_arguments(p):
     """The options that shape a run's parameter file (shared by `run` and `params`)."""
     p.add_argument("--record", type=pathlib.Path, metavar="DIR", help="record the run into this bag directory")
-    p.add_argument("--real-time-factor", type=float, default=1.0, metavar="X",
+    p.add_argument("--real-time-factor", type=float, default=RUN_DEFAULTS["real_time_factor"], metavar="X",
                    help="sim seconds per wall second, in [0, 1000]; 0 = as fast as possible (default 1)")
     p.add_argument("--duration", type=float, default=None, metavar="S",
                    help="simulated time [s], in (0, 1e6] (default: the scenario's)")
@@ -43,12 +44,12 @@ def add_run_shape_arguments(p):
                    help="the grid and every park in processes of their own, exchanging each step over DDS (default "
                         "on one host: the grid steps the first park in its own process, by a direct call; the "
                         "nodes, topics and services are the same)")
-    p.add_argument("--device-timeout", type=float, default=1.0, metavar="S",
+    p.add_argument("--device-timeout", type=float, default=RUN_DEFAULTS["device_timeout_s"], metavar="S",
                    help="wall time in [0.01, 600] s after which a silent device process is declared lost (default 1 s: "
                         "28x the longest silence measured under 4 CPU hogs and a disk writer on a 2-core VM, 36 ms, "
                         "bench/stall_sizes.py; a pause of the grid process itself, e.g. a VM stall, does not count, "
                         "and a process that has ended is declared lost at once)")
-    p.add_argument("--on-record-failure", choices=("stop", "continue"), default="stop",
+    p.add_argument("--on-record-failure", choices=ON_RECORD_FAILURE, default=ON_RECORD_FAILURE[0],
                    help="when recording fails (the recorder ends or writes nothing for 10 s, the disk is full): stop "
                         "the run (default) or go on without recording; the exit status is 4 either way")
 

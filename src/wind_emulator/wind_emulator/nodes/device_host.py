@@ -33,7 +33,7 @@ from rclpy.node import Node
 from grid_bus import package_uri, qos, run_key
 from grid_bus.events import Event, first_step_at_or_after, steps_of
 from grid_bus.events import text as event_text
-from grid_bus.lockstep import DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, SOURCES_TOPIC, STEP_TOPIC, name_list
+from grid_bus.lockstep import DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, RUN_DEFAULTS, SOURCES_TOPIC, STEP_TOPIC, name_list
 from grid_bus.messages import FINAL_STATES, grid_event
 from grid_bus.outputs import Output
 from grid_bus.parameters import descriptor, from_param
@@ -264,7 +264,7 @@ class DeviceHost:
             self.offset = int(req.step_offset)
             self.last_step = int(req.last_step)
             self._set_step(req.step_s)
-            self.half.warm(v, self.h or 1.0 / 240.0)          # the step's kernels loaded now, not at step 0
+            self.half.warm(v, self.h or RUN_DEFAULTS["step_s"])   # the step's kernels loaded now, not at step 0
         resp.success, resp.message = True, "committed" if req.commit else "steady state"
         resp.p_pu, resp.q_pu = s_sys.real, s_sys.imag
         resp.i_re_pu, resp.i_im_pu, resp.y_re_pu, resp.y_im_pu = i.real, i.imag, y.real, y.imag
