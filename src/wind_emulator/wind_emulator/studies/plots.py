@@ -12,13 +12,12 @@ import re
 from grid_bus.schema import ConfigError
 
 
-def default_plots(study, columns) -> list:
-    """(x, y, by) of the plots a study gets when it names none."""
+def default_plots(study, rows) -> list:
+    """(x, y, by) of the plots a study gets when it names none (rows: the table's)."""
     if "cct" not in study.data.compute:
         return []
     axes = [a.column for a in study.axes]
-    points = study.points()
-    numeric = [c for c in axes if all(isinstance(p[c], (int, float)) for p in points)]
+    numeric = [c for c in axes if all(isinstance(r[c], (int, float)) for r in rows)]
     if not numeric:
         return []
     others = [c for c in axes if c != numeric[0]]
@@ -27,7 +26,7 @@ def default_plots(study, columns) -> list:
 
 def study_plots(study, columns: list, rows: list, out: pathlib.Path) -> list:
     """Draw the study's plots into out (module docstring); their paths."""
-    wanted = [(p.x, p.y, p.by) for p in study.data.plots] or default_plots(study, columns)
+    wanted = [(p.x, p.y, p.by) for p in study.data.plots] or default_plots(study, rows)
     for x, y, by in wanted:
         for c in (x, y) + ((by,) if by else ()):
             if c not in columns:

@@ -95,6 +95,7 @@ def run_study(study: Study, out_dir, scheduler: str | None = None, workers: int 
     cct = dataclasses.asdict(d.cct)
     args = lambda c: (c.scenario, d.compute, d.signals, cct, d.settling_band)
     bar = _progress(len(cases), len(cases) - len(todo), d.name, progress)
+    not_stable = [sum(i["row"].get("status") != "finished" for i in done.values())]   # counted once, then kept up
     with (out / JOURNAL).open("a") as journal:
         def keep(case, row):
             item = dict(key=case.key, case=case.index, values=case.values, row=row)
@@ -103,7 +104,8 @@ def run_study(study: Study, out_dir, scheduler: str | None = None, workers: int 
             done[case.key] = item
             bar.update(1)
             if row.get("status") != "finished":
-                bar.set_postfix_str(f"{sum(i['row'].get('status') != 'finished' for i in done.values())} not stable")
+                not_stable[0] += 1
+                bar.set_postfix_str(f"{not_stable[0]} not stable")
             if on_row:
                 on_row(len(done), len(cases))
         try:
