@@ -556,15 +556,20 @@ def test_branch_flows_are_the_pi_model(book):
         assert s_from[k] == pytest.approx(s_f, abs=1e-12) and s_to[k] == pytest.approx(s_t, abs=1e-12)
 
 
-def test_power_flow_jacobian_against_differences(book):
-    """power_flow._derivatives (MATPOWER's dSbus_dV in polar form) against central differences of
-    S = V conj(Y V) in the bus angles and magnitudes, at the book case's solution."""
+@pytest.mark.parametrize("dense", [False, True], ids=["sparse", "dense"])
+def test_power_flow_jacobian_against_differences(book, dense):
+    """power_flow._derivatives (MATPOWER's dSbus_dV in polar form), in both its forms (sparse for
+    large networks, dense for small ones), against central differences of S = V conj(Y V) in the
+    bus angles and magnitudes, at the book case's solution."""
     from grid_bus.network.power_flow import _derivatives
     from grid_bus.network.ybus import build_ybus
     case, grid, _ = book
     v = grid.power_flow_result.v
     ybus = build_ybus(len(case.buses), grid.branches, grid.closed, np.zeros(len(case.buses), dtype=complex))
-    dva, dvm = (m.toarray() for m in _derivatives(ybus, v, ybus @ v))
+    if dense:
+        dva, dvm = _derivatives(ybus.toarray(), v, ybus @ v, True)
+    else:
+        dva, dvm = (m.toarray() for m in _derivatives(ybus, v, ybus @ v, False))
     s_of = lambda va, vm: (vm * np.exp(1j * va)) * np.conj(ybus @ (vm * np.exp(1j * va)))
     va, vm, h = np.angle(v), np.abs(v), 1e-6
     for k in range(0, len(v), 3):

@@ -102,6 +102,7 @@ def recording_grid():
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(simulator, "GridHalf", RecordingGridHalf)
+        mp.setattr(simulator, "run_between_events", lambda *args: False)    # every advance through the class
         yield grids
 
 
@@ -110,6 +111,7 @@ def monitor_off():
     """simulate() without the stability monitor (to see what the equations do on their own)."""
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(lockstep.StabilityMonitor, "check", lambda self, *args: None)
+        mp.setattr(simulator, "run_between_events", lambda *args: False)    # its loop judges inside
         yield
 
 

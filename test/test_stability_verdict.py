@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import grid_bus.lockstep as lockstep
+import wind_emulator.simulator as simulator
 from conftest import one_turbine_scenario, weak_connection
 from wind_emulator.scenario import load_scenario
 from wind_emulator.simulator import simulate
@@ -25,6 +26,7 @@ def monitor_off():
     """simulate() without the verdict: what the equations do on their own."""
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(lockstep.StabilityMonitor, "check", lambda self, *args: None)
+        mp.setattr(simulator, "run_between_events", lambda *args: False)    # its loop judges inside
         yield
 
 

@@ -62,6 +62,14 @@ def machine_rk4(x, v_m, i_m, v_prev, i_prev, z_mm, h, pk, refs):
     return x + (h / 6.0) * (ks[0] + 2.0 * ks[1] + 2.0 * ks[2] + ks[3])
 
 
+@jit
+def thevenin_rate(vth, prev_vth, h):
+    """dVth/dt, the backward difference of the Thevenin voltages over the last step of h [s] [pu/s]
+    (one expression for the step by step and the compiled offline loop: numpy divides a complex
+    array by a float through its reciprocal, a kernel does not)."""
+    return (vth - prev_vth) / h
+
+
 class EventError(ValueError):
     """An event or service request that cannot be applied (unknown bus or branch, ...)."""
 
@@ -96,6 +104,25 @@ class Solution:
     source_i: np.ndarray   # every Norton source current (devices, then machines)
 
 
+@dataclass
+class StepsBetweenEvents:
+    """What `GridHalf.between_events` hands a compiled loop: the network's factors and the
+    machines' parameters on the topology in force (read only), and the state it advances in
+    place (x_m, prev_vth, prev_v_m, prev_i_m, and the loads' last voltages, loads[-1])."""
+    network: tuple       # NetworkSolver: pos, unknown, source_bus, source_on, rhs_known, v_template, LU factors
+    loads: tuple         # load_bus, Z_:L, Z_LL, c, s, Jacobian inverse, last V_L
+    source_y: np.ndarray
+    z_thevenin: np.ndarray
+    machine_bus: np.ndarray
+    machine_pk: np.ndarray
+    machine_refs: np.ndarray
+    z_mm: np.ndarray
+    x_m: np.ndarray
+    prev_vth: np.ndarray
+    prev_v_m: np.ndarray
+    prev_i_m: np.ndarray
+
+
 class GridHalf:
     def __init__(self, case: NetworkCase, device_names, device_buses, device_y_sys, h: float):
         self.case = case
@@ -112,7 +139,7 @@ class GridHalf:
         self._no_rate = np.zeros(self.n_dev, dtype=complex)     # dVth/dt on the first step after a switch
         self.machines = sm.MachineArrays(case.machines, case.system)
         self.machine_bus = np.array([self.idx[b] for b in self.machines.buses], dtype=int)
-        self._coi_weight = self.machines.h * self.machines.mva      # centre-of-inertia weights H S [MJ]
+        self.coi_weight = self.machines.h * self.machines.mva      # centre-of-inertia weights H S [MJ]
         self.branches = BranchArrays(case)
         self.branch_index = {b: k for k, b in enumerate(self.branches.ids)}
         self.closed = np.array([b.closed for b in case.branches], dtype=bool)
@@ -126,7 +153,6 @@ class GridHalf:
         self._prev_vth = None
         self._prev_mach = None
         self._islands = (None, None)           # (topology_changes, Islands)
-        self.largest_swing_rad = 0.0           # the largest rotor angle from its reference lost_synchronism saw [rad]
 
     # ---------------------------------------------------------------- initialisation
     def initialise(self, device_power, tol=1e-10, max_outer=30):
@@ -247,7 +273,7 @@ class GridHalf:
         source_i[self.n_dev:] = sm.norton_currents(self.x_m, self.machines.packed)
         v = self._network(source_i)
         vth, zth = self.solver.thevenin(v, source_i, self.n_dev)
-        dvth = self._no_rate if self._prev_vth is None else (vth - self._prev_vth) / self.h
+        dvth = self._no_rate if self._prev_vth is None else thevenin_rate(vth, self._prev_vth, self.h)
         return Solution(v, v[self.device_bus], vth, zth, dvth, source_i)
 
     def advance(self, sol: Solution):
@@ -267,6 +293,31 @@ class GridHalf:
             self.x_m = machine_rk4(self.x_m, v_m, i_m, v_prev, i_prev, self.z_mm, h, p.packed, self._refs)
             self._prev_mach = (v_m, i_m)
         self._prev_vth = sol.vth
+
+    # ---------------------------------------------------------------- steps between events, compiled
+    def between_events(self) -> "StepsBetweenEvents | None":
+        """The arrays a compiled loop of `solve` and `advance` over steps of the topology in force
+        runs on (the offline simulator's, wind_emulator.coupling.quiet_steps), or None when the next
+        step must run through them here: the first after a topology change (no dV/dt history yet)
+        or one whose loads' Newton Jacobian is not built. `resume` takes the loop's end state back."""
+        if self._dirty or self._prev_vth is None or (self.machines.n and self._prev_mach is None):
+            return None
+        loads = self.solver.kernel_loads(self.loads)
+        if loads is None:
+            return None
+        v_m, i_m = self._prev_mach if self._prev_mach is not None else (_NONE, _NONE)
+        return StepsBetweenEvents(self.solver.kernel_network(), loads, self.solver.source_y, self.solver.z_thevenin,
+                                  self.machine_bus, self.machines.packed, self._refs, self.z_mm, self.x_m.copy(),
+                                  self._prev_vth.copy(), v_m.copy(), i_m.copy())
+
+    def resume(self, steps: "StepsBetweenEvents"):
+        """Take back the state a compiled loop left (`between_events`): the machines' states, the
+        last step's Thevenin voltages and machine terminals, the loads' last voltages."""
+        self.x_m = steps.x_m
+        self._prev_vth = steps.prev_vth
+        if self.machines.n:
+            self._prev_mach = (steps.prev_v_m, steps.prev_i_m)
+        self.solver.resume_loads(steps.loads[-1])
 
     # ---------------------------------------------------------------- outputs
     def branch_flows(self, v_bus, closed=None, out=None):
@@ -299,7 +350,7 @@ class GridHalf:
         groups = sorted(set(m_label.tolist()))
         machine_group = np.array([groups.index(g) for g in m_label], dtype=np.int64)
         anchor = np.array([inf_label.get(g, np.nan) for g in groups])
-        weight = {g: float(np.sum(self._coi_weight[m_label == g])) for g in groups}
+        weight = {g: float(np.sum(self.coi_weight[m_label == g])) for g in groups}
         main = set(inf_label) if inf_label else ({max(weight, key=weight.get)} if weight else set())
         cut_off = {}
         for g in groups:
@@ -311,55 +362,8 @@ class GridHalf:
         self._islands = (self.topology_changes, isl)
         return isl
 
-    def lost_synchronism(self):
-        """Name of a machine whose rotor angle is more than 180 deg from its island's reference: the
-        island's infinite bus, else the inertia-weighted centre of its machines (two or more)."""
-        if not self.machines.n:
-            return None
-        isl = self.islands()
-        k, off = _farthest_angle(self.x_m[sm.DELTA], self._coi_weight, isl.machine_group, isl.group_anchor)
-        self.largest_swing_rad = max(self.largest_swing_rad, off)
-        return self.machines.names[k] if off > np.pi else None
-
     def angle_reference_of(self, machine: str) -> str:
-        """What machine `machine`'s angle is judged against (lost_synchronism), as text."""
+        """What machine `machine`'s angle is judged against (grid_bus.stability), as text."""
         isl = self.islands()
         g = isl.machine_group[self.machines.names.index(machine)]
         return "its island's infinite bus" if np.isfinite(isl.group_anchor[g]) else "its island's centre of inertia"
-
-    def islanded_group_speeds(self, isl: Islands) -> dict:
-        """Centre-of-inertia speed [pu] of each islanded machine group: label -> speed."""
-        w, omega = self._coi_weight, self.x_m[sm.OMEGA]
-        return {label: float(np.sum(w[i] * omega[i]) / np.sum(w[i])) for label, i in isl.machine_groups_islanded.items()}
-
-
-@jit
-def _angles_from_reference(delta, weight, group, anchor):
-    """Each rotor angle minus its group's reference: the anchor angle, or the group's
-    inertia-weighted centre (0 for a group of one machine without an anchor)."""
-    out = np.zeros(delta.size)
-    for g in range(anchor.size):
-        ref, total, n = 0.0, 0.0, 0
-        for i in range(delta.size):
-            if group[i] == g:
-                ref += weight[i] * delta[i]
-                total += weight[i]
-                n += 1
-        if np.isfinite(anchor[g]):
-            ref = anchor[g]
-        elif n < 2:
-            continue
-        else:
-            ref /= total
-        for i in range(delta.size):
-            if group[i] == g:
-                out[i] = delta[i] - ref
-    return out
-
-
-@jit
-def _farthest_angle(delta, weight, group, anchor):
-    """(index, |angle|) of the rotor angle farthest from its group's reference."""
-    off = np.abs(_angles_from_reference(delta, weight, group, anchor))
-    k = np.argmax(off)
-    return k, off[k]

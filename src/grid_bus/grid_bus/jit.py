@@ -121,3 +121,11 @@ _use_cache_dir(cache_dir(source_digest()))
 def jit(fn):
     """`fn` compiled with the project's options (use as a decorator, or on a model function)."""
     return numba.njit(**OPTIONS)(fn)
+
+
+def inline_jit(fn):
+    """`jit`, and inlined (numba IR inlining) into every kernel that calls it: for a function
+    called per device in an inner loop, where a call blocks the compiler's optimisation of the
+    loop (device_rates over 1,000 devices: 9.9 us a stage as a call, 4.8 us inlined, the same
+    results to the bit)."""
+    return numba.njit(inline="always", **OPTIONS)(fn)

@@ -121,16 +121,33 @@ step being run (the last one once ended), `exchanges` counts the exchanges sent.
             self._end("failed", f"failed at t = {t_s:.4f} s: {err}")
             return None
         verdict = self.monitor.check(g, ex.solution, *self.device_state(), t_s)
+        self._close_step(verdict, all_finite(g.x_m) and all_finite(self.source_i))
+        return ex
+
+    def took_steps(self, n: int, verdict=None, finite=True):
+        """n steps k .. k + n - 1 were run elsewhere (the offline simulator's compiled loop, the same
+        kernels in the order of `step`), none of them the last nor one with events, their
+        exchanges recorded; the last of them judged `verdict` (the monitor's message or None) and
+        left finite states or not."""
+        self.exchanges += n
+        self.k += n - 1
+        self._close_step(verdict, finite)
+
+    def next_event_step(self) -> int:
+        """The first step from k on with grid events (n_steps when none is queued before it)."""
+        return min((s for s, evs in self.queue.by_step.items() if evs and s >= self.k), default=self.n_steps)
+
+    def _close_step(self, verdict, finite: bool):
+        g, t_s = self.grid, self.k * self.grid.h
         if verdict is not None:
             self._end("unstable", verdict)
-        elif not (_all_finite(g.x_m) and _all_finite(self.source_i)):
+        elif not finite:
             self._end("failed", f"failed: a state is not finite after t = {t_s:.4f} s")
-        elif k == self.n_steps:
+        elif self.k == self.n_steps:
             self.status = "finished"
             self.message = f"finished {self.n_steps} steps ({self.n_steps * g.h:g} s) {self.monitor.summary(g)}".rstrip()
         else:
             self.k += 1
-        return ex
 
     def _end(self, status, message):
         self.status, self.message = status, message
@@ -164,7 +181,7 @@ step being run (the last one once ended), `exchanges` counts the exchanges sent.
 
 
 @jit
-def _all_finite(a):
+def all_finite(a):
     for value in a.flat:
         if not np.isfinite(value):
             return False

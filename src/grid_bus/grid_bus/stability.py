@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from grid_bus.jit import jit
+from grid_bus.network import sync_machine as sm
 from grid_bus.schema import param
 
 
@@ -137,29 +138,119 @@ def _low_buses(v_bus, energised, level, low_since, step, hold):
     """One check of the collapse rule: update low_since (the step each energised bus fell below
     `level`, -1 while above) in place; (the lowest energised bus, the lowest of those held below
     for `hold` steps), each -1 if none."""
-    lowest, held = -1, -1
+    lowest, held, v_lowest, v_held = -1, -1, np.inf, np.inf
     for b in range(v_bus.size):
         if not energised[b]:
             low_since[b] = -1
             continue
-        v = abs(v_bus[b])
-        if lowest < 0 or v < abs(v_bus[lowest]):
-            lowest = b
+        v = np.sqrt(v_bus[b].real ** 2 + v_bus[b].imag ** 2)      # |V|; abs() (hypot) costs 4x as much
+        if lowest < 0 or v < v_lowest:
+            lowest, v_lowest = b, v
         if v < level:
             if low_since[b] < 0:
                 low_since[b] = step
-            if step - low_since[b] >= hold and (held < 0 or v < abs(v_bus[held])):
-                held = b
+            if step - low_since[b] >= hold and (held < 0 or v < v_held):
+                held, v_held = b, v
         else:
             low_since[b] = -1
     return lowest, held
+
+
+#: what `judge` found at a check: nothing, or the rule that ends the run (with the index it names)
+NOTHING, LOST_SYNCHRONISM, ISLANDED_DEVICE_OVERSPEED, ISLANDED_GROUP_OVERSPEED, RUNAWAY, COLLAPSE = range(6)
+#: rows of a monitor's running state (one float array, so that a compiled loop carries it): the
+#: largest rotor angle from its reference seen [rad], checks counted into the runaway window, a
+#: fault was in force before (0/1), the lowest energised bus voltage since the last fault [pu], its
+#: bus (-1: none yet) and time [s]
+SWING, CHECKS, FAULTED_BEFORE, LOWEST_V, LOWEST_BUS, LOWEST_T = range(6)
+
+
+@jit
+def _angles_from_reference(delta, weight, group, anchor):
+    """Each rotor angle minus its group's reference: the anchor angle, or the group's
+    inertia-weighted centre (0 for a group of one machine without an anchor)."""
+    out = np.zeros(delta.size)
+    for g in range(anchor.size):
+        ref, total, n = 0.0, 0.0, 0
+        for i in range(delta.size):
+            if group[i] == g:
+                ref += weight[i] * delta[i]
+                total += weight[i]
+                n += 1
+        if np.isfinite(anchor[g]):
+            ref = anchor[g]
+        elif n < 2:
+            continue
+        else:
+            ref /= total
+        for i in range(delta.size):
+            if group[i] == g:
+                out[i] = delta[i] - ref
+    return out
+
+
+@jit
+def _group_speed(weight, omega, label, g):
+    """Centre-of-inertia speed [pu] of the machines labelled g."""
+    num, den = 0.0, 0.0
+    for i in range(omega.size):
+        if label[i] == g:
+            num += weight[i] * omega[i]
+            den += weight[i]
+    return num / den
+
+
+@jit
+def judge(step, t_s, slip, torque, delta, omega, v_bus, vth, zth, faulted, topology, rules, c, s_po, run, window,
+          low_since, state):
+    """One check of every rule of the module docstring, in the order they are judged: (what ended
+    the run, NOTHING ...; the index of the machine, device, islanded group or bus it names, -1).
+
+    slip, torque (n,) : the devices' slips and driving torques at t_s [pu, device base];
+    delta, omega (m,) : the machines' rotor angles [rad] and speeds [pu]; v_bus, vth, zth : the
+    step's network solution; faulted : a fault in force; topology : (H S weights, machine group,
+    group anchor angle, islanded devices, islanded-group label of each machine (-1: none), number
+    of islanded groups, bus energised) of the topology in force; rules : (overspeed [pu], runaway
+    torque margin, collapse level [pu], collapse hold [steps]); c : InductionCircuits.packed;
+    s_po, run, window, low_since, state : the monitor's running state, updated in place."""
+    weight, group, anchor, islanded, label, n_labels, energised = topology
+    overspeed, margin, collapse_v, collapse_steps = rules
+    if delta.size:
+        off = np.abs(_angles_from_reference(delta, weight, group, anchor))
+        k = np.argmax(off)
+        state[SWING] = max(state[SWING], off[k])
+        if off[k] > np.pi:
+            return LOST_SYNCHRONISM, k
+    for j in islanded:
+        if 1.0 - slip[j] > overspeed:
+            return ISLANDED_DEVICE_OVERSPEED, j
+    for g in range(n_labels):
+        if _group_speed(weight, omega, label, g) > overspeed:
+            return ISLANDED_GROUP_OVERSPEED, g
+    if faulted:                        # during a fault the slips grow and the voltages are low: not judged
+        run[:] = 0
+        low_since[:] = -1
+        state[FAULTED_BEFORE] = 1.0
+        state[LOWEST_BUS] = -1.0
+        return NOTHING, -1
+    j = _runaway(slip, torque, s_po, vth, zth, c, margin, run, window, int(state[CHECKS]))
+    state[CHECKS] += 1.0
+    if j >= 0:
+        return RUNAWAY, j
+    k, held = _low_buses(v_bus, energised, collapse_v, low_since, step, collapse_steps)
+    if k >= 0 and (state[LOWEST_BUS] < 0 or abs(v_bus[k]) < state[LOWEST_V]):
+        state[LOWEST_V], state[LOWEST_BUS], state[LOWEST_T] = abs(v_bus[k]), k, t_s
+    if held >= 0:
+        return COLLAPSE, held
+    return NOTHING, -1
 
 
 class StabilityMonitor:
     """The checks of one run: `check` once per step, on the step's last exchange; `summary` at the end.
 
     names : device names; circuits : InductionCircuits of the devices; h : step [s];
-    criteria : StabilityCriteria (default: its defaults).
+    criteria : StabilityCriteria (default: its defaults). The running state is in arrays
+    (`judge`'s), so that the offline simulator's compiled loop carries it between events.
     """
 
     def __init__(self, names, circuits: InductionCircuits, h, criteria: StabilityCriteria | None = None):
@@ -168,19 +259,18 @@ class StabilityMonitor:
         self.criteria = crit = criteria or StabilityCriteria()
         self.h = h
         self.hold = max(int(round(crit.runaway_hold_s / h)), 1)
-        self.collapse_steps = max(int(round(crit.collapse_hold_s / h)), 1)
+        self.rules = (float(crit.overspeed_pu), float(crit.runaway_torque_margin), float(crit.collapse_v_pu),
+                      max(int(round(crit.collapse_hold_s / h)), 1))
         n = len(self.names)
         self.run = np.zeros(n, dtype=np.int64)      # consecutive checks beyond the unstable equilibrium
         self.window = np.zeros((self.hold + 1, n))  # slips of the last hold + 1 checks
-        self.checks = 0                             # checks counted into the window (no fault in force)
+        self.state = np.array([0.0, 0.0, 0.0, np.inf, -1.0, 0.0])   # rows SWING ... LOWEST_T
         self.s_po = np.full(n, np.nan)              # pull-out slips on the present topology's sources
         self.topology = None                        # GridHalf.topology_changes they are for
         self.islands = None
-        self.islanded_devices = np.zeros(0, dtype=np.int64)   # devices with no path to a voltage source
+        self.judged_topology = None                 # judge's `topology` argument for it
         self.islanded_since = {}                    # device or machine-group label -> t [s] it was cut off
         self.low_since = None                       # (n_bus,) step each bus fell below collapse_v_pu (-1: not)
-        self.lowest = None                          # (|V|, bus index, t) lowest energised bus voltage since clearing
-        self.faulted_before = False
         self.last = None                            # (slip, t_s) of the last check
 
     # ------------------------------------------------------------------ topology
@@ -190,10 +280,15 @@ class StabilityMonitor:
         islanded = ~isl.device_energised
         _pull_out_slips(np.ascontiguousarray(sol.zth), islanded, self.c, self.s_po)
         self.s_po[~grid.device_on] = np.nan
-        self.islanded_devices = np.flatnonzero(islanded & grid.device_on)
-        now = {self.names[j] for j in self.islanded_devices}
+        islanded_devices = np.flatnonzero(islanded & grid.device_on)
+        now = {self.names[j] for j in islanded_devices}
         now |= set(isl.machine_groups_islanded)
         self.islanded_since = {k: self.islanded_since.get(k, t_s) for k in now}
+        label = np.full(grid.machines.n, -1, dtype=np.int64)
+        for g, members in enumerate(isl.machine_groups_islanded.values()):
+            label[members] = g
+        self.judged_topology = (grid.coi_weight, isl.machine_group, isl.group_anchor, islanded_devices.astype(np.int64),
+                                label, len(isl.machine_groups_islanded), isl.bus_energised)
         self.run[:] = 0
         if self.low_since is None:
             self.low_since = np.full(len(grid.bus_ids), -1, dtype=np.int64)
@@ -207,57 +302,43 @@ class StabilityMonitor:
             self._new_topology(grid, sol, t_s)
         slip = np.asarray(slip, dtype=float)
         self.last = (slip, t_s)
-        lost = grid.lost_synchronism()
-        if lost is not None:
+        x_m = grid.x_m
+        found, index = judge(int(round(t_s / self.h)), t_s, slip, np.asarray(torque, dtype=float),
+                             np.ascontiguousarray(x_m[sm.DELTA]), np.ascontiguousarray(x_m[sm.OMEGA]), sol.v_bus,
+                             np.ascontiguousarray(sol.vth), np.ascontiguousarray(sol.zth), bool(grid.faults),
+                             self.judged_topology, self.rules, self.c, self.s_po, self.run, self.window,
+                             self.low_since, self.state)
+        return self.verdict(found, index, grid, sol.v_bus, slip, t_s)
+
+    def verdict(self, found, index, grid, v_bus, slip, t_s):
+        """The 'unstable: ...' message of what `judge` found at t_s (None for NOTHING); v_bus, slip
+        the values it judged."""
+        crit = self.criteria
+        if found == NOTHING:
+            return None
+        if found == LOST_SYNCHRONISM:
+            lost = grid.machines.names[index]
             return (f"unstable: {lost} lost synchronism at t = {t_s:.4f} s (rotor angle more than 180 deg from "
                     f"{grid.angle_reference_of(lost)})")
-        verdict = self._islands(grid, slip, t_s)
-        if verdict:
-            return verdict
-        if grid.faults:                    # during a fault the slips grow and the voltages are low: not judged
-            self.run[:] = 0
-            self.low_since[:] = -1
-            self.faulted_before = True
-            self.lowest = None
-            return None
-        j = _runaway(slip, np.asarray(torque, dtype=float), self.s_po, np.ascontiguousarray(sol.vth),
-                     np.ascontiguousarray(sol.zth), self.c, self.criteria.runaway_torque_margin, self.run,
-                     self.window, self.checks)
-        self.checks += 1
-        if j >= 0:
-            return (f"unstable: {self.names[j]} ran away at t = {t_s:.4f} s (slip {slip[j]:.4f}, beyond its pull-out "
-                    f"slip {self.s_po[j]:.4f} on its Thevenin source and past its unstable equilibrium, still moving "
-                    f"away over {self.criteria.runaway_hold_s:g} s)")
-        return self._collapse(grid, sol, t_s)
-
-    def _islands(self, grid, slip, t_s):
-        isl, crit = self.islands, self.criteria
-        for j in self.islanded_devices:
-            speed = 1.0 - slip[j]
-            if speed > crit.overspeed_pu:
-                name = self.names[j]
-                return (f"unstable: {name} islanded (no path to a voltage source since t = "
-                        f"{self.islanded_since[name]:.4f} s) and overspeeding: rotor speed {speed:.4f} pu at "
-                        f"t = {t_s:.4f} s, beyond {crit.overspeed_pu:g} pu")
-        for label, speed in (grid.islanded_group_speeds(isl).items() if isl.machine_groups_islanded else ()):
-            if speed > crit.overspeed_pu:
-                return (f"unstable: {label} islanded (cut off from the infinite bus or the largest machine group "
-                        f"since t = {self.islanded_since[label]:.4f} s) and overspeeding: centre-of-inertia speed "
-                        f"{speed:.4f} pu at t = {t_s:.4f} s, beyond {crit.overspeed_pu:g} pu")
-        return None
-
-    def _collapse(self, grid, sol, t_s):
-        step = int(round(t_s / self.h))
-        k, held = _low_buses(sol.v_bus, self.islands.bus_energised, self.criteria.collapse_v_pu, self.low_since, step,
-                             self.collapse_steps)
-        v = abs(sol.v_bus[k]) if k >= 0 else np.inf
-        if k >= 0 and (self.lowest is None or v < self.lowest[0]):
-            self.lowest = (float(v), k, t_s)
-        if held >= 0:
-            return (f"unstable: voltage collapse at bus {grid.bus_ids[held]} at t = {t_s:.4f} s (|V| "
-                    f"{abs(sol.v_bus[held]):.3f} pu, below {self.criteria.collapse_v_pu:g} pu for "
-                    f"{self.criteria.collapse_hold_s:g} s with no fault in force)")
-        return None
+        if found == ISLANDED_DEVICE_OVERSPEED:
+            name = self.names[index]
+            return (f"unstable: {name} islanded (no path to a voltage source since t = "
+                    f"{self.islanded_since[name]:.4f} s) and overspeeding: rotor speed {1.0 - slip[index]:.4f} pu at "
+                    f"t = {t_s:.4f} s, beyond {crit.overspeed_pu:g} pu")
+        if found == ISLANDED_GROUP_OVERSPEED:
+            label = list(self.islands.machine_groups_islanded)[index]
+            weight, _, _, _, labels = self.judged_topology[:5]
+            speed = _group_speed(weight, np.ascontiguousarray(grid.x_m[sm.OMEGA]), labels, index)
+            return (f"unstable: {label} islanded (cut off from the infinite bus or the largest machine group "
+                    f"since t = {self.islanded_since[label]:.4f} s) and overspeeding: centre-of-inertia speed "
+                    f"{speed:.4f} pu at t = {t_s:.4f} s, beyond {crit.overspeed_pu:g} pu")
+        if found == RUNAWAY:
+            return (f"unstable: {self.names[index]} ran away at t = {t_s:.4f} s (slip {slip[index]:.4f}, beyond its "
+                    f"pull-out slip {self.s_po[index]:.4f} on its Thevenin source and past its unstable equilibrium, "
+                    f"still moving away over {crit.runaway_hold_s:g} s)")
+        return (f"unstable: voltage collapse at bus {grid.bus_ids[index]} at t = {t_s:.4f} s (|V| "
+                f"{abs(v_bus[index]):.3f} pu, below {crit.collapse_v_pu:g} pu for "
+                f"{crit.collapse_hold_s:g} s with no fault in force)")
 
     # ------------------------------------------------------------------ the end
     def summary(self, grid) -> str:
@@ -280,12 +361,12 @@ class StabilityMonitor:
                 parts.append("every device within its pull-out slip")
         if grid.machines.n:
             parts.append(f"every machine within 180 deg of its reference (at most "
-                         f"{np.degrees(grid.largest_swing_rad):.0f} deg from it)")
+                         f"{np.degrees(self.state[SWING]):.0f} deg from it)")
         for label, t in self.islanded_since.items():
             doubts.append(f"{label} islanded since t = {t:.4f} s")
-        if self.lowest is not None:
-            v, k, t = self.lowest
-            parts.append(f"lowest bus voltage {'after clearing ' if self.faulted_before else ''}{v:.2f} pu at bus "
+        if self.state[LOWEST_BUS] >= 0:
+            v, k, t = self.state[LOWEST_V], int(self.state[LOWEST_BUS]), self.state[LOWEST_T]
+            parts.append(f"lowest bus voltage {'after clearing ' if self.state[FAULTED_BEFORE] else ''}{v:.2f} pu at bus "
                          f"{grid.bus_ids[k]}")
         if doubts:
             return f"(undecided: {'; '.join(doubts)}; {', '.join(parts)})" if parts else f"(undecided: {'; '.join(doubts)})"

@@ -21,6 +21,7 @@ from grid_bus.jit import jit
 from grid_bus.lockstep import LockstepRun
 from grid_bus.per_unit import NOMINAL_BASE_MVA
 from wind_emulator.coupling.device_half import DeviceHalf, StepInput
+from wind_emulator.coupling.quiet_steps import run_between_events
 from wind_emulator.model import wind_generator as wg
 
 
@@ -73,6 +74,16 @@ class Recorder:
         if not self.inputs or self.inputs[-1][1] is not u:
             self.inputs.append((row, u))
 
+    @property
+    def rows(self) -> int:
+        """Rows recorded so far."""
+        return len(self.index)
+
+    def add_rows(self, k: int, n: int):
+        """Index the n rows of steps k .. k + n - 1 (stage 0, the topology in force) whose states
+        and bus voltages a compiled loop wrote (coupling.quiet_steps)."""
+        self.index.extend((step, 0, self._topology) for step in range(k, k + n))
+
     def last_states(self):
         """The devices' states of the last row recorded (6, n)."""
         return self.x[len(self.index) - 1]
@@ -123,14 +134,32 @@ def _output_rows(x, v, p_aero, wind, version, pk, mva, out):
         wg.output_columns(x[r], v[r], p_aero[version[r]], wind[version[r]], pk, mva, out[r])
 
 
+def _transparent_huge_pages() -> bool:
+    """Whether the kernel gives an anonymous mapping huge pages when asked (madvise) or always."""
+    try:
+        with open("/sys/kernel/mm/transparent_hugepage/enabled") as f:
+            return "[never]" not in f.read()
+    except OSError:
+        return False
+
+
+_HUGE_PAGES = hasattr(mmap, "MADV_HUGEPAGE") and _transparent_huge_pages()
+
+
 def _prefaulted(shape, dtype):
-    """np.empty(shape, dtype) with its pages mapped up front when it is large: one anonymous mmap
-    with MAP_POPULATE, about 3x faster on these VMs than faulting each page in at its first write
-    (a 1,000-turbine run records 150 kB a step)."""
+    """np.empty(shape, dtype) with its pages mapped up front when it is large (a 1,000-turbine run
+    records 150 kB a step): one anonymous mmap in transparent huge pages, touched once (measured on
+    these VMs for 150 MB: 7-11 ms, against 40 ms with MAP_POPULATE's 4 kB pages and 170-270 ms
+    faulting each page at its first write), or with MAP_POPULATE where huge pages are off."""
     nbytes = int(np.prod(shape)) * np.dtype(dtype).itemsize
     if nbytes < 1 << 22 or not hasattr(mmap, "MAP_POPULATE"):
         return np.empty(shape, dtype)
-    buf = mmap.mmap(-1, nbytes, flags=mmap.MAP_PRIVATE | mmap.MAP_ANONYMOUS | mmap.MAP_POPULATE)
+    if _HUGE_PAGES:
+        buf = mmap.mmap(-1, nbytes, flags=mmap.MAP_PRIVATE | mmap.MAP_ANONYMOUS)
+        buf.madvise(mmap.MADV_HUGEPAGE)
+        np.frombuffer(buf, dtype=np.uint8)[::4096] = 0
+    else:
+        buf = mmap.mmap(-1, nbytes, flags=mmap.MAP_PRIVATE | mmap.MAP_ANONYMOUS | mmap.MAP_POPULATE)
     return np.frombuffer(buf, dtype=dtype).reshape(shape)
 
 
@@ -193,17 +222,24 @@ def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
 
     def device_state():
         x = rec.last_states()
-        return wg.rotor_slip(x, params), wg.driving_torque(x, rec.inputs[-1][1])
+        u = rec.inputs[-1][1]
+        return wg.rotor_slip(x, params.tip_inertia_share), wg.driving_torque(x, u.p_aero_pu, u.t_brake_pu)
 
     run = LockstepRun(grid, queue, exchange, dev.sources()[0], device_state, params.circuits,
                       scenario.data.stability, on_solution=lambda ex: rec.add(ex.step, ex.stage, grid, ex.solution))
     every = max(n_steps // 100, 1)
+    compiled = 0                                         # steps the compiled loop took (coupling.quiet_steps)
     while run.running:
         k = run.k
-        run.step()
-        if progress and run.status in ("running", "finished") and (k % every == 0 or k == n_steps):
+        if progress and k % every == 0:
             _progress(k, n_steps, t0)
-    counters = dict(steps=n_steps, exchanges=run.exchanges, initialise_s=t0 - t_start,
+        taken = run_between_events(run, dev, rec, (k // every + 1) * every if progress else n_steps)
+        compiled += taken
+        if not taken:
+            run.step()
+    if progress and run.status == "finished":
+        _progress(n_steps, n_steps, t0)
+    counters = dict(steps=n_steps, exchanges=run.exchanges, initialise_s=t0 - t_start, compiled_steps=compiled,
                     factorisations=grid.solver.factorisations, device_rhs_evaluations=dev.rhs_evaluations)
     acted = [e for e in device_events if e.step <= run.k] + run.events    # a run that ended early: not the later inputs
     result = _result(scenario, params, grid, h, rec, sorted(acted, key=lambda e: e.step), counters, run.status,

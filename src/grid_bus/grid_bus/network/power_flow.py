@@ -13,6 +13,11 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 
+#: networks of at most this many buses are solved with dense matrices: for them scipy.sparse's cost
+#: per call, not the arithmetic, is the power flow's time (example 4, 24 buses: 4 ms against 17 ms)
+DENSE_MAX_BUSES = 150
+
+
 class SolveError(RuntimeError):
     """A network solution did not converge; the message names the bus and the mismatch."""
 
@@ -43,7 +48,8 @@ def newton_raphson(ybus, kind, v0, s_spec, q_min=None, q_max=None, tol=1e-10, ma
     q_max = np.full(n, np.inf) if q_max is None else np.asarray(q_max, dtype=float)
     s_spec = np.array(s_spec, dtype=complex)
     switched = []
-    ybus = sp.csr_matrix(ybus)
+    dense = n <= DENSE_MAX_BUSES
+    ybus = ybus.toarray() if dense and sp.issparse(ybus) else (np.asarray(ybus) if dense else sp.csr_matrix(ybus))
     it_total = 0
     while True:
         pv = np.flatnonzero(kind == "pv")
@@ -58,13 +64,15 @@ def newton_raphson(ybus, kind, v0, s_spec, q_min=None, q_max=None, tol=1e-10, ma
             worst = float(np.max(np.abs(f))) if f.size else 0.0
             if worst < tol:
                 break
-            dva, dvm = _derivatives(ybus, v, i)
+            dva, dvm = _derivatives(ybus, v, i, dense)
             j11 = dva[pvpq][:, pvpq].real
             j12 = dvm[pvpq][:, pq].real
             j21 = dva[pq][:, pvpq].imag
             j22 = dvm[pq][:, pq].imag
-            jac = sp.bmat([[j11, j12], [j21, j22]], format="csc")
-            dx = spla.spsolve(jac, f)
+            if dense:
+                dx = np.linalg.solve(np.block([[j11, j12], [j21, j22]]), f)
+            else:
+                dx = spla.spsolve(sp.bmat([[j11, j12], [j21, j22]], format="csc"), f)
             va = np.angle(v)
             vm = np.abs(v)
             va[pvpq] += dx[:pvpq.size]
@@ -86,11 +94,12 @@ def newton_raphson(ybus, kind, v0, s_spec, q_min=None, q_max=None, tol=1e-10, ma
             switched.append(k)
 
 
-def _derivatives(ybus, v, i):
-    """dS/dVa and dS/dVm as sparse matrices (MATPOWER dSbus_dV, polar)."""
-    dv = sp.diags(v)
-    di = sp.diags(i)
-    dvn = sp.diags(v / np.abs(v))
+def _derivatives(ybus, v, i, dense):
+    """dS/dVa and dS/dVm (MATPOWER dSbus_dV, polar), dense arrays or sparse matrices as ybus is."""
+    diag = np.diag if dense else sp.diags
+    dv = diag(v)
+    di = diag(i)
+    dvn = diag(v / np.abs(v))
     dva = 1j * dv @ np.conj(di - ybus @ dv)
     dvm = dv @ np.conj(ybus @ dvn) + np.conj(di) @ dvn
-    return sp.csr_matrix(dva), sp.csr_matrix(dvm)
+    return (dva, dvm) if dense else (sp.csr_matrix(dva), sp.csr_matrix(dvm))

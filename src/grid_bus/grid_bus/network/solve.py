@@ -19,9 +19,12 @@ from grid_bus.network.loads import load_currents
 from grid_bus.network.sparse_lu import SparseLU, lu_solve
 from grid_bus.network.ybus import build_ybus
 
+#: the loads' chord Newton (NetworkSolver.solve_with_loads): max |residual| [pu] and iterations
+LOAD_TOLERANCE, LOAD_MAX_ITERATIONS = 1e-12, 40
+
 
 @jit
-def _bus_voltages(pos, unknown, source_bus, source_on, source_i, extra_inj, rhs_known, v_template,
+def bus_voltages(pos, unknown, source_bus, source_on, source_i, extra_inj, rhs_known, v_template,
                   lp, li, lx, up, ui, ux, row_of, col_of):
     """Bus voltages: the injections into the unknown buses (sources in service and extra
     injections, minus the known-voltage buses' contribution Y_uk V_k) solved with the LU factors,
@@ -153,9 +156,33 @@ class NetworkSolver:
         """Bus voltages (complex (n_bus,)) for Norton source currents source_i (complex (m,)) and
         optional further injections per bus (complex (n_bus,), e.g. non-impedance loads) [pu]."""
         extra = self._no_extra if extra_inj is None else np.asarray(extra_inj, dtype=complex)
-        return _bus_voltages(self._pos, self.unknown, self.source_bus, self.source_on,
+        return bus_voltages(self._pos, self.unknown, self.source_bus, self.source_on,
                              np.asarray(source_i, dtype=complex), extra, self.rhs_known, self.v_template,
                              *self.lu.factors)
+
+    def kernel_network(self) -> tuple:
+        """The arrays of `bus_voltages` but the injections, in its order, for a compiled loop:
+        (pos, unknown, source_bus, source_on, rhs_known, v_template, *LU factors)."""
+        return (self._pos, self.unknown, self.source_bus, self.source_on, self.rhs_known, self.v_template,
+                *self.lu.factors)
+
+    def kernel_loads(self, loads) -> tuple | None:
+        """The arrays of `chord_newton` for a compiled loop: (load_bus, Z_:L, Z_LL, c, s, Jacobian
+        inverse, a copy of the last load voltages, which the loop advances); None while no
+        solution has built the Jacobian yet (the next solve runs here)."""
+        if not self.load_bus.size:
+            none = np.zeros(0, dtype=complex)
+            return self.load_bus, self.z_load_cols, self.z_ll, none, none, np.zeros((0, 0)), none.copy()
+        if self._last_vl is None or self._jac_inv is None:
+            return None
+        return (self.load_bus, self.z_load_cols, self.z_ll, np.asarray(loads.c, dtype=complex),
+                np.asarray(loads.s, dtype=complex), self._jac_inv, self._last_vl.copy())
+
+    def resume_loads(self, vl):
+        """The load voltages a compiled loop's last solution left (kernel_loads), where the next
+        solve starts."""
+        if self.load_bus.size:
+            self._last_vl = vl
 
     def impedance_columns(self, buses):
         """Columns of the bus impedance matrix Z = Y^-1 of the unknown-bus block at `buses`
@@ -170,7 +197,7 @@ class NetworkSolver:
             cols[np.ix_(self.unknown, np.flatnonzero(on_u))] = self.lu.solve_columns(rhs)
         return cols
 
-    def solve_with_loads(self, source_i, loads, tol=1e-12, max_iter=40):
+    def solve_with_loads(self, source_i, loads, tol=LOAD_TOLERANCE, max_iter=LOAD_MAX_ITERATIONS):
         """Bus voltages with loads that draw loads.current(v_load) at the load buses.
 
         The network is linear apart from those few buses, so V = V0 - Z_:L I_L(V_L) with V0 the
@@ -213,7 +240,7 @@ class NetworkSolver:
         devices). Zth is fixed by the topology (kept from `update`); a source out of service or at
         a known-voltage bus sees Zth = 0 and Vth = its bus voltage."""
         vth = np.empty(n, dtype=complex)
-        _thevenin_voltages(v, source_i, self.source_bus, self.source_on, self.source_y, self.z_thevenin, vth)
+        thevenin_voltages(v, source_i, self.source_bus, self.source_on, self.source_y, self.z_thevenin, vth)
         return vth, self.z_thevenin[:n]
 
 
@@ -229,7 +256,7 @@ def _thevenin_impedances(source_bus, source_on, source_y, z_driving):
 
 
 @jit
-def _thevenin_voltages(v, source_i, source_bus, source_on, source_y, zth, vth):
+def thevenin_voltages(v, source_i, source_bus, source_on, source_y, zth, vth):
     """Vth = V_j - Zth I_g, I_g = I_N - Y_N V_j (module docstring), for the first vth.size sources."""
     for src in range(vth.size):
         bus = source_bus[src]

@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from grid_bus.jit import jit
+from grid_bus.jit import inline_jit, jit
 from wind_emulator.model import wind_generator as wg
 
-_thevenin_weights = jit(wg.thevenin_weights)
+_thevenin_weights = inline_jit(wg.thevenin_weights)
 
 
 @jit
@@ -114,6 +114,17 @@ class DeviceHalf:
         return any(r.start_step <= k <= r.start_step + r.ramp_steps for r in self.ramps) or \
             any(b.start_step == k or b.end_step == k for b in self.brakes)
 
+    def next_input_change(self, k: int) -> int | None:
+        """The first step from k on whose inputs differ from the step before's (changes_at), None
+        when none is scheduled."""
+        steps = [max(r.start_step, k) for r in self.ramps if r.start_step + r.ramp_steps >= k]
+        steps += [s for b in self.brakes for s in (b.start_step, b.end_step) if s >= k]
+        return min(steps, default=None)
+
+    def holds_inputs(self, k: int) -> bool:
+        """Whether step k runs on the inputs already held (those of the step before)."""
+        return self._held is not None and not self.changes_at(k)
+
     def inputs_at(self, k: int) -> wg.DeviceInputs:
         """Inputs held over step k: wind (ramps evaluated at t_k), P_aero by the table rule
         (docs/model.md 5), brake torque of the pulses in force. The same object while they do
@@ -167,8 +178,9 @@ class DeviceHalf:
         copy of this half at terminal voltages v (complex (n,)); this half is left as it was."""
         twin = copy.deepcopy(self)
         v = np.asarray(v, dtype=complex)
-        wg.rotor_slip(twin.x, twin.params)
-        wg.driving_torque(twin.x, twin.inputs_at(twin.step))
+        u = twin.inputs_at(twin.step)
+        wg.rotor_slip(twin.x, twin.params.tip_inertia_share)
+        wg.driving_torque(twin.x, u.p_aero_pu, u.t_brake_pu)
         twin.exchange(StepInput(twin.step, 0, True, h, v, v, np.full(v.shape, 0.1j), np.zeros_like(v)))
 
     def _rk4(self, cmd: StepInput, u):

@@ -13,7 +13,7 @@ from functools import cached_property
 
 import numpy as np
 
-from grid_bus.jit import jit
+from grid_bus.jit import inline_jit, jit
 from grid_bus.kernel_rows import pack
 from grid_bus.stability import InductionCircuits
 from wind_emulator.model import aero, drive_train as dt, induction_generator as ig
@@ -113,6 +113,14 @@ class WindGeneratorParams:
         return self.drive.h1_s / (self.drive.h1_s + self.drive.h2_s)
 
     @cached_property
+    def devices_by_cp_table(self) -> list:
+        """[(Cp table, indices of the devices with it)] (aerodynamic_power_pu)."""
+        groups = {}
+        for k, table in enumerate(self.cp_tables):
+            groups.setdefault(id(table), (table, []))[1].append(k)
+        return [(table, np.array(k, dtype=np.int64)) for table, k in groups.values()]
+
+    @cached_property
     def circuits(self) -> InductionCircuits:
         """Each device's steady-state circuit on its base and S_dev / S_sys: what grid_bus.stability
         judges a runaway by (its pull-out slip and torque on its Thevenin source)."""
@@ -171,9 +179,10 @@ def aerodynamic_power_pu(wind_mps, p: WindGeneratorParams):
     Each turbine's table power at its rated speed, times n, over n x S_gen.
     """
     wind = np.broadcast_to(np.asarray(wind_mps, dtype=float), (p.n,))
-    p_w = np.array([aero.rated_speed_aerodynamic_power_w(wind[k], p.cp_tables[k], p.rated_speed_rad_s[k],
-                                                         p.rotor_radius_m[k], p.air_density_kg_m3[k])
-                    for k in range(p.n)])
+    p_w = np.empty(p.n)
+    for table, k in p.devices_by_cp_table:          # one array call per table (a park shares one)
+        p_w[k] = aero.rated_speed_aerodynamic_power_w(wind[k], table, p.rated_speed_rad_s[k], p.rotor_radius_m[k],
+                                                      p.air_density_kg_m3[k])
     return p_w / (p.rated_mva * 1e6)
 
 
@@ -187,17 +196,17 @@ class DeviceInputs:
 
 
 # the model functions, compiled for the kernels below (their equations stay in their modules)
-_stator_current = jit(ig.stator_current)
-_electrical_torque = jit(ig.electrical_torque)
-_flux_derivatives = jit(ig.flux_derivatives)
-_wind_torque = jit(aero.wind_torque_pu)
-_shaft_torque = jit(dt.shaft_torque_pu)
-_two_inertia = jit(dt.two_inertia_accelerations)
-_one_inertia = jit(dt.one_inertia_acceleration)
-_angle_rate = jit(dt.angle_rate)
+_stator_current = inline_jit(ig.stator_current)
+_electrical_torque = inline_jit(ig.electrical_torque)
+_flux_derivatives = inline_jit(ig.flux_derivatives)
+_wind_torque = inline_jit(aero.wind_torque_pu)
+_shaft_torque = inline_jit(dt.shaft_torque_pu)
+_two_inertia = inline_jit(dt.two_inertia_accelerations)
+_one_inertia = inline_jit(dt.one_inertia_acceleration)
+_angle_rate = inline_jit(dt.angle_rate)
 
 
-@jit
+@inline_jit
 def device_rates(x, j, v, p_aero, t_brake, pk, dx):
     """dx[:, j] = dx/dt of device j, its states x[:, j], at terminal voltage v (complex) [pu]:
     eq. (1) or (9) for the drive train, (4) for the wind torque, (6a)-(6c) for the generator."""
@@ -236,11 +245,11 @@ def _f64(a):
 
 def norton_source(x, p: WindGeneratorParams):
     """Norton current Y_N E' on the system base [pu] (complex (n,)); Y_N = p.y_norton_sys."""
-    return _norton_currents(np.ascontiguousarray(x, dtype=float), p.packed)
+    return norton_currents(np.ascontiguousarray(x, dtype=float), p.packed)
 
 
 @jit
-def _norton_currents(x, pk):
+def norton_currents(x, pk):
     out = np.empty(x.shape[1], dtype=np.complex128)
     for j in range(x.shape[1]):
         out[j] = complex(pk[Y_RE, j], pk[Y_IM, j]) * complex(x[E_D, j], x[E_Q, j])
@@ -276,18 +285,21 @@ def output_columns(x, v, p_aero, wind, pk, mva, out):
         out[OUT_I_RE_PU, j], out[OUT_I_IM_PU, j] = i.real, i.imag
 
 
-def rotor_slip(x, p: WindGeneratorParams):
+@jit
+def rotor_slip(x, tip_inertia_share):
     """Slip of the drive train's centre of inertia, 1 - (H1 w1 + H2 w2) / (H1 + H2) (eq. 1 in pu;
-    w1 = w2 for the one-inertia model): the speed grid_bus.stability judges. The 4-5 Hz shaft
+    w1 = w2 for the one-inertia model; tip_inertia_share = H1 / (H1 + H2),
+    WindGeneratorParams.tip_inertia_share): the speed grid_bus.stability judges. The 4-5 Hz shaft
     oscillation, which the generator's own slip 1 - w2 carries (in a runaway its slip-frequency
     torque can drive it to tenths of a pu), does not move it."""
-    return 1.0 - x[W2] - p.tip_inertia_share * (x[W1] - x[W2])
+    return 1.0 - x[W2] - tip_inertia_share * (x[W1] - x[W2])
 
 
-def driving_torque(x, u: DeviceInputs):
+@jit
+def driving_torque(x, p_aero_pu, t_brake_pu):
     """The torque driving each generator: the wind torque, eq. (4), less the brake [pu, device
     base] (grid_bus.stability weighs the steady-state electrical torque against it)."""
-    return aero.wind_torque_pu(u.p_aero_pu, x[W1]) - u.t_brake_pu
+    return _wind_torque(p_aero_pu, x[W1]) - t_brake_pu
 
 
 def output_array(x, v, u: DeviceInputs, p: WindGeneratorParams):

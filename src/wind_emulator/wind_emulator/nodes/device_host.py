@@ -424,8 +424,9 @@ class DeviceHost:
         (system base), slips (the drive train's) and driving torques [pu] at t_k)."""
         if self.h is None:
             self._set_step(cmd.h)
-        slip = wg.rotor_slip(self.half.x, self.params)    # at t_k, before the device half integrates
-        torque = wg.driving_torque(self.half.x, self.half.inputs_at(cmd.step))
+        slip = wg.rotor_slip(self.half.x, self.params.tip_inertia_share)    # at t_k, before the device half integrates
+        u = self.half.inputs_at(cmd.step)
+        torque = wg.driving_torque(self.half.x, u.p_aero_pu, u.t_brake_pu)
         out, src = self.half.exchange(cmd)
         if cmd.stage in STATE_STAGES:
             self._publish_states(cmd.step, cmd.stage, _stamp_ns(cmd.step, cmd.h), out)
