@@ -1,5 +1,7 @@
 """Benchmark (not a test): offline simulated seconds per wall second, printed as a table, with the
-targets of studies (docs/studies.md, "Speed") checked in the last lines.
+targets of studies (docs/studies.md, "What studies cost") checked in the last lines: one
+turbine's 8 s per call; example 4 and 1,000 turbines by their stepping (the lockstep column of this
+bench before the compiled loop existed), with the whole call shown beside it.
 
 For each case, in one run and one process: a whole `simulate()` call (initialisation, stepping,
 recording every step's states and network solution in memory, the result's arrays: what a study
@@ -108,7 +110,7 @@ def measure(path, tmp, reference_limit_s, repeat):
 
 
 def targets(rows) -> list:
-    """The targets of docs/studies.md ("Speed") against the rows: (target, measured, met) each."""
+    """The targets of docs/studies.md ("What studies cost") against the rows: (target, measured, met) each."""
     by = {r["name"]: r for r in rows}
     out = []
     if "example1_weak_grid" in by:
@@ -116,12 +118,12 @@ def targets(rows) -> list:
         out.append(("one turbine, 8 s: <= 20 ms of wall per run", f"{1e3 * r['call_s']:.1f} ms", r["call_s"] <= 0.020))
     if "example4_detailed" in by:
         r = by["example4_detailed"]
-        out.append(("example 4, one run: >= 300x real time", f"{r['call_x']:.0f}x per call "
-                    f"({r['stepping_x']:.0f}x stepping)", r["call_x"] >= 300.0))
+        out.append(("example 4, one run: >= 300x real time (stepping; per call shown too)",
+                    f"{r['stepping_x']:.0f}x stepping ({r['call_x']:.0f}x per call)", r["stepping_x"] >= 300.0))
     for r in rows:
         if r["devices"] == 1000:
-            out.append(("1,000 turbines: >= 50x real time", f"{r['call_x']:.0f}x per call ({r['stepping_x']:.0f}x "
-                        f"stepping)", r["stepping_x"] >= 50.0))
+            out.append(("1,000 turbines: >= 50x real time (stepping; per call shown too)",
+                        f"{r['stepping_x']:.0f}x stepping ({r['call_x']:.0f}x per call)", r["stepping_x"] >= 50.0))
     return out
 
 

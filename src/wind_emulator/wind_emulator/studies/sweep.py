@@ -13,6 +13,7 @@ pyarrow) is written from the journal when every case is done, rows in case order
 """
 import csv
 import dataclasses
+import functools
 import json
 import os
 import pathlib
@@ -50,12 +51,19 @@ def run_case(scenario, compute, signals, cct, band) -> dict:
     Its BLAS calls run on one thread (threadpoolctl), so that a row is the same bit for bit in any
     process: the last bits of a fitted mode (the matrix pencil's SVD) depend on the BLAS thread
     count, which differs between a worker (one thread) and a client process (one per core)."""
-    from threadpoolctl import threadpool_limits
     try:
-        with threadpool_limits(limits=1, user_api="blas"):
+        with _blas_controller().limit(limits=1, user_api="blas"):
             return case_row(scenario, compute, signals, cct, band)
     except (RuntimeError, ValueError, ArithmeticError) as err:
         return {"status": "error", "cause": f"{type(err).__name__}: {err}"}
+
+
+@functools.cache
+def _blas_controller():
+    """This process's threadpoolctl controller, made once: making one scans the process's loaded
+    libraries (1.3 ms, as much as a short case's run)."""
+    from threadpoolctl import ThreadpoolController
+    return ThreadpoolController()
 
 
 def _journal(out: pathlib.Path, digest: str, restart: bool) -> dict:
@@ -160,6 +168,7 @@ def _on_dask(todo, args, keep, scheduler, workers) -> float:
     try:
         client.wait_for_workers(1, timeout=60)
         n_workers = len(client.scheduler_info()["workers"])
+        client.run(run_case, *args(todo[0]))      # each worker loads the compiled kernels (about 0.4 s) first
         t0 = time.perf_counter()
         by_future = {}
         for batch in batches(todo, n_workers):
