@@ -86,6 +86,19 @@ def test_a_branch_is_tripped_only_if_closed_and_closed_only_if_open(queue):
     assert queue.switch("close_branch", "L15-16_1", 1.5, now=100, requester="x")[0] == 360
 
 
+def test_a_pending_trip_that_another_did_first_acts_as_no_change(queue):
+    """A trip queued for t = 2 s, then one for t = 1 s (accepted: the branch is closed at 1 s): at
+    2 s the branch is already open; the first trip says so and changes no topology."""
+    assert queue.switch("trip_branch", "L15-16_1", 2.0, now=100, requester="x")[0] == 480
+    assert queue.switch("trip_branch", "L15-16_1", 1.0, now=100, requester="y")[0] == 240
+    g = queue.grid
+    assert g.apply("trip_branch", "L15-16_1") == "branch L15-16_1 opened"
+    changes = g.topology_changes
+    assert g.apply("trip_branch", "L15-16_1") == "branch L15-16_1 already open: no change"
+    assert g.topology_changes == changes and not g.closed[g.branch_index["L15-16_1"]]
+    assert g.apply("close_branch", "L15-16_2") == "branch L15-16_2 already closed: no change"
+
+
 def test_device_inputs_leave_the_queue_for_the_device_processes(queue):
     assert [(e.step, e.kind) for e in queue.take_device_events()] == [(240, "set_wind")]
     assert [e.kind for e in queue.pop(240)] == ["apply_fault"]

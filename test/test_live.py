@@ -709,10 +709,12 @@ def test_use_sim_time_node_follows_clock(service_run):
           f"max {np.abs(lag_steps).max():.2f}")
 
 
-def run_beside_a_stranger(tmp_path, topic, qos_name, message, *options, seconds=2.0):
+def run_beside_a_stranger(tmp_path, topic, qos_name, message, *options):
     """Example 1 for 3 s, paced and recorded, while a node of this process (a stranger to the run:
-    no run key) publishes `message` on `topic` (QoS grid_bus.qos.<qos_name>) every 50 ms for
-    `seconds` once the grid steps; (exit status, run output, grid log)."""
+    no run key) publishes `message` on `topic` (QoS grid_bus.qos.<qos_name>) every 50 ms from the
+    grid's start-up to the run's end (a stranger's publisher is matched by discovery, which took
+    more than 1.5 s under a full suite's load: a stranger publishing for less went unheard);
+    (exit status, run output, grid log)."""
     from grid_bus import qos
     scenario = derived_scenario(EXAMPLE1, tmp_path / "example1_3s.yaml", name="example1_3s", duration_s=3.0)
     run = Background([WIND_EMULATOR, "run", scenario, "--real-time-factor", "1", "--record", tmp_path / "bag",
@@ -722,8 +724,7 @@ def run_beside_a_stranger(tmp_path, topic, qos_name, message, *options, seconds=
         rogue = client.node.create_publisher(type(message), topic, getattr(qos, qos_name))
         wait_for(lambda: "initialised" in grid_log(tmp_path / "run") or run.proc.poll() is not None, STARTUP_S,
                  "the grid to start")
-        deadline = time.monotonic() + seconds
-        while time.monotonic() < deadline and run.proc.poll() is None:
+        while run.proc.poll() is None:
             rogue.publish(message)
             client.spin(0.05)
         code = run.wait(RUN_TIMEOUT_S)
@@ -753,7 +754,7 @@ def test_a_forged_states_sample_with_an_impossible_step_is_not_recorded(tmp_path
     from wind_emulator.bag.reader import BagReader
     code, output, log = run_beside_a_stranger(tmp_path, "/park/states", "OUTPUT",
                                               DeviceStates(step=2**64 - 1, stage=0, host="park"),
-                                              "--separate-processes", seconds=1.5)
+                                              "--separate-processes")
     assert code == 0, output + log
     assert "recorded: 721 of 721 steps" in output, output
     recorder_log = (tmp_path / "run" / "recorder.log").read_text()
@@ -1331,24 +1332,59 @@ def test_a_3_s_stall_is_the_stalled_process_s_not_the_others(tmp_path, stopped):
 
 # ------------------------------------------------------------------ parameters changed while stepping
 
-def test_real_time_factor_changed_while_stepping_is_honoured_and_progress_is_shown(tmp_path):
-    """real_time_factor set from 1 to 4 one second into a 30 s run: the rest (about 29 s of sim
-    time) takes about 29 / 4 = 7.3 s of wall time instead of 29; an out-of-range value and a
-    read-only parameter are refused with the reason; `run` shows the grid's progress lines
-    (every 5 s of wall time)."""
-    from rclpy.parameter import Parameter
+def grid_parameters_at(client, t_s):
+    """The grid's parameter client (rclpy AsyncParameterClient on /grid_bus), once its services are
+    up and the run has reached t_s of sim time (client: a Client following /grid/bus_voltages)."""
     from rclpy.parameter_client import AsyncParameterClient
-    duration_s, fast = 30.0, 4.0
-    scenario = derived_scenario(EXAMPLE1, tmp_path / "example1_quiet.yaml", name="example1_quiet",
-                                duration_s=duration_s, events=[])
+    params = AsyncParameterClient(client.node, "/grid_bus")
+    client.spin_until(lambda: params.services_are_ready(), STARTUP_S, "the grid's parameter services")
+    client.spin_until(lambda: client.last_bus_ns is not None and client.last_bus_ns > t_s * 1e9, STARTUP_S,
+                      f"t = {t_s:g} s of the run")
+    return params
+
+
+def test_the_pacing_and_timeout_of_a_keyed_run_are_read_only_from_the_domain(tmp_path):
+    """A run started by `run` (it has a run key) without --live-parameters: a participant on the
+    domain that sets real_time_factor or device_timeout_s (a stranger's 0.01 s would declare every
+    device lost) is refused with the reason, the grid logs it, and the run finishes at its own
+    pace with every device."""
+    from rclpy.parameter import Parameter
+    scenario = derived_scenario(EXAMPLE1, tmp_path / "example1_quiet.yaml", name="example1_quiet", duration_s=3.0,
+                                events=[])
     run = Background([WIND_EMULATOR, "run", scenario, "--real-time-factor", "1", "--run-dir", tmp_path / "run"],
                      tmp_path / "run")
     client = Client()
     try:
-        params = AsyncParameterClient(client.node, "/grid_bus")
-        client.spin_until(lambda: params.services_are_ready(), STARTUP_S, "the grid's parameter services")
-        client.spin_until(lambda: client.last_bus_ns is not None and client.last_bus_ns > 1e9, STARTUP_S,
-                          "t = 1 s of the run")
+        params = grid_parameters_at(client, 0.5)
+        future = params.set_parameters([Parameter("device_timeout_s", value=0.01),
+                                        Parameter("real_time_factor", value=0.05)])
+        client.spin_until(future.done, CALL_TIMEOUT_S, "setting the parameters")
+        results = future.result().results
+        code = run.wait(RUN_TIMEOUT_S)
+    finally:
+        client.close()
+        run.stop()
+    assert all(not r.successful and "read-only in this run" in r.reason and "--live-parameters" in r.reason
+               for r in results), [r.reason for r in results]
+    assert code == 0 and "finished 720 steps" in run.output and "lost" not in run.output, run.output
+    assert "refused a change of" in grid_log(tmp_path / "run"), grid_log(tmp_path / "run")
+
+
+def test_real_time_factor_changed_while_stepping_is_honoured_and_progress_is_shown(tmp_path):
+    """real_time_factor set from 1 to 4 one second into a 30 s run started with --live-parameters
+    (a keyed run refuses it otherwise): the rest (about 29 s of sim
+    time) takes about 29 / 4 = 7.3 s of wall time instead of 29; an out-of-range value and a
+    read-only parameter are refused with the reason; `run` shows the grid's progress lines
+    (every 5 s of wall time)."""
+    from rclpy.parameter import Parameter
+    duration_s, fast = 30.0, 4.0
+    scenario = derived_scenario(EXAMPLE1, tmp_path / "example1_quiet.yaml", name="example1_quiet",
+                                duration_s=duration_s, events=[])
+    run = Background([WIND_EMULATOR, "run", scenario, "--real-time-factor", "1", "--live-parameters",
+                      "--run-dir", tmp_path / "run"], tmp_path / "run")
+    client = Client()
+    try:
+        params = grid_parameters_at(client, 1.0)
 
         def set_(name, value):
             future = params.set_parameters([Parameter(name, value=value)])

@@ -7,6 +7,7 @@ value, unit, allowed range) and of the scenario module (event times a multiple o
 1e-9 s, naming the two nearest valid times); the ranges are those declared in the code's
 schemas (quoted next to each check).
 """
+import os
 import pathlib
 import re
 
@@ -229,6 +230,29 @@ def test_bad_command_line_values_stop_before_anything_starts(tmp_path, args, tex
     assert res.returncode == 2, res.stdout + res.stderr
     assert text in res.stderr, res.stderr
     assert not (tmp_path / "out").exists()          # no run directory, no params file, no bag
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="mounts a small tmpfs (root)")
+@pytest.mark.parametrize("options, text", [
+    ("ro,size=16m", "the directory is not writable (a read-only file system, or its mode)"),
+    ("size=2m", "MiB free on its file system; a recording needs at least 5 MiB"),
+], ids=["read-only", "too small"])
+def test_a_record_directory_that_cannot_take_a_bag_stops_before_anything_starts(tmp_path, options, text):
+    """`run --record DIR` on a read-only file system, and on one with less room than the bag
+    writer needs at its start: exit 2 with the reason, before any process starts (the recorder
+    failed there, and the grid waited out its 30 s start-up bound and ended with exit 1)."""
+    import subprocess
+    mount = tmp_path / "mnt"
+    mount.mkdir()
+    subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(mount)], check=True)
+    try:
+        res = subprocess.run([str(WIND_EMULATOR), "run", str(EXAMPLE1), "--record", str(mount), "--run-dir",
+                              str(tmp_path / "out")], capture_output=True, text=True, timeout=60)
+    finally:
+        subprocess.run(["umount", str(mount)], check=True)
+    assert res.returncode == 2, res.stdout + res.stderr
+    assert text in res.stderr, res.stderr
+    assert not (tmp_path / "out").exists()
 
 
 def test_power_coefficient_above_the_betz_limit(tmp_path):

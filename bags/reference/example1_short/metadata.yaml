@@ -71,7 +71,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_6a0ec9be803ad8b25b0f424242c976c6312eee185cc96828685fdc27da5e1fde
+      type_description_hash: RIHS01_d4a1edf97af78c7d4641c380bb8295d92a611d49ea4cc9ba4062446169e0b3d7
     message_count: 1
   - topic_metadata:
       name: /park/states

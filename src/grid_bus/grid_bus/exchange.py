@@ -77,6 +77,7 @@ class DirectHosts:
 
     def __init__(self, hosts: dict, replies: Replies):
         self.hosts, self.replies = hosts, replies
+        self.forged = {}                  # never: the replies do not leave the process
 
     def send(self, ex) -> None:
         for host, answer in self.hosts.items():
@@ -96,6 +97,7 @@ class DdsHosts:
         self.node, self.step_pub, self.hosts, self.replies, self.key = node, step_pub, hosts, replies, key
         self.awaiting, self.waiting, self.msg = None, set(), None
         self.misshapen = {}               # host name -> replies dropped for arrays of the wrong length
+        self.forged = {}                  # host name -> replies dropped for a tag not of this run's key
         for host in hosts:
             node.create_subscription(DeviceSources, f"{host.name}/{sources_topic}",
                                      lambda m, host=host: self._on_sources(host, m), qos_profile)
@@ -103,7 +105,8 @@ class DdsHosts:
     def _on_sources(self, host: Host, msg: DeviceSources):
         """A host's reply for the exchange being awaited (stale ones dropped; one whose arrays are
         not one float64 per device of the host is dropped too, logged the first time per host:
-        numpy would broadcast it into the host's block)."""
+        numpy would broadcast it into the host's block; and one not tagged with the run key, also
+        counted and logged the first time per host)."""
         if (msg.step, msg.stage) == self.awaiting and host.name in self.waiting:
             n = host.stop - host.offset
             i_re, i_im, slip, torque = (np.frombuffer(raw, dtype=np.float64)
@@ -115,6 +118,15 @@ class DdsHosts:
                         f"dropped a reply on /{host.name}/_sources for step {msg.step}: its arrays hold "
                         f"{i_re.size}, {i_im.size}, {slip.size}, {torque.size} values, the host has {n} devices "
                         "(a stranger on the domain, or a host of another run)")
+                return
+            tag = run_key.sources_tag(self.key, host.name, msg.step, msg.stage,
+                                      (msg.i_re_pu, msg.i_im_pu, msg.slip, msg.driving_torque_pu))
+            if not run_key.genuine(self.key, tag, msg.run_tag):
+                dropped = self.forged[host.name] = self.forged.get(host.name, 0) + 1
+                if dropped == 1:
+                    self.node.get_logger().warning(
+                        f"dropped a reply on /{host.name}/_sources for step {msg.step}: not tagged with this run's "
+                        "key (a stranger on the domain, or a host of another run; docs/security.md)")
                 return
             self.replies.take(host, i_re + 1j * i_im, slip, torque)
             self.waiting.discard(host.name)
@@ -165,6 +177,9 @@ class DdsHosts:
         why = silent_process_cause(host.machine, host.pid)[1]
         if why:
             return why
+        if self.forged.get(host.name):
+            return (f"{self.forged[host.name]} of its replies came without this run's tag (a process started with "
+                    "another run key, or without one; docs/security.md)")
         if host.name not in self.node.get_node_names():
             return f"its node /{host.name} has left the ROS graph (the process ended, or its machine is unreachable)"
         return f"its node /{host.name} is still on the ROS graph (a stalled or overloaded process, or a lossy network)"

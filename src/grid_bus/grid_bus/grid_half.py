@@ -230,8 +230,11 @@ class GridHalf:
             if target not in self.branch_index:
                 raise EventError(f"{kind}: branch {target!r} is not a branch of network {self.case.name!r} "
                                  f"(branches: {', '.join(self.branch_index)})")
-            self.closed[self.branch_index[target]] = kind == "close_branch"
-            desc = f"branch {target} {'opened' if kind == 'trip_branch' else 'closed'}"
+            closing = kind == "close_branch"
+            if self.closed[self.branch_index[target]] == closing:    # a request queued before another did it
+                return f"branch {target} already {'closed' if closing else 'open'}: no change"
+            self.closed[self.branch_index[target]] = closing
+            desc = f"branch {target} {'closed' if closing else 'opened'}"
         elif kind == "trip_device":
             if target not in self.device_names:
                 raise EventError(f"trip_device: {target!r} is not a device of this run")

@@ -19,8 +19,11 @@ and Q from its host's `initialise_devices` service (one call per host and iterat
 (telling each host where its devices start), forward the scenario's device events, then step. The run loop spins the executor while it waits, so service calls are
 served between exchanges and take effect at the next step boundary (or a requested later one).
 """
+import contextlib
 import dataclasses
+import signal
 import sys
+import threading
 import time
 
 import numpy as np
@@ -64,6 +67,31 @@ FINAL_SPIN_S, FINAL_ACK_S = 0.5, 2.0
 RECORD_TIMEOUT_S = 10.0
 
 
+#: the parameters a run may change while it steps (GridBusNode._on_set_parameters)
+LIVE_PARAMETERS = ("real_time_factor", "device_timeout_s")
+
+
+@contextlib.contextmanager
+def ctrl_c_at_step_boundary():
+    """While the run steps, Ctrl-C (SIGINT) is taken at the next step boundary (the list yielded
+    becomes true; the loop then raises KeyboardInterrupt), so that the step in progress is
+    completed and published by every process and the bag ends on the same step on every
+    per-step topic; a second Ctrl-C raises at once. Outside the main thread: nothing changes."""
+    asked = []
+
+    def on_sigint(_signum, _frame):
+        if asked:
+            raise KeyboardInterrupt
+        asked.append(True)
+    if threading.current_thread() is not threading.main_thread():
+        yield asked
+        return
+    previous = signal.signal(signal.SIGINT, on_sigint)
+    try:
+        yield asked
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
 def _run_fp(name, description, read_only=False):
     """The descriptor of a run setting, its range from lockstep.RUN_RANGES."""
     lo, hi, _ = RUN_RANGES[name]
@@ -84,10 +112,14 @@ class GridBusNode(Node):
         self.declare_parameter("duration_s", 10.0, _run_fp("duration_s", "simulated time of the run [s]", True))
         self.declare_parameter("real_time_factor", RUN_DEFAULTS["real_time_factor"], _run_fp(
             "real_time_factor", "sim seconds per wall second (0 = as fast as possible); may be changed while the "
-            "run steps (slow down, speed up): the pacing restarts from the next step"))
+            "run steps (slow down, speed up; see live_parameters): the pacing restarts from the next step"))
         self.declare_parameter("device_timeout_s", RUN_DEFAULTS["device_timeout_s"], _run_fp(
             "device_timeout_s", "wall time after which a silent device is declared lost [s]; may be changed "
-            "while the run steps"))
+            "while the run steps (see live_parameters)"))
+        self.declare_parameter("live_parameters", False, ro(
+            "accept changes of real_time_factor and device_timeout_s while a run with a run key steps (DDS "
+            "authenticates nobody: anyone on the domain may set a parameter; docs/security.md); a run without "
+            "a key (a launch file, ros2 run) always accepts them"))
         self.declare_parameter("startup_timeout_s", 30.0, _run_fp("startup_timeout_s", "bound of every start-up wait [s]",
                                                                   True))
         self.declare_parameter("events_yaml", "[]", ro("scenario events: YAML list of {step, kind, target, ...}"))
@@ -119,6 +151,7 @@ class GridBusNode(Node):
         self.h = float(g("step_s"))
         self.n_steps = int(round(float(g("duration_s")) / self.h))
         self.timeout_s = float(g("device_timeout_s"))
+        self.live_parameters = bool(g("live_parameters"))
         self.startup_s = float(g("startup_timeout_s"))
         self.clock = StepClock(self.h, self.n_steps, float(g("real_time_factor")), self.get_logger())
         self.ready_topics = [t for t in g("wait_for_ready") if t]
@@ -156,7 +189,16 @@ class GridBusNode(Node):
 
     def _on_set_parameters(self, params):
         """The parameters that may change while the run steps (the others are read-only; their
-        ranges are checked by rclpy from the descriptors before this is called)."""
+        ranges are checked by rclpy from the descriptors before this is called); refused while a
+        keyed run steps, unless live_parameters (docs/security.md)."""
+        changing = [p.name for p in params if p.name in LIVE_PARAMETERS]
+        if changing and self.key is not None and not self.live_parameters:
+            self.get_logger().warning(f"refused a change of {', '.join(changing)} (read-only in this run: start it "
+                                      "with --live-parameters to allow changes)")
+            return SetParametersResult(successful=False, reason=(
+                f"{', '.join(changing)}: read-only in this run (it has a run key and was not started with "
+                "--live-parameters; docs/security.md); set it at the start, e.g. wind-emulator run "
+                "--real-time-factor X"))
         for p in params:
             if p.name == "real_time_factor":
                 self.clock.set_rate(float(p.value), self.k + 1)
@@ -272,10 +314,16 @@ class GridBusNode(Node):
         print(STARTED_PREFIX + text, flush=True)
         self.state = "running"
         clock.start()
-        next_status = next_serve = clock.t_start
         spins = self.hosts.spins                       # the exchange spins while it waits
         wait = lambda s: executor.spin_once(timeout_sec=s)
+        with ctrl_c_at_step_boundary() as ctrl_c:
+            return self._step_loop(run, executor, clock, spins, wait, ctrl_c)
+
+    def _step_loop(self, run, executor, clock, spins, wait, ctrl_c):
+        next_status = next_serve = clock.t_start
         while run.running:
+            if ctrl_c:                                  # a whole step is the last: every topic ends on it
+                raise KeyboardInterrupt
             k = self.k = run.k
             clock.begin()
             self.recorder.before_step(executor, k)
@@ -320,7 +368,9 @@ class GridBusNode(Node):
         rec = self.recorder
         held = f"; held {rec.holds} times for the recorder (longest {rec.held_s:.3f} s)" if rec.holds else ""
         failed = f"; {rec.failed}" if rec.failed and rec.failed not in message else ""
-        return f"{message}; {self.clock.figures(self.k)}{held}{failed}"
+        forged = self.hosts.forged()
+        forged = f"; {forged}" if forged else ""
+        return f"{message}; {self.clock.figures(self.k)}{held}{failed}{forged}"
 
     def let_final_messages_out(self, executor, message):
         """Spin FINAL_SPIN_S while the last status and events go out, and on while a subscriber has

@@ -11,7 +11,9 @@ on) tagged recorder reports only. A tag covers what a receiver acts on (a step's
 host computes each (step, stage) once and answers a repeat from its cache; a status's state, step
 and message; an event's every text field), not a step's voltage arrays, so a tag costs a few
 microseconds (measured: 3.4 us for a step, 4.6 us for an event; one tag and one check per
-exchange is under 0.2 % of h = 1/240 s). Processes started without the variable neither tag nor check.
+exchange is under 0.2 % of h = 1/240 s). A device host tags its lockstep replies (/<host>/_sources, over
+their arrays' bytes too: they carry the physics) and its announcement on /device_hosts; the grid
+takes only tagged ones. Processes started without the variable neither tag nor check.
 """
 import hashlib
 import hmac
@@ -88,6 +90,25 @@ def event_tag(key, step, kind, target, description, requester) -> bytes:
 
 def progress_tag(key, state, message, topics, last_step) -> bytes:
     return _tag(key, "progress", (state, message, "\x1e".join(topics), ",".join(str(int(k)) for k in last_step)))
+
+
+def sources_tag(key, host, step, stage, arrays) -> bytes:
+    """The tag of a lockstep reply: its host, step and stage and the bytes of its arrays as sent
+    (the Norton currents, slips and torques: what the grid acts on; measured 2.6 us for 21
+    devices, 18.5 us for a 1,000-device reply)."""
+    if key is None:
+        return b""
+    h = hmac.new(key, "\x1f".join(["sources", host, str(int(step)), str(int(stage))]).encode(), hashlib.sha256)
+    for a in arrays:
+        h.update(memoryview(a).cast("B"))
+    return h.digest()[:TAG_BYTES]
+
+
+def group_tag(key, g) -> bytes:
+    """The tag of a device host's announcement g (a DeviceGroup): every field of it but the tag."""
+    return _tag(key, "group", (g.host, "\x1e".join(g.devices), "\x1e".join(g.buses), "\x1e".join(g.models),
+                               ",".join(str(int(n)) for n in g.n_turbines),
+                               ",".join(repr(float(m)) for m in g.rated_mva), g.machine, int(g.pid)))
 
 
 def requester_refusal(requester: str) -> str:

@@ -29,6 +29,8 @@ from wind_emulator import domain
 from wind_emulator.run_bag import resolved_parameters
 
 STOP_WAIT_S = 10.0
+#: the child that runs the grid (its log: grid_bus.log)
+GRID_CHILD = "grid_bus"
 #: params-file key of a node: any namespace (`run --namespace NS` moves every node under /NS)
 PARAMS_KEY = "/**/{}"
 #: devices above which the park processes start their device nodes without services of their own
@@ -131,13 +133,16 @@ def grid_events_yaml(scenario) -> str:
 
 
 def params_for(scenario, real_time_factor, duration_s, device_timeout_s, wait_for_ready=(), hosts=None,
-               recorder_progress_topic="", on_record_failure=ON_RECORD_FAILURE[0], startup_s=None):
+               recorder_progress_topic="", on_record_failure=ON_RECORD_FAILURE[0], startup_s=None,
+               live_parameters=False):
     """The params-file mapping (`/**/<node name>` -> ros__parameters: the file works in any
     namespace) of a scenario's run; hosts: park
     process node name -> devices (default: one `park`); recorder_progress_topic: the recorder's
     RecorderProgress topic the grid holds for ('' = not recording); startup_s: the grid's start-up
-    bound (default startup_timeout_s()). A device process ends when the grid has been silent for
-    twice that bound (its start-up is several waits, each bounded by it)."""
+    bound (default startup_timeout_s()); live_parameters: the grid accepts changes of its pacing
+    and device timeout from the domain while a keyed run steps (docs/security.md). A device process
+    ends when the grid has been silent for twice that bound (its start-up is several waits, each
+    bounded by it)."""
     sc = scenario
     names = [d.name for d in sc.data.devices]
     hosts = device_hosts(names, 1) if hosts is None else hosts
@@ -150,7 +155,7 @@ def params_for(scenario, real_time_factor, duration_s, device_timeout_s, wait_fo
             "events_yaml": grid_events_yaml(sc), "wait_for_ready": list(wait_for_ready) or [""],
             "startup_timeout_s": float(startup_s),
             "recorder_progress_topic": recorder_progress_topic, "on_record_failure": on_record_failure,
-            "stability": dataclasses.asdict(sc.data.stability)}},
+            "live_parameters": bool(live_parameters), "stability": dataclasses.asdict(sc.data.stability)}},
     }
     for host, members in hosts.items():
         params[PARAMS_KEY.format(host)] = {"ros__parameters": {"devices": members, "grid_timeout_s": 2.0 * startup_s,
@@ -199,8 +204,13 @@ class LiveRun:
         self.children.append(Child(name, proc, log))
         return proc
 
-    def stop(self, names=None, wait_s=STOP_WAIT_S):
-        """SIGINT to each child by PID, a bounded wait, then SIGKILL to any left."""
+    def stop(self, names=None, wait_s=STOP_WAIT_S, first=None):
+        """SIGINT to each child by PID, a bounded wait, then SIGKILL to any left; first: the name of
+        a child stopped (and waited for) before the others: the grid, which ends the run at a step
+        boundary and tells the others (its parks and recorder end on its final status), so that
+        they are not stopped in the middle of the run's last step."""
+        if first is not None:
+            self.stop([first], wait_s)
         todo = [c for c in self.children if (names is None or c.name in names) and c.proc.poll() is None]
         for c in todo:
             try:
@@ -328,7 +338,7 @@ def last_line(log: pathlib.Path, prefix: str) -> str:
 
 def run_params(scenario, record_dir=None, real_time_factor=1.0, duration_s=None, process_per_device=False,
                device_processes=None, device_timeout_s=RUN_DEFAULTS["device_timeout_s"], on_record_failure=ON_RECORD_FAILURE[0],
-               placement=Placement()):
+               placement=Placement(), live_parameters=False):
     """The params-file mapping of a run (params_for, and the recorder's section when recording
     into record_dir) and its device hosts (host -> devices; one per device with
     process_per_device): what `run` starts from, and what `wind-emulator params` writes."""
@@ -342,7 +352,7 @@ def run_params(scenario, record_dir=None, real_time_factor=1.0, duration_s=None,
     ready = [RECORDER_READY_TOPIC] if record_dir else []
     params = params_for(scenario, real_time_factor, duration, device_timeout_s, ready,
                         {} if process_per_device else hosts, RECORDER_PROGRESS_TOPIC if record_dir else "",
-                        on_record_failure, startup_s)
+                        on_record_failure, startup_s, live_parameters)
     if placement.composed and placement.role == "all" and not process_per_device and hosts:
         params[PARAMS_KEY.format(COMPOSED_NODE)] = {"ros__parameters": {"hosts": list(hosts)[:1],
                                                                          "recorder": bool(record_dir)}}
@@ -403,7 +413,8 @@ def clean_stale_shared_memory() -> int:
 def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_s=None,
              process_per_device=False, device_timeout_s=RUN_DEFAULTS["device_timeout_s"], out=sys.stdout,
              device_processes=None,
-             domain_id=None, discovery_range=None, on_record_failure=ON_RECORD_FAILURE[0], placement=Placement(), namespace=""):
+             domain_id=None, discovery_range=None, on_record_failure=ON_RECORD_FAILURE[0], placement=Placement(), namespace="",
+             live_parameters=False):
     """Run a scenario live, or this host's part of it (placement); returns (exit status, the
     summary line: the grid's, or on a devices host the line its device processes ended with).
     device_processes: K park processes (default: default_device_processes); process_per_device:
@@ -416,7 +427,7 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
     run_dir.mkdir(parents=True, exist_ok=True)
     names = [d.name for d in scenario.data.devices]
     params, hosts = run_params(scenario, record_dir, real_time_factor, duration_s, process_per_device,
-                               device_processes, device_timeout_s, on_record_failure, placement)
+                               device_processes, device_timeout_s, on_record_failure, placement, live_parameters)
     here = [h for i, h in enumerate(hosts, 1) if not placement.parts or i in placement.parts]
     params_file = write_params(params, run_dir / "params.yaml")
     ros = ["--ros-args", "--params-file", str(params_file)] + (["-r", f"__ns:=/{namespace}"] if namespace else [])
@@ -450,7 +461,7 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
                 f"{h} ({name_list(hosts[h])})" for h in here) + f"; the grid must run on another host; logs in {run_dir}")
             return _supervise_devices(live, here, say)
         package, exe, extra = plan["grid_bus"]
-        grid = live.start("grid_bus", [executable(package, exe), *ros, *extra])
+        grid = live.start(GRID_CHILD, [executable(package, exe), *ros, *extra])
         composed = params.get(PARAMS_KEY.format(COMPOSED_NODE), {}).get("ros__parameters", {}).get("hosts", [])
         apart = len(hosts) - len(composed)
         where = ("in " + " and ".join(([f"the grid's process ({', '.join(composed)})"] if composed else [])
@@ -471,11 +482,11 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
             return code
     except KeyboardInterrupt:
         say("interrupted: stopping every process")
-        live.stop()
+        live.stop(first=GRID_CHILD)
         return 130, "interrupted"
     except Stopped as stop:
         say(f"stopped by {stop}: stopping every process")
-        live.stop()
+        live.stop(first=GRID_CHILD)
         return 128 + stop.signum, f"stopped by {stop}"
     finally:
         live.stop()

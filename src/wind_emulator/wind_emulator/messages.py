@@ -10,6 +10,7 @@ import numpy as np
 from rclpy.serialization import serialize_message
 from wind_emulator_interfaces.msg import DeviceGroup, DeviceInfo, DeviceSources, DeviceState, DeviceStates
 
+from grid_bus import run_key
 from grid_bus.messages import header
 from wind_emulator.bag.cdr import RowEncoder, length_function
 from wind_emulator.bag.writer import message_type_name
@@ -63,12 +64,14 @@ class Preserialized:
         return self.buffer.tobytes()
 
 
-def device_group(host: str, params, machine: str = "", pid: int = 0) -> DeviceGroup:
+def device_group(host: str, params, machine: str = "", pid: int = 0, key=None) -> DeviceGroup:
     """The DeviceGroup of a host from its devices' WindGeneratorParams (machine, pid: where its
-    process runs, '' and 0 for an offline bag)."""
-    return DeviceGroup(host=host, devices=list(params.names), buses=list(params.buses), models=list(params.models),
-                       n_turbines=[int(n) for n in params.n_turbines],
-                       rated_mva=[float(m) for m in params.rated_mva], machine=machine, pid=int(pid))
+    process runs, '' and 0 for an offline bag), tagged with the run key (docs/security.md)."""
+    g = DeviceGroup(host=host, devices=list(params.names), buses=list(params.buses), models=list(params.models),
+                    n_turbines=[int(n) for n in params.n_turbines],
+                    rated_mva=[float(m) for m in params.rated_mva], machine=machine, pid=int(pid))
+    g.run_tag = list(run_key.group_tag(key, g))
+    return g
 
 
 def device_states(host: str, names, t_s=0.0, step=0, stage=0, out=None) -> DeviceStates:
@@ -80,9 +83,11 @@ def device_states(host: str, names, t_s=0.0, step=0, stage=0, out=None) -> Devic
                         devices=list(names), **values)
 
 
-def device_sources(n: int) -> DeviceSources:
-    """A DeviceSources of n devices (zeros): the prototype of a host's replies."""
-    return DeviceSources(i_re_pu=np.zeros(n), i_im_pu=np.zeros(n), slip=np.zeros(n), driving_torque_pu=np.zeros(n))
+def device_sources(n: int, tagged: bool) -> DeviceSources:
+    """A DeviceSources of n devices (zeros): the prototype of a host's replies; tagged: with room
+    for a run tag (grid_bus.run_key.sources_tag)."""
+    return DeviceSources(i_re_pu=np.zeros(n), i_im_pu=np.zeros(n), slip=np.zeros(n), driving_torque_pu=np.zeros(n),
+                         run_tag=[0] * (run_key.TAG_BYTES if tagged else 0))
 
 
 def device_state(t_s, step, stage, name, bus, n_turbines, model, out, j: int) -> DeviceState:

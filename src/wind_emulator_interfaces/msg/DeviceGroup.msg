@@ -11,3 +11,4 @@ uint32[] n_turbines             # turbines each device stands for
 float64[] rated_mva             # rated apparent power of one turbine's generator, per device [MVA]
 string machine                  # hostname of the machine the host's process runs on ('' in offline bags)
 int32 pid                       # its process id there (0 in offline bags): the grid names why a silent host is silent
+uint8[] run_tag                 # HMAC-SHA256 (first 16 bytes) of every field above with the run's key (grid_bus.run_key.group_tag; empty: no key); a grid with a key lays out only tagged hosts

@@ -32,7 +32,7 @@ def run(args) -> int:
         return 2
     params, _ = run_params(sc, args.record, args.real_time_factor, args.duration, args.process_per_device,
                            args.device_processes, args.device_timeout, args.on_record_failure,
-                           Placement(composed=not args.separate_processes))
+                           Placement(composed=not args.separate_processes), args.live_parameters)
     try:
         path = write_params(params, args.output)
     except OSError as err:

@@ -5,11 +5,13 @@ import math
 import os
 import pathlib
 import re
+import shutil
 import sys
 import tempfile
 
 from grid_bus.lockstep import RUN_DEFAULTS, RUN_RANGES
 from grid_bus.recorder_hold import ON_RECORD_FAILURE
+from wind_emulator.bag.writer import RESERVE_BYTES
 from wind_emulator.commands import load_checked_scenario
 from wind_emulator.domain import DISCOVERY_RANGES, requested_domain
 from wind_emulator.live import ROLES, TRANSPORTS, default_device_processes
@@ -21,6 +23,8 @@ EXIT_STATUS = {0: "the run finished", 1: "the run failed or went unstable (the g
                4: "recording failed (recorder gone or stalled, disk full): the run stopped, or went on unrecorded "
                   "with --on-record-failure continue; the bag holds what was written before",
                130: "stopped by Ctrl-C (SIGINT)", 129: "stopped by SIGHUP", 143: "stopped by SIGTERM"}
+#: free space a recording needs at its start: the bag writer's reserve and room for its first chunk
+MIN_FREE_BYTES = RESERVE_BYTES + (1 << 20)
 #: a namespace `run --namespace` accepts (ROS 2 name rules, without the leading /)
 NAMESPACE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*")
 #: (option, attribute, low, high): ranges of the grid node's parameters
@@ -49,6 +53,10 @@ def add_run_shape_arguments(p):
                         "28x the longest silence measured under 4 CPU hogs and a disk writer on a 2-core VM, 36 ms, "
                         "bench/stall_sizes.py; a pause of the grid process itself, e.g. a VM stall, does not count, "
                         "and a process that has ended is declared lost at once)")
+    p.add_argument("--live-parameters", action="store_true",
+                   help="let any participant on the domain change the grid's real_time_factor and device_timeout_s "
+                        "while the run steps (ros2 param set /grid_bus ...); default: read-only once the run "
+                        "steps, since DDS authenticates nobody (docs/security.md)")
     p.add_argument("--on-record-failure", choices=ON_RECORD_FAILURE, default=ON_RECORD_FAILURE[0],
                    help="when recording fails (the recorder ends or writes nothing for 10 s, the disk is full): stop "
                         "the run (default) or go on without recording; the exit status is 4 either way")
@@ -136,10 +144,19 @@ def check_run_shape(args, sc) -> str:
             return f"--record {args.record} exists and is not a directory; give a new directory for the bag"
         if any(args.record.iterdir()):
             return f"--record {args.record} exists and is not empty; a bag is never overwritten"
+        if not os.access(args.record, os.W_OK | os.X_OK):
+            return f"--record {args.record}: the directory is not writable (a read-only file system, or its mode)"
     if args.record is not None and not args.record.exists():
         parent = next((d for d in args.record.resolve().parents if d.exists()), None)
         if parent is None or not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
             return f"--record {args.record}: cannot create it ({parent} is not a writable directory)"
+    if args.record is not None:
+        where = next(d for d in [args.record.resolve(), *args.record.resolve().parents] if d.exists())
+        free = shutil.disk_usage(where).free
+        if free < MIN_FREE_BYTES:
+            return (f"--record {args.record}: {free / 2**20:.1f} MiB free on its file system; a recording needs "
+                    f"at least {MIN_FREE_BYTES / 2**20:.0f} MiB (the bag writer's reserve, "
+                    f"{RESERVE_BYTES / 2**20:.0f} MiB, and a first chunk)")
     return ""
 
 
@@ -224,7 +241,7 @@ def run(args) -> int:
                               args.process_per_device, args.device_timeout, device_processes=args.device_processes,
                               domain_id=args.domain_id, discovery_range=args.discovery_range,
                               on_record_failure=args.on_record_failure, placement=placement,
-                              namespace=args.namespace.strip("/"))
+                              namespace=args.namespace.strip("/"), live_parameters=args.live_parameters)
     except DomainInUse as err:
         print(f"wind-emulator run: {err}; pass --domain-id N (or unset ROS_DOMAIN_ID to let run choose a free one)",
               file=sys.stderr)

@@ -187,7 +187,8 @@ class DeviceHost:
         host_node.create_service(InitialiseDevices, f"~/{INITIALISE_SERVICE}", self.initialise_all,
                                  qos_profile=qos.SERVICES)
         if not direct:                # the exchange over DDS: its reply, publisher and subscriptions
-            self.reply = dm.Preserialized(dm.device_sources(n))
+            self.reply = dm.Preserialized(dm.device_sources(n, self.key is not None))
+            self.reply_arrays = [self.reply.field(f) for f in ("i_re_pu", "i_im_pu", "slip", "driving_torque_pu")]
             self.sources_pub = host_node.create_publisher(DeviceSources, f"~/{SOURCES_TOPIC}", qos.LOCKSTEP)
             host_node.create_subscription(StepCommand, STEP_TOPIC, self._on_step, qos.LOCKSTEP)
             host_node.create_subscription(GridStatus, "grid/status", self._on_status, qos.STATUS)
@@ -208,7 +209,7 @@ class DeviceHost:
             host_node.create_service(BrakePulse, "~/brake_pulse", lambda q, r: self._for_device(q, r, "brake_pulse"),
                                      qos_profile=qos.SERVICES)
         self.group_pub = host_node.create_publisher(DeviceGroup, DEVICE_HOSTS_TOPIC, qos.LATCHED_HOSTS)
-        self.group_pub.publish(dm.device_group(self.name, self.params, socket.gethostname(), os.getpid()))
+        self.group_pub.publish(dm.device_group(self.name, self.params, socket.gethostname(), os.getpid(), self.key))
 
     # ------------------------------------------------------------ initialise services
     def _steady_state(self, v, params, wind_mps, brake_pu):
@@ -393,6 +394,9 @@ class DeviceHost:
         r.field("step")[0], r.field("stage")[0] = msg.step, msg.stage
         r.field("slip")[:], r.field("driving_torque_pu")[:] = slip, torque
         r.field("i_re_pu")[:], r.field("i_im_pu")[:] = src.real, src.imag
+        if self.key is not None:
+            r.field("run_tag")[:] = np.frombuffer(
+                run_key.sources_tag(self.key, self.name, msg.step, msg.stage, self.reply_arrays), dtype=np.uint8)
         reply = r.bytes()
         self.sources_pub.publish(reply)
         self._last = (msg.step, msg.stage, reply)

@@ -41,7 +41,7 @@ from std_msgs.msg import String
 
 from grid_bus import package_uri, qos, run_key
 from grid_bus.parameters import descriptor
-from grid_bus.lockstep import RECORDER_PROGRESS_TOPIC, RECORDER_READY_TOPIC
+from grid_bus.lockstep import DEVICE_HOSTS_TOPIC, RECORDER_PROGRESS_TOPIC, RECORDER_READY_TOPIC
 from grid_bus.events import Event
 from grid_bus.messages import FINAL_STATES
 from grid_bus.node_main import BAD_PARAMETERS, Stop, run_node_main
@@ -50,7 +50,7 @@ from wind_emulator.bag import coverage, provenance
 from wind_emulator.bag.errors import BagError
 from wind_emulator.bag.schemas import message_definition
 from wind_emulator.bag.writer import BagWriter, message_type_name
-from wind_emulator_interfaces.msg import DeviceStates, GridEvent, GridStatus, RecorderProgress
+from wind_emulator_interfaces.msg import DeviceGroup, DeviceStates, GridEvent, GridStatus, RecorderProgress
 
 NODE_NAME = "recorder"
 PROGRESS_PERIOD_S = 0.02   #: RecorderProgress at most this often while steps arrive [s]
@@ -327,6 +327,12 @@ class RecorderNode(Node):
                     return self.refuse(topic, f"{m.kind} {m.target!r} at step {m.step}")
                 self.events.append(Event.of_message(m))
             return event
+        if topic.rsplit("/", 1)[-1] == DEVICE_HOSTS_TOPIC:
+            def group(raw, _step, _stage):
+                m = deserialize_message(raw, DeviceGroup)
+                if not run_key.genuine(self.key, run_key.group_tag(self.key, m), m.run_tag):
+                    return self.refuse(topic, f"host {m.host!r}")
+            return group
         if topic == "/grid/status":
             def status(raw, _step, _stage):
                 m = deserialize_message(raw, GridStatus)
