@@ -746,6 +746,55 @@ def test_a_forged_recorder_report_is_ignored_and_the_run_records_to_its_end(tmp_
     assert "ignored a /recorder/_progress report not from this run's recorder (state 'failed')" in log
 
 
+def test_a_genuine_event_replayed_by_a_stranger_is_recorded_once(tmp_path):
+    """A client asks for a 0.1 s fault at bus 1; a stranger copies the genuine /grid/events messages
+    off the wire and publishes each twice more (it used to be recorded three times, and the
+    scenario exported from the bag failed in simulate: "bus '1' has no fault applied"). Each is
+    recorded once (its tag covers its publisher's sequence number, so a copy is the same event
+    seen again), and the exported scenario runs."""
+    from grid_bus import qos
+    from wind_emulator_interfaces import srv
+    from wind_emulator_interfaces.msg import GridEvent
+    scenario = derived_scenario(EXAMPLE1, tmp_path / "example1_quiet.yaml", name="example1_quiet", duration_s=5.0,
+                                events=[])
+    run = Background([WIND_EMULATOR, "run", scenario, "--real-time-factor", "1", "--record", tmp_path / "bag",
+                      "--run-dir", tmp_path / "run"], tmp_path / "run")
+    client = Client()
+    heard = []
+    try:
+        client.node.create_subscription(GridEvent, "/grid/events", heard.append, qos.LATCHED_EVENTS)
+        rogue = client.node.create_publisher(GridEvent, "/grid/events", qos.LATCHED_EVENTS)
+        c = client.client("/grid/apply_fault")
+        client.spin_until(c.service_is_ready, STARTUP_S, "service /grid/apply_fault")
+        client.spin_until(lambda: client.last_bus_ns is not None, STARTUP_S, "the first /grid/bus_voltages")
+        t = client.last_bus_ns * 1e-9
+        fault = client.call("/grid/apply_fault", srv.ApplyFault.Request(bus="1", duration_s=0.1, at_time_s=t + 0.5,
+                                                                        requester="relay 7"))
+        assert fault.success, fault.message
+        client.spin_until(lambda: sum(m.kind in ("apply_fault", "clear_fault") for m in heard) >= 2, RUN_TIMEOUT_S,
+                          "the fault and its clearing on /grid/events")
+        for m in [m for m in heard if m.kind in ("apply_fault", "clear_fault")] * 2:
+            rogue.publish(m)
+            client.spin(0.05)
+        client.spin_until(lambda: run.proc.poll() is not None, RUN_TIMEOUT_S, "the end of the run")
+        code = run.proc.returncode
+    finally:
+        client.close()
+        run.stop()
+    assert code == 0, run.output
+    recorded = [m.kind for _, m in bag_messages(tmp_path / "bag", lambda t: t == "/grid/events")
+                if m.kind in ("apply_fault", "clear_fault")]
+    assert recorded == ["apply_fault", "clear_fault"], recorded
+    assert "a second time" in (tmp_path / "run" / "grid_bus.log").read_text()     # the recorder's refusals
+    exported = tmp_path / "exported.yaml"
+    res = run_bounded([str(WIND_EMULATOR), "scenario", str(tmp_path / "bag"), "--out", str(exported)], timeout_s=60,
+                      env=live_env())
+    assert res.returncode == 0, res.stdout + res.stderr
+    res = run_bounded([str(WIND_EMULATOR), "simulate", str(exported), "--out", str(tmp_path / "again"),
+                       "--no-progress"], timeout_s=120, env=live_env())
+    assert res.returncode == 0 and "finished" in res.stdout, res.stdout + res.stderr
+
+
 def test_a_forged_states_sample_with_an_impossible_step_is_not_recorded(tmp_path):
     """With every process apart the recorder subscribes to /park/states: a stranger's DeviceStates
     claiming step 2^64 - 1 (it crashed the recorder with an OverflowError, and `info` on the bag)

@@ -49,7 +49,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_a68a21a4c6f320f43fbf23e793b6604a55b522c6ef260209da63ff790eb8e255
+      type_description_hash: RIHS01_54df3811ab891e0505c8ad534323a058a080443287cdebaf1e673a516455481b
     message_count: 2
   - topic_metadata:
       name: /device_hosts

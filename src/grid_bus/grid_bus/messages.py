@@ -61,11 +61,13 @@ def branch_flows(t_s, step, stage, branch_ids, from_bus, to_bus, s_from, s_to, c
                        closed=[bool(c) for c in closed])
 
 
-def grid_event(ev: Event, key=None) -> GridEvent:
-    """The GridEvent of an event that acted, tagged with the run key (grid_bus.run_key; untagged without one)."""
+def grid_event(ev: Event, key=None, sequence: int = 0) -> GridEvent:
+    """The GridEvent of an event that acted, the `sequence`-th its publisher sends, tagged with the
+    run key (grid_bus.run_key; untagged without one)."""
     return GridEvent(header=header(ev.t_s), step=int(ev.step), kind=ev.kind, target=ev.target,
-                     description=ev.description, requester=ev.requester,
-                     run_tag=run_key.event_tag(key, ev.step, ev.kind, ev.target, ev.description, ev.requester))
+                     description=ev.description, requester=ev.requester, sequence=int(sequence),
+                     run_tag=run_key.event_tag(key, ev.step, ev.kind, ev.target, ev.description, ev.requester,
+                                               sequence))
 
 
 def machines(t_s, step, stage, names, buses, out: dict) -> Machines:

@@ -169,6 +169,7 @@ class GridBusNode(Node):
         self.flow_pub = Output(self, BranchFlows, "grid/branch_flows", qos.OUTPUT) if self.case.branches else None
         self.mach_pub = Output(self, Machines, "grid/machines", qos.OUTPUT) if self.case.machines else None
         self.event_pub = self.create_publisher(GridEvent, "grid/events", qos.LATCHED_EVENTS)
+        self.events_sent = 0              # GridEvent.sequence of the next
         self.status_pub = self.create_publisher(GridStatus, "grid/status", qos.STATUS)
         self.clock_pub = Output(self, Clock, "clock", qos.CLOCK)
         self.hosts = HostRegistry(self, [d for d in g("devices") if d], direct_hosts or {}, self.startup_s, self.key,
@@ -213,7 +214,8 @@ class GridBusNode(Node):
         return [d for h, _, _ in self.lost_hosts for d in h.devices]
 
     def publish_event(self, ev: Event):
-        self.event_pub.publish(gm.grid_event(ev, self.key))
+        self.event_pub.publish(gm.grid_event(ev, self.key, self.events_sent))
+        self.events_sent += 1
 
     def status(self, message=""):
         times, c = self.clock.times, self.clock

@@ -84,8 +84,8 @@ def status_tag(key, state, step, message) -> bytes:
     return _tag(key, "status", (state, int(step), message))
 
 
-def event_tag(key, step, kind, target, description, requester) -> bytes:
-    return _tag(key, "event", (int(step), kind, target, description, requester))
+def event_tag(key, step, kind, target, description, requester, sequence) -> bytes:
+    return _tag(key, "event", (int(step), kind, target, description, requester, int(sequence)))
 
 
 def progress_tag(key, state, message, topics, last_step) -> bytes:

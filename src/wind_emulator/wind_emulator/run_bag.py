@@ -66,11 +66,11 @@ def write_run_bag(result, bag_dir, scenario, extra: dict | None = None):
             if r > start:
                 _write_rows(bag, result, has_branches, has_devices, start, r)
             while due and ev_i < len(events) and events[ev_i].step <= result.step[r]:
-                _write_event(bag, events[ev_i])
+                _write_event(bag, events[ev_i], ev_i)
                 ev_i += 1
             start = r
-        for e in events[ev_i:]:
-            _write_event(bag, e)
+        for i in range(ev_i, len(events)):
+            _write_event(bag, events[i], i)
     return bag_dir
 
 
@@ -81,8 +81,8 @@ def _device_group(result):
                                                  n_turbines=n_turbines, rated_mva=rated_mva))
 
 
-def _write_event(bag, e):
-    bag.write("/grid/events", gm.grid_event(e), gm.stamp_ns(e.t_s))
+def _write_event(bag, e, sequence: int):
+    bag.write("/grid/events", gm.grid_event(e, sequence=sequence), gm.stamp_ns(e.t_s))
 
 
 ROWS_PER_BATCH = 256   #: rows encoded together (bounds the memory of a large park's batch)

@@ -184,6 +184,7 @@ class DeviceHost:
         self.state_spans = [m.float_run(dm.STATE_FIELDS) for m in self.state_msgs]
         self.state_every = []         # steps between two /<device>/state of each device (set with h)
         self.event_pub = host_node.create_publisher(GridEvent, "grid/events", qos.LATCHED_EVENTS)
+        self.events_sent = 0          # GridEvent.sequence of the next
         host_node.create_service(InitialiseDevices, f"~/{INITIALISE_SERVICE}", self.initialise_all,
                                  qos_profile=qos.SERVICES)
         if not direct:                # the exchange over DDS: its reply, publisher and subscriptions
@@ -331,7 +332,8 @@ class DeviceHost:
                                f"{self.last_step * self.h:.6g} s")
         do(k)
         ev = Event.at(k, self.h, kind, node.device, requester=requester or "unknown", description=description)
-        self.event_pub.publish(grid_event(ev, self.key))
+        self.event_pub.publish(grid_event(ev, self.key, self.events_sent))
+        self.events_sent += 1
         resp.success, resp.message, resp.applied_at_s = True, f"{description} at t = {ev.t_s:.6g} s", ev.t_s
         if refusal:
             self.forwarded[key] = (resp.message, resp.applied_at_s)

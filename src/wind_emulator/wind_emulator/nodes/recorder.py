@@ -184,6 +184,7 @@ class RecorderNode(Node):
         self.count_at_tick = self.count_flushed = 0
         # what the end record needs
         self.events = []              # grid_bus.events.Event of /grid/events, in the order received
+        self.events_seen = set()      # (step, kind, target, description, requester, sequence) of those
         self.last_state = {}          # device -> step of its last stage-0 DeviceState
         self.host_last_state = {}     # /<host>/states -> (its devices, step of its last stage-0 message)
         self.final = None             # (state, step, message) of a final /grid/status
@@ -322,9 +323,14 @@ class RecorderNode(Node):
         if topic == "/grid/events":
             def event(raw, _step, _stage):
                 m = deserialize_message(raw, GridEvent)
-                tag = run_key.event_tag(self.key, m.step, m.kind, m.target, m.description, m.requester)
+                tag = run_key.event_tag(self.key, m.step, m.kind, m.target, m.description, m.requester, m.sequence)
                 if not run_key.genuine(self.key, tag, m.run_tag):
                     return self.refuse(topic, f"{m.kind} {m.target!r} at step {m.step}")
+                seen = (m.step, m.kind, m.target, m.description, m.requester, m.sequence)
+                if seen in self.events_seen:        # a genuine event sent again by someone else
+                    return self.refuse(topic, f"{m.kind} {m.target!r} at step {m.step}, sequence {m.sequence}, "
+                                              "a second time")
+                self.events_seen.add(seen)
                 self.events.append(Event.of_message(m))
             return event
         if topic.rsplit("/", 1)[-1] == DEVICE_HOSTS_TOPIC:
