@@ -84,7 +84,7 @@ def run_park(n, k, index):
     rclpy.init()
     node = Node(name)
     pub = node.create_publisher(DeviceSources, f"/{name}/{SOURCES_TOPIC}", qos.LOCKSTEP)
-    reply = Preserialized(device_sources(m))
+    reply = Preserialized(device_sources(m, tagged=False))     # no run key: a bench of the transport alone
     i_re, i_im = reply.field("i_re_pu"), reply.field("i_im_pu")
     f_step, f_stage = reply.field("step"), reply.field("stage")
     last = [None]

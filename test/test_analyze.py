@@ -289,3 +289,24 @@ def test_console_script(bag_dir):
                         "--window", "0.5", "1"], timeout_s=120)
     assert done.returncode == 1
     assert "close matches: wt01.slip" in done.stderr
+
+
+def test_a_states_sample_of_another_layout_is_left_out_with_a_warning():
+    """A stranger's DeviceStates on /park/states with other device names (it made load_recording,
+    and so analyze, refuse the whole bag): the run's own messages are read, the forged one left out
+    with a warning naming the topic."""
+    from rclpy.serialization import deserialize_message, serialize_message
+    from wind_emulator.analysis.signals import DEVICE_STATES, _host_records, _Stacked
+    from wind_emulator.bag.schemas import message_definition
+    from wind_emulator.messages import device_states
+    own = [serialize_message(device_states("park", ["wt01", "wt02"], t_s=k / 240.0, step=k)) for k in range(5)]
+    forged = serialize_message(device_states("park", ["x"], t_s=0.01, step=2))
+    raw = [own[0], own[1], forged, *own[2:]]
+    stacked = _Stacked("/park/states", DEVICE_STATES, raw[0], lambda b: deserialize_message(b, DeviceStates),
+                       message_definition(DEVICE_STATES))
+    for b in raw[1:]:
+        stacked.append(b)
+    with pytest.warns(UserWarning, match=r"/park/states: 1 DeviceStates message\(s\) of another layout"):
+        records = _host_records(stacked, {})
+    assert [r.name for r in records] == ["wt01", "wt02"]
+    assert list(records[0].step) == [0, 1, 2, 3, 4]

@@ -47,6 +47,7 @@ records (one per step) and ``uniform_window`` the uniformly spaced stage-0 sampl
 window, as a fit needs them.
 """
 import difflib
+import warnings
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -255,6 +256,29 @@ class _Stacked:
     def messages(self) -> list:
         return [self.decode(c) for c in self.raw]
 
+    def keep_majority(self, type_name: str) -> int:
+        """Keep only the messages of the layout most of them have (the run's own: a stranger's
+        sample of other device names or array lengths is left out); how many were left out."""
+        if self.uniform():
+            return 0
+        if self.layout is None:
+            raise BagError(f"{self.topic}: its {type_name} messages were written with another definition of the "
+                           "type than this installation's")
+        sizes = [len(c) for c in self.raw]
+        size = max(set(sizes), key=sizes.count)
+        same = [c for c in self.raw if len(c) == size]
+        rows = np.frombuffer(b"".join(same), dtype=np.uint8).reshape(-1, size)
+        layout, padding = field_layout(type_name, same[0])
+        fixed = ~padding
+        for offset, dtype, count in layout.values():
+            fixed[offset:offset + np.dtype(dtype).itemsize * count] = False
+        patterns, which, counts = np.unique(rows[:, fixed], axis=0, return_inverse=True, return_counts=True)
+        keep = [c for c, w in zip(same, which.ravel()) if w == np.argmax(counts)]
+        dropped = len(self.raw) - len(keep)
+        self.raw, self._block, self.size = keep, None, size
+        self.first, self.layout = self.decode(keep[0]), field_layout(type_name, keep[0])
+        return dropped
+
     def column(self, path: str, rows=slice(None)) -> np.ndarray:
         """(records, count) values of one field of the messages (those of ``rows``, in its order)."""
         offset, dtype, count = self.layout[0][path]
@@ -276,12 +300,13 @@ def _group_metadata(groups) -> dict:
 
 
 def _host_records(states: _Stacked, metadata: dict) -> list:
-    """One DeviceRecords per device of a host's DeviceStates (every message of a host has the
-    first one's layout: its device names do not change, else BagError); metadata from
-    _group_metadata."""
-    if not states.uniform():
-        raise BagError(f"{states.topic}: the layout of its DeviceStates (device names, array lengths) changed "
-                       f"within the topic")
+    """One DeviceRecords per device of a host's DeviceStates (every message of a host has one
+    layout, its device names do not change: messages of another are left out, with a warning);
+    metadata from _group_metadata."""
+    dropped = states.keep_majority(DEVICE_STATES)
+    if dropped:
+        warnings.warn(f"{states.topic}: {dropped} DeviceStates message(s) of another layout (device names, array "
+                      "lengths) than the topic's others left out: not the run's own (a stranger's sample?)")
     t, stage = states.times()
     order = _order(t, stage)
     t, stage, step = t[order], stage[order], states.column("step", order)[:, 0].astype(np.int64)
