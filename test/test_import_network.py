@@ -418,3 +418,33 @@ def test_letters_in_a_raw_number_name_the_line_and_the_value(tmp_path):
     bad.write_text("\n".join(lines) + "\n")
     with pytest.raises(ConfigError, match=rf"bad.raw: line {n + 1}: value 3 = '2O.0000' is not a number"):
         load_case(bad)
+
+
+@pytest.mark.parametrize("name", ["case5.m", "case14.m", "case118.m", "case300.m"])
+def test_the_m_reader_reads_what_andes_reads(name):
+    """The project's own .m reader (importers.matpower.read_m_file) against ANDES's (m2mpc), an
+    independent reader, on the MATPOWER cases ANDES ships: baseMVA, bus, gen and branch equal
+    element for element, and the bus names."""
+    from andes.io.matpower import m2mpc
+    path = andes_case(f"matpower/{name}")
+    theirs, ours = m2mpc(str(path)), read_mpc(path)
+    for key in ("baseMVA", "bus", "gen", "branch"):
+        np.testing.assert_array_equal(np.atleast_2d(np.asarray(theirs[key], dtype=float)), ours[key])
+    assert list(theirs.get("bus_name", [])) == list(ours.get("bus_name", []))
+
+
+@pytest.mark.parametrize("text, error", [
+    ("mpc.bus = [\n 1 3 0 0 0 0 1 1 0 230 1 1.1 0.9;\n 2 1 0 0 x 0 1 1 0 230 1 1.1 0.9;\n];\n",
+     r"c\.m:4: mpc\.bus: 'x' is not a number"),
+    ("mpc.bus = [\n 1 3 0 0 0 0 1 1 0 230 1 1.1 0.9;\n 2 1 0 0 0 0 1 1 0 230 1 1.1;\n];\n",
+     r"c\.m:4: mpc\.bus: a row of 12 values where the first has 13"),
+    ("mpc.bus = [\n 1 3 0 0 0 0 1 1 0 230 1 1.1 0.9;\n", r"c\.m:2: mpc\.bus: its '\[' is never closed by '\]'"),
+    ("mpc.baseMVA = one hundred;\n", r"c\.m:2: mpc\.baseMVA: 'one hundred' is not a number"),
+])
+def test_a_malformed_m_file_is_refused_with_its_line(tmp_path, text, error):
+    """What cannot be read names the file, the line and the field (ANDES's reader raised a bare
+    ValueError without either)."""
+    path = tmp_path / "c.m"
+    path.write_text("function mpc = c\n" + text)
+    with pytest.raises(ConfigError, match=error):
+        read_mpc(path)

@@ -1,8 +1,11 @@
 """MATPOWER cases (.m, .mat) into the fields of a network case.
 
 Columns and meanings: MATPOWER User's Manual, Appendix B (Data File Format), version 2 case
-struct. A .m file is parsed by ANDES's MATPOWER reader (`andes.io.matpower.m2mpc`), a .mat file
-(MATPOWER's `savecase`: a struct `mpc`, or the fields as variables) by scipy.io.loadmat. Every
+struct. A .m file is read here (`read_m_file`: the `mpc.NAME = VALUE;` assignments of a case
+function, matrices `[...]` of numbers (Inf and NaN too) with rows ended by ';' or a line end,
+cell arrays `{...}` of quoted strings, scalars; '%' starts a comment; a malformed value is
+refused with its line), a .mat file (MATPOWER's `savecase`: a struct `mpc`, or the fields as
+variables) by scipy.io.loadmat. Every
 quantity leaves here in pu on the case's baseMVA (MW/baseMVA, Mvar/baseMVA; branch r, x, b are
 already pu on it), which the network case keeps.
 
@@ -17,6 +20,7 @@ already pu on it), which the network case keeps.
 - gencost, areas, ratings, angle limits: not part of the network case (listed in the summary).
 """
 import pathlib
+import re
 
 import numpy as np
 
@@ -43,11 +47,7 @@ def read_mpc(path) -> dict:
         get = (lambda k: getattr(src, k, None)) if src is not None else data.get
         mpc = {k: get(k) for k in ("baseMVA", "bus", "gen", "branch", "bus_name") if get(k) is not None}
     else:
-        from andes.io.matpower import m2mpc
-        try:
-            mpc = m2mpc(str(path))
-        except (ValueError, IndexError) as err:
-            raise ConfigError(f"{path}: not a MATPOWER case the reader can parse ({err})") from None
+        mpc = read_m_file(path)
     for key in ("baseMVA", "bus", "gen", "branch"):
         if key not in mpc:
             raise ConfigError(f"{path}: no mpc.{key} found; a MATPOWER case needs baseMVA, bus, gen and branch")
@@ -55,6 +55,72 @@ def read_mpc(path) -> dict:
         mpc[key] = np.atleast_2d(np.asarray(mpc[key], dtype=float))
         if mpc[key].size and mpc[key].shape[1] < cols:
             raise ConfigError(f"{path}: mpc.{key} has {mpc[key].shape[1]} columns; the format has at least {cols}")
+    return mpc
+
+
+_ASSIGNMENT = re.compile(r"^\s*mpc\.(\w+)\s*=\s*(.*)$")
+_CLOSING = {"[": "]", "{": "}"}
+
+
+def _code(line: str) -> str:
+    """A line without its comment ('%' outside a quoted string)."""
+    quoted = False
+    for i, c in enumerate(line):
+        if c == "'":
+            quoted = not quoted
+        elif c == "%" and not quoted:
+            return line[:i]
+    return line
+
+
+def _number(token: str, where: str) -> float:
+    try:
+        return float(token)                  # float() reads Inf, -Inf and NaN as MATLAB writes them
+    except ValueError:
+        raise ConfigError(f"{where}: {token!r} is not a number") from None
+
+
+def read_m_file(path) -> dict:
+    """{name: value} of the `mpc.NAME = VALUE;` assignments of a MATPOWER case file: a matrix as a
+    list of rows (lists of floats), a cell array as a list of strings, a scalar as a float or a
+    string. ConfigError naming the file and line of what cannot be read."""
+    path = pathlib.Path(path)
+    try:
+        lines = path.read_text(errors="strict").splitlines()
+    except (OSError, UnicodeDecodeError) as err:
+        raise ConfigError(f"{path}: cannot read it as a MATPOWER case ({err})") from None
+    mpc, k = {}, 0
+    while k < len(lines):
+        m = _ASSIGNMENT.match(_code(lines[k]))
+        k += 1
+        if not m:
+            continue
+        name, rest, start = m.group(1), m.group(2).strip(), k
+        where = f"{path}:{start}: mpc.{name}"
+        if rest[:1] in _CLOSING:
+            close, body = _CLOSING[rest[0]], []              # (line number, text) inside the brackets
+            text = rest[1:]
+            while close not in text:
+                body.append((k, text))
+                if k >= len(lines):
+                    raise ConfigError(f"{where}: its '{rest[0]}' is never closed by '{close}'")
+                text = _code(lines[k])
+                k += 1
+            body.append((k, text[:text.index(close)]))
+            if close == "}":
+                mpc[name] = [q for _, t in body for q in re.findall(r"'([^']*)'", t)]
+                continue
+            rows = [(n, row) for n, t in body for row in t.split(";") if row.strip()]
+            values = [[_number(tok, f"{path}:{n}: mpc.{name}") for tok in re.split(r"[\s,]+", row.strip())]
+                      for n, row in rows]
+            for (n, _), row in zip(rows, values):
+                if len(row) != len(values[0]):
+                    raise ConfigError(f"{path}:{n}: mpc.{name}: a row of {len(row)} values where the first has "
+                                      f"{len(values[0])}")
+            mpc[name] = values
+        else:
+            value = rest.split(";")[0].strip()
+            mpc[name] = value.strip("'") if value.startswith("'") else _number(value, where)
     return mpc
 
 
