@@ -448,3 +448,26 @@ def test_a_malformed_m_file_is_refused_with_its_line(tmp_path, text, error):
     path.write_text("function mpc = c\n" + text)
     with pytest.raises(ConfigError, match=error):
         read_mpc(path)
+
+
+def test_the_raw_tokens_are_andes_own_on_every_data_line():
+    """raw_records._tokens (the standard library's csv reader) against ANDES's PSS/E tokeniser, an
+    independent one, on every line after the case identification of the RAW files ANDES ships and
+    the project's own: the same values, of the same types."""
+    andes = pytest.importorskip("andes")
+    from andes.io.psse import _parse_csv_with_quotes, _split_line_with_quoted_parts
+    from andes.utils.misc import to_number
+    from grid_bus.network.importers.raw_records import _tokens
+
+    def theirs(text):
+        parts = _split_line_with_quoted_parts(text.strip())
+        return tuple(to_number(v) for v in _parse_csv_with_quotes(parts[0])) if parts and parts[0].strip() else ()
+    cases = pathlib.Path(andes.get_case("matpower/case14.m")).parents[1]
+    files = sorted(cases.rglob("*.raw")) + [ROOT / "config" / "networks" / "two_area_book.raw"]
+    lines = 0
+    for f in files:
+        for text in f.read_text(errors="replace").splitlines()[3:]:
+            ours = _tokens(text)
+            assert ours == theirs(text) and [type(v) for v in ours] == [type(v) for v in theirs(text)], (f, text)
+            lines += 1
+    assert len(files) >= 10 and lines > 2000

@@ -14,8 +14,9 @@ setup(
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
     ],
-    # andes: the PSS/E and MATPOWER readers of grid_bus.network.importers (imported only there)
-    install_requires=["setuptools", "numpy", "scipy", "numba", "pyyaml", "andes"],
+    # (ANDES, pinned in scripts/requirements.lock, is a test dependency only: the tests compare the
+    # importers and the power flow against it; docs/import.md)
+    install_requires=["setuptools", "numpy", "scipy", "numba", "pyyaml"],
     zip_safe=True,
     maintainer="wind-park emulator developers",
     maintainer_email="dev@wind-emulator.invalid",

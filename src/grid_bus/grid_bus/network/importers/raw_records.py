@@ -1,11 +1,13 @@
 """A PSS/E RAW file (v32, v33) split into its blocks of records, each with its line number.
 
-Each data line is tokenised by ANDES's PSS/E reader (`andes.io.psse`: single-quoted names that may
-hold commas and slashes, `/` starting a comment, numbers converted), imported here only. The block
+Each data line is split here (`_tokens`, the standard library's csv reader: comma-separated
+values, single-quoted names that may hold commas, blanks and slashes, `/` starting a comment,
+numbers converted). The block
 layout is the PSS/E v33 Program Operation Manual's: the case identification (3 lines), then the
 blocks in BLOCKS order, each ended by a line `0 / ...`, the file by `Q`. A transformer record
 takes 4 lines (two windings, K = 0) or 5 (three windings); every other record one line.
 """
+import csv
 from dataclasses import dataclass, field
 import pathlib
 
@@ -50,11 +52,35 @@ class RawFile:
     blocks: dict = field(default_factory=dict)   # block name -> [Record]
 
 
+def _data(text: str) -> str:
+    """A line without its comment: from the first '/' outside a single-quoted string."""
+    quoted = False
+    for i, c in enumerate(text):
+        if c == "'":
+            quoted = not quoted
+        elif c == "/" and not quoted:
+            return text[:i]
+    return text
+
+
+def _value(field: str):
+    """A field as an int, a float or (a name, quotes removed) a string; '' when empty."""
+    text = field.strip()
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
 def _tokens(text: str) -> tuple:
-    from andes.io.psse import _parse_csv_with_quotes, _split_line_with_quoted_parts
-    from andes.utils.misc import to_number
-    parts = _split_line_with_quoted_parts(text.strip())
-    return tuple(to_number(v) for v in _parse_csv_with_quotes(parts[0])) if parts and parts[0].strip() else ()
+    """The values of a data line: comma-separated (blanks around them ignored), names in single
+    quotes (which may hold commas, blanks and slashes), '/' starting a comment."""
+    data = _data(text)
+    if not data.strip():
+        return ()
+    return tuple(_value(f) for f in next(csv.reader([data], quotechar="'", skipinitialspace=True)))
 
 
 def read_raw(path) -> RawFile:
