@@ -25,6 +25,7 @@ import re
 import numpy as np
 
 from grid_bus.network.importers.case_fields import BusRecord, CaseFields, GeneratorRecord, Item, generator_buses
+from grid_bus.network.importers.comments import before_comment
 from grid_bus.network.importers.summary import ImportSummary
 from grid_bus.schema import ConfigError
 
@@ -62,17 +63,6 @@ _ASSIGNMENT = re.compile(r"^\s*mpc\.(\w+)\s*=\s*(.*)$")
 _CLOSING = {"[": "]", "{": "}"}
 
 
-def _code(line: str) -> str:
-    """A line without its comment ('%' outside a quoted string)."""
-    quoted = False
-    for i, c in enumerate(line):
-        if c == "'":
-            quoted = not quoted
-        elif c == "%" and not quoted:
-            return line[:i]
-    return line
-
-
 def _number(token: str, where: str) -> float:
     try:
         return float(token)                  # float() reads Inf, -Inf and NaN as MATLAB writes them
@@ -91,7 +81,7 @@ def read_m_file(path) -> dict:
         raise ConfigError(f"{path}: cannot read it as a MATPOWER case ({err})") from None
     mpc, k = {}, 0
     while k < len(lines):
-        m = _ASSIGNMENT.match(_code(lines[k]))
+        m = _ASSIGNMENT.match(before_comment(lines[k], "%"))
         k += 1
         if not m:
             continue
@@ -104,7 +94,7 @@ def read_m_file(path) -> dict:
                 body.append((k, text))
                 if k >= len(lines):
                     raise ConfigError(f"{where}: its '{rest[0]}' is never closed by '{close}'")
-                text = _code(lines[k])
+                text = before_comment(lines[k], "%")
                 k += 1
             body.append((k, text[:text.index(close)]))
             if close == "}":

@@ -11,6 +11,7 @@ import csv
 from dataclasses import dataclass, field
 import pathlib
 
+from grid_bus.network.importers.comments import before_comment
 from grid_bus.schema import ConfigError
 
 VERSIONS = (32, 33)
@@ -52,17 +53,6 @@ class RawFile:
     blocks: dict = field(default_factory=dict)   # block name -> [Record]
 
 
-def _data(text: str) -> str:
-    """A line without its comment: from the first '/' outside a single-quoted string."""
-    quoted = False
-    for i, c in enumerate(text):
-        if c == "'":
-            quoted = not quoted
-        elif c == "/" and not quoted:
-            return text[:i]
-    return text
-
-
 def _value(field: str):
     """A field as an int, a float or (a name, quotes removed) a string; '' when empty."""
     text = field.strip()
@@ -77,7 +67,7 @@ def _value(field: str):
 def _tokens(text: str) -> tuple:
     """The values of a data line: comma-separated (blanks around them ignored), names in single
     quotes (which may hold commas, blanks and slashes), '/' starting a comment."""
-    data = _data(text)
+    data = before_comment(text, "/")
     if not data.strip():
         return ()
     return tuple(_value(f) for f in next(csv.reader([data], quotechar="'", skipinitialspace=True)))
