@@ -104,7 +104,8 @@ def test_compare_command_table_and_plot(bags, tmp_path, capsys):
     plot = tmp_path / "overlay.png"
     assert run_command("compare", [str(dir_a), str(dir_b), "--plot", str(plot)]) == 0
     out = capsys.readouterr().out
-    assert "NRMSE = RMS(B - A) over [0, 10] s / (max - min of A over the same window)" in out
+    # the window is the runs' own, 2.5 s (it said [0, 10] s whatever the runs' length)
+    assert "NRMSE = RMS(B - A) over [0, 2.5] s (the whole run both cover) / (max - min of A over the same window)" in out
     rec_a, rec_b = load_recording(dir_a), load_recording(dir_b)
     names = default_signals(rec_a, rec_b)
     assert names == ["branch.T17-16.p_from_mw", "bus.17.v_pu", "wt01.generator_speed_pu", "wt01.blade_tip_speed_pu"]

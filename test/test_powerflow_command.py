@@ -120,3 +120,21 @@ def test_powerflow_of_an_unknown_file_type_names_the_allowed_ones(tmp_path, caps
     err = capsys.readouterr().err
     assert "unknown network file type" in err
     assert ".yaml, .yml (network YAML), .raw (PSS/E RAW), .m (MATPOWER), .mat (MATPOWER)" in err
+
+
+def test_powerflow_into_a_pipe_closed_early_ends_without_a_traceback(tmp_path):
+    """`wind-emulator powerflow NETWORK | head -1` on a network whose table outgrows the pipe (a
+    1,000-turbine park, 1,002 buses): exit 141 (128 + SIGPIPE, as a shell reports it) and nothing
+    on stderr (it ended in a BrokenPipeError traceback)."""
+    import subprocess
+    import sys
+    sys.path.insert(0, str(ROOT / "bench"))
+    from large_park import write_park
+    network = write_park(1000, tmp_path).parent / "park1000_network.yaml"
+    proc = subprocess.Popen([str(ROOT / ".venv" / "bin" / "wind-emulator"), "powerflow", str(network)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    first = proc.stdout.readline()
+    proc.stdout.close()                       # the reader leaves, as head does after its line
+    code, err = proc.wait(timeout=120), proc.stderr.read()
+    assert first.startswith(b"park1000: 1002 buses")
+    assert (code, err) == (141, b""), err.decode()

@@ -344,3 +344,21 @@ def test_switching_events_out_of_order_are_refused_at_load(tmp_path, src, change
     path = copy_with(tmp_path, src, change)
     with raises_at(path, text):
         load_scenario(path)
+
+
+def test_params_says_how_to_start_the_processes_where_it_runs(tmp_path):
+    """`wind-emulator params` writes the run's parameter file and says how to start its processes:
+    with `ros2 launch` where the ros2 command exists, else (a wheels install, as here) by the
+    executables' own paths, which exist."""
+    import shutil
+    import subprocess
+    out = tmp_path / "params.yaml"
+    res = subprocess.run([str(WIND_EMULATOR), "params", str(EXAMPLE1), "-o", str(out)], capture_output=True, text=True,
+                         timeout=60)
+    assert res.returncode == 0 and out.is_file(), res.stdout + res.stderr
+    if shutil.which("ros2"):
+        assert "ros2 launch wind_emulator emulator.launch.py" in res.stdout, res.stdout
+    else:
+        assert "no `ros2` command or launch here" in res.stdout and "ros2 run" not in res.stdout, res.stdout
+        starts = re.findall(r"^  \w+: (\S+) --ros-args --params-file ", res.stdout, re.M)
+        assert starts and all(pathlib.Path(p).is_file() for p in starts), res.stdout

@@ -5,6 +5,8 @@ functions, `add_arguments(parser)` and `run(args) -> int`; this module only disp
 """
 import argparse
 import importlib
+import os
+import signal
 import sys
 
 #: subcommand -> one-line help; the module wind_emulator.commands.<name> implements it.
@@ -42,7 +44,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    return args._run(args)
+    try:
+        return args._run(args)
+    except BrokenPipeError:
+        # the reader of the output left (`wind-emulator powerflow ... | head`): no traceback, and
+        # nothing more written to the closed pipe at exit; 141 = 128 + SIGPIPE, as a shell reports it
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 128 + signal.SIGPIPE
 
 
 if __name__ == "__main__":

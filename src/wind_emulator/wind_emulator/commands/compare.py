@@ -2,7 +2,7 @@
 overlay plots of two recorded runs of the same disturbance (docs/architecture.md section 5), A the
 reference (e.g. the detailed park), B the candidate (e.g. its equivalent).
 
-For each signal: NRMSE (RMS of B - A over the window, default [0, 10] s, divided by the range
+For each signal: NRMSE (RMS of B - A over the window, default the whole run both cover, divided by the range
 max - min of A over the same window), max |B - A|, the first-swing peak of each run and its
 relative error, and the dominant fitted modes (matrix pencil) side by side; definitions in
 wind_emulator.analysis.comparison. Default signals: P(17->16) (``branch.T17-16.p_from_mw``)
@@ -24,6 +24,8 @@ DEFAULT_GRID_SIGNALS = ("branch.T17-16.p_from_mw", "bus.17.v_pu")
 DEVICE_SPEEDS = ("generator_speed_pu", "blade_tip_speed_pu")
 PLOT_DPI = 120
 MAX_MODES = 4
+#: --window's default: [0, inf) clipped to the times both runs cover (compare_series)
+WHOLE_RUN = (0.0, float("inf"))
 
 
 def add_arguments(p):
@@ -33,8 +35,8 @@ def add_arguments(p):
                    help="signals to compare (default: P(17->16), |V17| and the speeds of common devices); "
                         "NAME_A=NAME_B compares differently named signals, e.g. wt01.generator_speed_pu="
                         "eq1.generator_speed_pu (a turbine of the detailed park against the equivalent)")
-    p.add_argument("--window", nargs=2, type=float, default=cmp.DEFAULT_WINDOW_S, metavar=("T0", "T1"),
-                   help="NRMSE and max-error window [s] (default 0 10)")
+    p.add_argument("--window", nargs=2, type=float, default=WHOLE_RUN, metavar=("T0", "T1"),
+                   help="NRMSE and max-error window [s] (default: the whole run both cover)")
     p.add_argument("--swing", type=float, default=cmp.DEFAULT_SWING_S, metavar="S",
                    help=f"length of the first swing after the disturbance [s] (default {cmp.DEFAULT_SWING_S:g})")
     p.add_argument("--modes-window", nargs=2, type=float, metavar=("T0", "T1"),
@@ -99,9 +101,14 @@ def _table(header, rows) -> list:
 
 
 def report(results, labels, event_times, window_s, swing_s, rec=None) -> str:
-    """The printed table of a list of SignalComparison."""
+    """The printed table of a list of SignalComparison (window_s: the window asked for; the one
+    used, clipped to the runs, is each result's)."""
+    whole = tuple(window_s) == WHOLE_RUN
+    if results:
+        window_s = results[0].window_s
     lines = [f"A = {labels[0]}", f"B = {labels[1]}",
-             f"NRMSE = RMS(B - A) over [{window_s[0]:g}, {window_s[1]:g}] s / (max - min of A over the same "
+             f"NRMSE = RMS(B - A) over [{window_s[0]:g}, {window_s[1]:g}] s{' (the whole run both cover)' * whole} "
+             f"/ (max - min of A over the same "
              f"window), stage-0 samples."]
     dist = cmp.disturbance(event_times)
     if dist is not None:

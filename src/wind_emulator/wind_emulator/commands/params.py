@@ -10,6 +10,7 @@ command prints the processes that launch file starts. A run started this way has
 process to have its control messages tagged.
 """
 import pathlib
+import shutil
 import sys
 
 from wind_emulator.commands import load_checked_scenario
@@ -26,7 +27,7 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from wind_emulator.live import Placement, launch_plan, run_params, write_params
+    from wind_emulator.live import Placement, executable, launch_plan, run_params, write_params
     sc = load_checked_scenario(args, "params", check_run_shape)
     if sc is None:
         return 2
@@ -40,8 +41,15 @@ def run(args) -> int:
         return 1
     plan = launch_plan(params)
     print(f"wrote {path}: parameters of {len(params)} nodes for {sc.data.name}")
-    print(f"processes (ros2 launch wind_emulator emulator.launch.py params_file:={path}):")
-    for name, package, executable, extra in plan:
-        print(f"  {name}: ros2 run {package} {executable} --ros-args --params-file {path}"
-              + "".join(f" {x}" for x in extra))
+    if shutil.which("ros2"):
+        print(f"processes (ros2 launch wind_emulator emulator.launch.py params_file:={path}):")
+        for name, package, exe, extra in plan:
+            print(f"  {name}: ros2 run {package} {exe} --ros-args --params-file {path}"
+                  + "".join(f" {x}" for x in extra))
+    else:                                   # a wheels install: no ros2 CLI, no launch
+        print(f"processes (no `ros2` command or launch here: start each one as below, as `wind-emulator run` "
+              f"does, or run `wind-emulator run {sc.path}` itself):")
+        for name, package, exe, extra in plan:
+            print(f"  {name}: {executable(package, exe)} --ros-args --params-file {path}"
+                  + "".join(f" {x}" for x in extra))
     return 0
