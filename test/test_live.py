@@ -1357,6 +1357,45 @@ def test_a_stranger_on_the_domain_cannot_stop_step_or_rewrite_the_run(tmp_path):
     assert "not tagged with this run's key" in (tmp_path / "run" / "park.log").read_text()
 
 
+def test_a_rogue_node_trying_every_attack_leaves_the_bag_equal_to_the_offline_run(tmp_path, offline_bags):
+    """test/rogue_node.py against park7 (8 s, real time, recorded, every process apart so that the
+    lockstep crosses DDS): its claim of the devices before the start, its zero-current answers to
+    every step (untagged, then with a genuine tag copied), a 'failed' recorder report, a states
+    sample of an impossible step, a final status, every genuine event replayed, the parameters set
+    and a look-alike requester. The run finishes with every device and exit 0, says what it
+    dropped, refused the calls, and its bag equals the offline run of the scenario."""
+    from rogue_node import RogueNode
+    client = Client()
+    scenario = derived_scenario(PARK7, tmp_path / "park7_8s.yaml", duration_s=8.0)
+    devices = [d["name"] for d in yaml.safe_load(scenario.read_text())["scenario"]["devices"]]
+    rogue = RogueNode(client.node, "park", devices)          # its claim is out before the run starts
+    run = Background([WIND_EMULATOR, "run", scenario, "--record", tmp_path / "bag", "--run-dir", tmp_path / "run",
+                      "--separate-processes"], tmp_path / "run")
+    try:
+        params = grid_parameters_at(client, 1.0)
+        rogue.ask(params)
+        while run.proc.poll() is None:
+            rogue.attack()
+            client.spin(0.05)
+        code = run.wait(RUN_TIMEOUT_S)
+        client.spin_until(lambda: rogue.trip_answer.done() and rogue.param_results.done(), CALL_TIMEOUT_S,
+                          "the answers to the rogue's calls")
+    finally:
+        client.close()
+        run.stop()
+    assert code == 0 and "finished 1920 steps" in run.output and "lost" not in run.output, run.output
+    assert rogue.answered > 1000 and rogue.genuine_tag is not None and rogue.heard_events   # most of the steps
+    assert re.search(r"\d+ lockstep replies and 1 host announcement not from this run dropped", run.output), run.output
+    answer = rogue.trip_answer.result()
+    assert not answer.success and "U+200B" in answer.message, answer.message
+    assert all(not r.successful and "read-only" in r.reason for r in rogue.param_results.result().results)
+    grid = grid_log(tmp_path / "run")
+    assert "ignored a /recorder/_progress report not from this run's recorder" in grid, grid
+    recorder = (tmp_path / "run" / "recorder.log").read_text()
+    assert "outside this run's 0 ... 1920" in recorder and "a second time" in recorder, recorder
+    assert_bags_agree(tmp_path / "bag", offline_bags(PARK7, 8.0))
+
+
 # ------------------------------------------------------------------ stalls
 
 @pytest.mark.parametrize("stopped", ["grid", "park"])

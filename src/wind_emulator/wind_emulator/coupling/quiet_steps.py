@@ -10,8 +10,9 @@ stop rules (grid_bus.stability.judge); so the results are the same to the bit as
 (test_quiet_steps.py). It hands back to the Python loop at the first step it cannot take alike:
 an event step, a change of the devices' inputs (a wind ramp, a brake pulse), the last step, a
 step whose loads need a new Newton Jacobian, or a stop rule that fired (the message is made by
-the monitor). Per step it saves the Python calls of both halves: 15-25 us of a 17-27 us step
-(bench/offline_speed.py).
+the monitor). Per step it saves the Python calls of both halves, about 13-15 us
+(bench/offline_speed.py, 2026-12-24: example 1 2.6 us a step instead of 15.5, example 4 9.1
+instead of 23.7).
 """
 import numpy as np
 
