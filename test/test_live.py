@@ -746,6 +746,22 @@ def test_a_forged_recorder_report_is_ignored_and_the_run_records_to_its_end(tmp_
     assert "ignored a /recorder/_progress report not from this run's recorder (state 'failed')" in log
 
 
+def test_a_forged_data_sample_is_never_recorded_in_the_default_placement(tmp_path):
+    """In the default placement the recorder is in the grid's process and takes the grid's outputs
+    and the first park's states from the nodes directly (no subscription): a stranger's plausible
+    /grid/bus_voltages sample (a real step, the right layout) is never
+    recorded, with no tag needed (with processes apart they would be: docs/security.md). Zeros
+    would be plausible too; a value the run never has shows it."""
+    from wind_emulator_interfaces.msg import BusVoltages
+    forged = BusVoltages(step=100, stage=0, bus_ids=["1"], v_re_pu=[0.123456], v_im_pu=[0.0], v_pu=[0.123456],
+                         angle_rad=[0.0], faulted=[False])
+    code, output, log = run_beside_a_stranger(tmp_path, "/grid/bus_voltages", "OUTPUT", forged)
+    assert code == 0, output + log
+    voltages = [m for _, m in bag_messages(tmp_path / "bag", lambda t: t == "/grid/bus_voltages")]
+    assert len(voltages) == 721 + 2                   # two event steps have a second record
+    assert all(0.123456 not in m.v_pu for m in voltages)
+
+
 def test_a_genuine_event_replayed_by_a_stranger_is_recorded_once(tmp_path):
     """A client asks for a 0.1 s fault at bus 1; a stranger copies the genuine /grid/events messages
     off the wire and publishes each twice more (it used to be recorded three times, and the
