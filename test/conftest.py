@@ -13,6 +13,7 @@
   is its PID) and raise `subprocess.TimeoutExpired` carrying the output so far. Import it
   (`from conftest import run_bounded`) or take the `bounded_run` fixture, which returns it.
 """
+import itertools
 import os
 import pathlib
 import signal
@@ -71,6 +72,21 @@ def ros_env():
     env["ROS_DOMAIN_ID"] = str(ROS_DOMAIN_ID)
     env.pop("_ROS_WHEELS_BOOTSTRAP_COMPLETE", None)
     return env
+
+
+_test_domains = itertools.count()
+
+
+def unique_domain() -> int:
+    """A ROS domain for one test alone: 101-232 (the session's own, ROS_DOMAIN_ID, is 1-100),
+    different for every call of this session (one counter for every test file)."""
+    return 101 + (os.getpid() * 31 + next(_test_domains)) % 132
+
+
+@pytest.fixture
+def env(ros_env):
+    """ros_env on a ROS domain of this test alone (unique_domain)."""
+    return dict(ros_env, ROS_DOMAIN_ID=str(unique_domain()))
 
 
 @pytest.fixture

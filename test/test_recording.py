@@ -22,7 +22,6 @@ What is shown:
    (killed), as a trip_device event.
 """
 import collections
-import itertools
 import os
 import pathlib
 import signal
@@ -54,18 +53,6 @@ METADATA_INTERVAL_S = 1.0            # BagWriter rewrites metadata.yaml about th
 STALL_S = 0.5                        # allowance for a VM stall (toolchain notes: 100-250 ms)
 OUTPUT_TYPES = ("DeviceStates", "BusVoltages", "BranchFlows", "Machines")   # one message per (step, stage)
 
-_domains = itertools.count()
-
-
-def unique_domain() -> int:
-    """A ROS domain for one test: 101-232, different for every test of this session."""
-    return 101 + (os.getpid() * 31 + next(_domains)) % 132
-
-
-@pytest.fixture
-def env(ros_env):
-    """conftest.ros_env on a ROS domain of this test alone."""
-    return dict(ros_env, ROS_DOMAIN_ID=str(unique_domain()))
 
 
 # ------------------------------------------------------------------ processes

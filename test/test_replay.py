@@ -14,9 +14,7 @@
    the pre-fault and post-fault values; --csv and --plot write their files.
 """
 import csv
-import itertools
 import json
-import os
 import pathlib
 import re
 import subprocess
@@ -36,18 +34,6 @@ H = 1.0 / 240.0
 T_CLEAR = 1.0 + 5.0 / 60.0           # example 3: fault at 1.0 s cleared after 5 cycles
 TIMEOUT_S = 240.0
 
-_domains = itertools.count()
-
-
-def unique_domain() -> int:
-    """A ROS domain for one test: 101-232 (conftest's session domains are 1-100), different
-    from the other tests of this session (test_recording.py uses another stride)."""
-    return 101 + (os.getpid() * 17 + 7 + next(_domains)) % 132
-
-
-@pytest.fixture
-def env(ros_env):
-    return dict(ros_env, ROS_DOMAIN_ID=str(unique_domain()))
 
 
 def cli(*args, env=None, timeout_s=TIMEOUT_S):
