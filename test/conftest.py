@@ -16,6 +16,7 @@
 import itertools
 import os
 import pathlib
+import re
 import signal
 import subprocess
 
@@ -72,6 +73,12 @@ def ros_env():
     env["ROS_DOMAIN_ID"] = str(ROS_DOMAIN_ID)
     env.pop("_ROS_WHEELS_BOOTSTRAP_COMPLETE", None)
     return env
+
+
+def raises_at(path, text):
+    """pytest.raises for a ConfigError whose message contains 'PATH: text' literally."""
+    from grid_bus.schema import ConfigError
+    return pytest.raises(ConfigError, match=re.escape(f"{path}: {text}"))
 
 
 _test_domains = itertools.count()

@@ -25,6 +25,8 @@ from grid_bus.schema import ConfigError
 from wind_emulator.scenario import load_scenario
 from wind_emulator.small_signal import linearise, modes
 
+from conftest import raises_at
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "config"
 BOOK = CONFIG / "networks" / "two_area_book.yaml"
@@ -45,11 +47,6 @@ def write_case(tmp_path, name, buses, branches=(), extra=""):
     path = tmp_path / f"{name}.yaml"
     path.write_text("\n".join(lines) + "\n" + extra)
     return path
-
-
-def raises_at(path, text):
-    """pytest.raises for a ConfigError whose message contains 'PATH: text' literally."""
-    return pytest.raises(ConfigError, match=re.escape(f"{path}: {text}"))
 
 
 INF = '{id: "1", base_kv: 230.0, type: infinite}'

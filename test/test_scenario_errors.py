@@ -17,6 +17,8 @@ from grid_bus.schema import ConfigError
 from wind_emulator.model.turbine import drive_train_pu_values, load_generator, load_turbine
 from wind_emulator.scenario import load_scenario
 
+from conftest import raises_at
+
 CONFIG = pathlib.Path(__file__).resolve().parents[1] / "config"
 EXAMPLE1 = CONFIG / "scenarios" / "example1_infinite_bus.yaml"
 XE0065 = CONFIG / "scenarios" / "xe0065_two_inertia.yaml"
@@ -46,11 +48,6 @@ def copy_with(tmp_path, src, *replacements, name=None):
     path = tmp_path / (name or src.name)
     path.write_text(text)
     return path
-
-
-def raises_at(path, text):
-    """pytest.raises for a ConfigError containing 'PATH: text' literally."""
-    return pytest.raises(ConfigError, match=re.escape(f"{path}: {text}"))
 
 
 def pu_turbine(tmp_path, h1="1.836", h2="1.532"):

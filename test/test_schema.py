@@ -14,6 +14,8 @@ import yaml
 
 from grid_bus.schema import ConfigError, describe, from_dict, load_yaml, param
 
+from conftest import raises_at
+
 MODELS = ("two_inertia", "one_inertia")
 frozen_dataclass = dataclasses.dataclass(frozen=True)
 
@@ -70,11 +72,6 @@ def changed(**kv):
         else:
             data[k] = v
     return data
-
-
-def raises_at(path, text):
-    """pytest.raises for a ConfigError containing 'PATH: text' literally."""
-    return pytest.raises(ConfigError, match=re.escape(f"{path}: {text}"))
 
 
 # ------------------------------------------------------------------------------------- valid file
