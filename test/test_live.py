@@ -744,6 +744,7 @@ def test_a_forged_recorder_report_is_ignored_and_the_run_records_to_its_end(tmp_
     assert code == 0, output + log
     assert "recorded: 721 of 721 steps" in output and "rogue says so" not in output, output
     assert "ignored a /recorder/_progress report not from this run's recorder (state 'failed')" in log
+    assert re.search(r"; \d+ recorder reports? not from this run ignored", output), output
 
 
 def test_a_forged_data_sample_is_never_recorded_in_the_default_placement(tmp_path):
@@ -1389,6 +1390,7 @@ def test_a_rogue_node_trying_every_attack_leaves_the_bag_equal_to_the_offline_ru
                       "--separate-processes"], tmp_path / "run")
     try:
         params = grid_parameters_at(client, 1.0)
+        client.spin_until(rogue.trip.service_is_ready, STARTUP_S, "service /grid/trip_branch")
         rogue.ask(params)
         while run.proc.poll() is None:
             rogue.attack()
@@ -1408,7 +1410,10 @@ def test_a_rogue_node_trying_every_attack_leaves_the_bag_equal_to_the_offline_ru
     grid = grid_log(tmp_path / "run")
     assert "ignored a /recorder/_progress report not from this run's recorder" in grid, grid
     recorder = (tmp_path / "run" / "recorder.log").read_text()
-    assert "outside this run's 0 ... 1920" in recorder and "a second time" in recorder, recorder
+    assert "outside this run's 0 ... 1920" in recorder, recorder
+    recorded = [(m.step, m.kind, m.target, m.sequence) for _, m in bag_messages(tmp_path / "bag",
+                                                                                lambda t: t == "/grid/events")]
+    assert len(recorded) == len(set(recorded)), recorded          # every replayed event recorded once
     assert_bags_agree(tmp_path / "bag", offline_bags(PARK7, 8.0))
 
 

@@ -269,3 +269,30 @@ def test_a_spread_run_warns_of_ip_reassembly_settings_that_drop_large_samples(tm
     (ipv4 / "ipfrag_time").write_text("3\n")
     (ipv4 / "ipfrag_high_thresh").write_text("268435456\n")         # more than asked for is fine
     assert fragment_warning(tmp_path) == ""
+
+
+def test_a_device_host_with_another_run_key_is_named_as_such(hosts, tmp_path):
+    """The devices host started with a valid key that is not the grid's: the grid ignores its
+    announcement (not tagged with the run's key) and its start-up ends naming that host and why
+    (the host used to be declared lost with a misleading cause, while only its own log named the
+    key)."""
+    scenario = derived_scenario(EXAMPLE1, tmp_path / "example1.yaml", duration_s=2.0)
+    net = hosts(2, 1)
+    net.start(1, scenario, "--role", "grid", "--startup-timeout", "5")
+    other = tmp_path / "other.key"
+    other.write_text("cd" * 32 + "\n")
+    common = [other if c == net.key else c for c in net.common]
+    argv = [WIND_EMULATOR, "run", scenario, "--role", "devices", "--parts", "1", "--startup-timeout", "5",
+            "--run-dir", tmp_path / "h2", *common]
+    with open(tmp_path / "h2.out", "w") as out:
+        devices = subprocess.Popen(net.bed.command(2, argv, {"WIND_EMULATOR_LOCK_DIR": tmp_path / "locks-h2"}),
+                                   stdout=out, stderr=subprocess.STDOUT, env=live_env(), start_new_session=True)
+        try:
+            code = net.wait(1, 120)
+        finally:
+            os.killpg(devices.pid, signal.SIGKILL)
+            devices.wait()
+    assert code != 0, net.output(1)
+    assert re.search(r"a device host \(on /device_hosts\) for device\(s\) wt01 \(ignored the announcements of park: not "
+                     r"tagged with this run's key; a process started with another run key, or without one\)",
+                     net.output(1)), net.output(1)

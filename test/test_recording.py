@@ -436,8 +436,9 @@ def test_killed_recorder_leaves_metadata_a_second_behind_and_reindex_makes_it_ex
 @pytest.mark.parametrize("placement", ["composed", "--separate-processes"])
 def test_ctrl_c_of_run_record_gives_a_complete_bag(env, tmp_path, placement):
     """Ctrl-C of `run --record`, with the recorder in the grid's process (composed) or apart: exit
-    130, every child stopped, a finished bag whose counts agree everywhere, and an end record at
-    the bag's last step."""
+    130, every child stopped, a finished bag whose counts agree everywhere, every per-step topic
+    ending on one step, and an end record at it."""
+    from wind_emulator.bag.coverage import step_coverage
     from wind_emulator.bag.provenance import END_RECORD, metadata_records
     from wind_emulator.bag.mcap_file import has_footer
     # long enough that Ctrl-C always comes mid-run, even after a slow start on a loaded VM (twice a
@@ -462,6 +463,10 @@ def test_ctrl_c_of_run_record_gives_a_complete_bag(env, tmp_path, placement):
     assert end["state"] == "stopped"          # the grid's final status, or the recorder's own stop before it
     last = max(m.step for t in ("/park/states", "/grid/bus_voltages") for m in by_rosbags[t])
     assert int(end["last_step"]) == last
+    # the grid stops at a step boundary and before the others: every per-step topic ends on that step
+    # (one used to end a step short: "/park/states holds 478 of 479 steps")
+    ends = {t: c.last_step for t, c in step_coverage(run.bag).items()}
+    assert set(ends.values()) == {last}, ends
     assert yaml.safe_load(end["scenario_yaml"])["scenario"]["duration_s"] == pytest.approx(last * H)
     recorder_log = "grid_bus.log" if placement == "composed" else "recorder.log"    # the recorder's process
     assert "(stopped by SIGINT)" in (run.run_dir / recorder_log).read_text()

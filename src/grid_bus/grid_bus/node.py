@@ -370,8 +370,9 @@ class GridBusNode(Node):
         rec = self.recorder
         held = f"; held {rec.holds} times for the recorder (longest {rec.held_s:.3f} s)" if rec.holds else ""
         failed = f"; {rec.failed}" if rec.failed and rec.failed not in message else ""
-        forged = self.hosts.forged()
-        forged = f"; {forged}" if forged else ""
+        forged = [self.hosts.forged()] + [f"{rec.forged} recorder report{'s' * (rec.forged != 1)} not from this run "
+                                          "ignored"] * bool(rec.forged)
+        forged = "".join(f"; {f}" for f in forged if f)
         return f"{message}; {self.clock.figures(self.k)}{held}{failed}{forged}"
 
     def let_final_messages_out(self, executor, message):
