@@ -123,8 +123,9 @@ rclpy.try_shutdown()
 '''
 
 
-def replay_into_subscriber(tmp_path, env, spec, *replay_args):
-    """Start the subscriber, replay the reference bag, return (what it got, replay output)."""
+def replay_into_subscriber(tmp_path, env, spec, *replay_args, wait=True):
+    """Start the subscriber, replay the reference bag (wait: with --wait-for-subscribers 1),
+    return (what it got, replay output)."""
     script = tmp_path / "subscriber.py"
     script.write_text(SUBSCRIBER)
     out = tmp_path / "received.json"
@@ -133,8 +134,9 @@ def replay_into_subscriber(tmp_path, env, spec, *replay_args):
                            start_new_session=True)
     try:
         assert sub.stdout.readline().strip() == "subscribed"
-        res = run_bounded([str(WIND_EMULATOR), "replay", str(REFERENCE), *map(str, replay_args),
-                           "--wait-for-subscribers", "1", "--wait-timeout", "60"], timeout_s=TIMEOUT_S, env=env)
+        waiting = ["--wait-for-subscribers", "1", "--wait-timeout", "60"] if wait else []
+        res = run_bounded([str(WIND_EMULATOR), "replay", str(REFERENCE), *map(str, replay_args), *waiting],
+                          timeout_s=TIMEOUT_S, env=env)
         assert res.returncode == 0, res.stdout + res.stderr
         sub.wait(timeout=120)
         assert sub.returncode == 0, sub.stdout.read()
@@ -177,6 +179,15 @@ def test_replay_of_selected_topics_as_fast_as_possible(env, tmp_path):
     assert len(got["/grid/events"]) == types["/grid/events"][1] == 2
     assert got["/grid/bus_voltages"] == []
     assert "on 2 topics" in output, output
+
+
+def test_a_subscriber_started_before_the_replay_gets_every_message_without_waiting_options(env, tmp_path):
+    """No --wait-for-subscribers: the replay still holds until the subscriber already on the
+    domain is matched (it used to lose the first messages to it)."""
+    recorded = [m for t, _, m in bag_messages(REFERENCE) if t == "/park/states"]
+    spec = {"/park/states": [bag_types(REFERENCE)["/park/states"][0], len(recorded)]}
+    got, _ = replay_into_subscriber(tmp_path, env, spec, "--rate", "0", "--topics", "/park/states", wait=False)
+    assert got["/park/states"] == recorded
 
 
 def test_replay_errors(env, tmp_path):

@@ -17,7 +17,9 @@ recorded run's sim time. (`ros2 bag play --clock` publishes the log-time timelin
 offline bags the two are the same.)
 
 `wait_for_subscribers` N > 0 holds the start until every replayed topic (and /clock) has N
-subscriptions matched (at most `wait_timeout_s`), then SETTLE_S more, and `start_delay_s` waits before the first message. The
+subscriptions matched (at most `wait_timeout_s`), then SETTLE_S more; without it the start is
+held (at most DISCOVERY_S) until the subscriptions already on the domain are matched, so that a
+subscriber started before the replay gets every message; `start_delay_s` waits before the first message. The
 node ends by itself after the last message (exit status 0), on SIGINT/SIGTERM (0), on bad
 parameters (2, naming the parameter) or when the wait for subscribers times out (1).
 """
@@ -54,6 +56,9 @@ _SLEEP_QUANTUM_S = 0.05  #: longest single sleep, so that a signal is acted on q
 #: match the publishers on theirs (discovery is not symmetric; a volatile reader that matches
 #: a writer late drops what was published before) [s]
 SETTLE_S = 0.5
+#: without wait_for_subscribers, the longest hold for the subscriptions already on the domain to be
+#: discovered and matched (Player.discover; on one host discovery takes some hundreds of ms) [s]
+DISCOVERY_S = 1.5
 
 
 class PlayerError(RuntimeError):
@@ -216,13 +221,15 @@ class PlayerNode(Node):
         return bool(self.stop)
 
     def wait_for_subscribers(self) -> None:
-        """Hold until every publisher has `wait_for_subscribers` subscriptions (bounded)."""
-        if self.wait_for <= 0:
-            return
-        deadline = time.monotonic() + self.wait_timeout_s
+        """Hold until every publisher has `wait_for_subscribers` subscriptions (bounded); without
+        that number, until the subscriptions already on the domain are matched (`discover`)."""
         publishers = {t.topic: t.publisher for t in self.tracks.values()}
         if self.clock_pub is not None:
             publishers[CLOCK_TOPIC] = self.clock_pub
+        if self.wait_for <= 0:
+            self.discover(publishers)
+            return
+        deadline = time.monotonic() + self.wait_timeout_s
         while not self.stop_requested:
             missing = [topic for topic, pub in publishers.items()
                        if pub.get_subscription_count() < self.wait_for]
@@ -234,6 +241,21 @@ class PlayerNode(Node):
                     f"timed out after {self.wait_timeout_s:g} s waiting for {self.wait_for} "
                     f"subscription(s) on {len(missing)} topic(s): {', '.join(sorted(missing)[:8])}"
                     f"{' ...' if len(missing) > 8 else ''}")
+            time.sleep(0.02)
+
+    def discover(self, publishers: dict) -> None:
+        """Hold (at most DISCOVERY_S) until each publisher has matched every subscription its topic
+        has on the ROS graph, and the graph has not changed for SETTLE_S: a subscriber started
+        before the replay otherwise missed its first messages (they went out before discovery
+        matched it; volatile topics keep nothing for later)."""
+        deadline, seen, since = time.monotonic() + DISCOVERY_S, None, time.monotonic()
+        while not self.stop_requested and time.monotonic() < deadline:
+            now = {t: (self.count_subscribers(t), pub.get_subscription_count()) for t, pub in publishers.items()}
+            if now != seen:
+                seen, since = now, time.monotonic()
+            elif all(matched >= known for known, matched in now.values()) and \
+                    time.monotonic() - since >= SETTLE_S and any(known for known, _ in now.values()):
+                return
             time.sleep(0.02)
 
     def wait_for_acknowledgements(self, timeout_s: float) -> bool:
