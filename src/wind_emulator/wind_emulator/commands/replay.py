@@ -24,7 +24,7 @@ def add_arguments(parser) -> None:
                         help="replay only these topics (default: every topic of the bag)")
     parser.add_argument("--wait-for-subscribers", type=int, default=0, metavar="N",
                         help="start when every replayed topic has N subscriptions (default 0: start once the "
-                             "subscriptions already on the domain are matched, at most 1.5 s)")
+                             "subscriptions already on the domain are matched, a wait of at most a few seconds)")
     parser.add_argument("--wait-timeout", type=float, default=30.0, metavar="S",
                         help="bound of --wait-for-subscribers [s] (default 30)")
     parser.add_argument("--delay", type=float, default=0.0, metavar="S",
