@@ -18,8 +18,9 @@ setup(
         *[(f"share/{PACKAGE}/config/{kind}", sorted(glob(f"config/{kind}/*")))
           for kind in ("scenarios", "networks", "turbines", "generators")],
     ],
+    # docs/toolchain.md: what each brings; dask ... tqdm are imported only by `wind-emulator sweep`
     install_requires=["setuptools", "numpy", "scipy", "numba", "pyyaml", "mcap", "mcap-ros2-support", "matplotlib",
-                      "zstandard", "lz4"],
+                      "zstandard", "lz4", "dask", "distributed", "pyarrow", "threadpoolctl", "tqdm"],
     zip_safe=True,
     maintainer="wind-park emulator developers",
     maintainer_email="dev@wind-emulator.invalid",
