@@ -38,7 +38,7 @@ def test_a_device_host_announcement_is_taken_only_with_the_run_s_tag():
         return g
     registry._on_group(group("intruder", None))
     registry._on_group(group("intruder", bytes(32)))
-    assert registry.covered() == set() and registry.forged_groups == 2 and len(warnings) == 1
+    assert registry.covered() == set() and registry.forged_groups.total == 2 and len(warnings) == 1
     assert registry.forged() == "2 host announcements not from this run dropped"
     registry._on_group(group("park", key))
     assert registry.covered() == {"wt01"}

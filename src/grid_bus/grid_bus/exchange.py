@@ -77,7 +77,6 @@ class DirectHosts:
 
     def __init__(self, hosts: dict, replies: Replies):
         self.hosts, self.replies = hosts, replies
-        self.forged = {}                  # never: the replies do not leave the process
 
     def send(self, ex) -> None:
         for host, answer in self.hosts.items():
@@ -96,34 +95,30 @@ class DdsHosts:
     def __init__(self, node, step_pub, hosts: list, replies: Replies, key, sources_topic: str, qos_profile):
         self.node, self.step_pub, self.hosts, self.replies, self.key = node, step_pub, hosts, replies, key
         self.awaiting, self.waiting, self.msg = None, set(), None
-        self.misshapen = {}               # host name -> replies dropped for arrays of the wrong length
-        self.forged = {}                  # host name -> replies dropped for a tag not of this run's key
+        self.misshapen = run_key.Dropped()   # host name -> replies dropped for arrays of the wrong length
+        self.forged = run_key.Dropped()      # host name -> replies dropped for a tag not of this run's key
         for host in hosts:
             node.create_subscription(DeviceSources, f"{host.name}/{sources_topic}",
                                      lambda m, host=host: self._on_sources(host, m), qos_profile)
 
     def _on_sources(self, host: Host, msg: DeviceSources):
         """A host's reply for the exchange being awaited (stale ones dropped; one whose arrays are
-        not one float64 per device of the host is dropped too, logged the first time per host:
-        numpy would broadcast it into the host's block; and one not tagged with the run key, also
-        counted and logged the first time per host)."""
+        not one float64 per device of the host is dropped too: numpy would broadcast it into the
+        host's block; and one not tagged with the run key; each counted and logged (run_key.Dropped))."""
         if (msg.step, msg.stage) == self.awaiting and host.name in self.waiting:
             n = host.stop - host.offset
-            i_re, i_im, slip, torque = (np.frombuffer(raw, dtype=np.float64)
-                                        for raw in (msg.i_re_pu, msg.i_im_pu, msg.slip, msg.driving_torque_pu))
+            raws = (msg.i_re_pu, msg.i_im_pu, msg.slip, msg.driving_torque_pu)
+            i_re, i_im, slip, torque = (np.frombuffer(raw, dtype=np.float64) for raw in raws)
             if not i_re.size == i_im.size == slip.size == torque.size == n:
-                dropped = self.misshapen[host.name] = self.misshapen.get(host.name, 0) + 1
-                if dropped == 1:
+                if self.misshapen.note(host.name):
                     self.node.get_logger().warning(
                         f"dropped a reply on /{host.name}/_sources for step {msg.step}: its arrays hold "
                         f"{i_re.size}, {i_im.size}, {slip.size}, {torque.size} values, the host has {n} devices "
                         "(a stranger on the domain, or a host of another run)")
                 return
-            tag = run_key.sources_tag(self.key, host.name, msg.step, msg.stage,
-                                      (msg.i_re_pu, msg.i_im_pu, msg.slip, msg.driving_torque_pu))
+            tag = run_key.sources_tag(self.key, host.name, msg.step, msg.stage, raws)
             if not run_key.genuine(self.key, tag, msg.run_tag):
-                dropped = self.forged[host.name] = self.forged.get(host.name, 0) + 1
-                if dropped == 1:
+                if self.forged.note(host.name):
                     self.node.get_logger().warning(
                         f"dropped a reply on /{host.name}/_sources for step {msg.step}: not tagged with this run's "
                         "key (a stranger on the domain, or a host of another run; docs/security.md)")

@@ -10,7 +10,7 @@ import numpy as np
 from grid_bus import messages as gm
 from grid_bus import qos, run_key
 from grid_bus.exchange import DdsHosts, DirectHosts, Host, Replies, RunFailed
-from grid_bus.lockstep import DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, SOURCES_TOPIC, name_list
+from grid_bus.lockstep import DEVICE_HOSTS_TOPIC, INITIALISE_SERVICE, SOURCES_TOPIC, counted, name_list
 from grid_bus.supervision import supervisor_gone
 from wind_emulator_interfaces.msg import DeviceGroup
 from wind_emulator_interfaces.srv import BrakePulse, InitialiseDevices, SetWind
@@ -30,8 +30,7 @@ class HostRegistry:
         self.node, self.device_names, self.direct, self.startup_s = node, list(device_names), dict(direct), startup_s
         self.key, self.step_pub = key, step_pub
         self.groups = {}               # host name -> its DeviceGroup, as announced on /device_hosts
-        self.forged_groups = 0         # announcements not tagged with the run key, ignored
-        self.forged_hosts = set()      # the host names they gave
+        self.forged_groups = run_key.Dropped()   # host name given -> announcements not tagged with the run key
         self.hosts = []                # Host, in the order of /grid/_step's arrays (set by lay_out)
         self.transports = []           # DdsHosts, DirectHosts over them (set by lay_out)
         self.replies = None            # grid_bus.exchange.Replies (set by lay_out)
@@ -40,12 +39,10 @@ class HostRegistry:
         node.create_subscription(DeviceGroup, DEVICE_HOSTS_TOPIC, self._on_group, qos.LATCHED_HOSTS)
 
     def _on_group(self, msg: DeviceGroup):
-        """A host's announcement; one not tagged with the run key is ignored (logged the first time):
-        a stranger's claim of a device of the run would otherwise block its start-up."""
+        """A host's announcement; one not tagged with the run key is ignored (counted, logged:
+        run_key.Dropped): a stranger's claim of a device of the run would otherwise block its start-up."""
         if not run_key.genuine(self.key, run_key.group_tag(self.key, msg), msg.run_tag):
-            self.forged_groups += 1
-            self.forged_hosts.add(msg.host)
-            if self.forged_groups == 1:
+            if self.forged_groups.note(msg.host):
                 self.node.get_logger().warning(
                     f"ignored a {DEVICE_HOSTS_TOPIC} announcement of host {msg.host!r} (devices "
                     f"{name_list(msg.devices)}) not tagged with this run's key (docs/security.md)")
@@ -54,9 +51,9 @@ class HostRegistry:
 
     def forged(self) -> str:
         """What was dropped for a tag not of this run (the run's summary), '' if nothing."""
-        replies = sum(n for t in self.transports for n in t.forged.values())
-        parts = [f"{replies} lockstep repl{'y' if replies == 1 else 'ies'}"] * bool(replies) + \
-                [f"{self.forged_groups} host announcement{'s' * (self.forged_groups != 1)}"] * bool(self.forged_groups)
+        replies = sum(t.forged.total for t in self.transports if isinstance(t, DdsHosts))
+        parts = [counted(n, noun) for n, noun in ((replies, ("lockstep reply", "lockstep replies")),
+                                                  (self.forged_groups.total, ("host announcement", "host announcements"))) if n]
         return f"{' and '.join(parts)} not from this run dropped" if parts else ""
 
     def covered(self) -> set:
@@ -69,9 +66,9 @@ class HostRegistry:
         self.spin_until(executor, lambda: len(self.covered()) == len(names),
                         lambda: "a device host (on /device_hosts) for device(s) " +
                                 name_list(n for n in names if n not in self.covered()) +
-                                (f" (ignored the announcements of {name_list(sorted(self.forged_hosts))}: not tagged "
+                                (f" (ignored the announcements of {name_list(sorted(self.forged_groups))}: not tagged "
                                  "with this run's key; a process started with another run key, or without one)"
-                                 if self.forged_hosts else ""))
+                                 if self.forged_groups else ""))
 
     def lay_out(self):
         """The hosts of the run, ordered by their first device in `device_names`, each device

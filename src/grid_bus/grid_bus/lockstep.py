@@ -49,6 +49,11 @@ def name_list(names, most=10) -> str:
     return ", ".join(names) if len(names) <= most else f"{', '.join(names[:most])} ... ({len(names)} in all)"
 
 
+def counted(n: int, noun: tuple) -> str:
+    """'1 reply', '3 replies': n and noun = (singular, plural) for a summary line."""
+    return f"{n} {noun[0] if n == 1 else noun[1]}"
+
+
 @dataclass
 class Exchange:
     """What the grid sends at one exchange (the content of a StepCommand)."""

@@ -42,7 +42,7 @@ from grid_bus.exchange import RunFailed
 from grid_bus.grid_half import GridHalf
 from grid_bus.grid_services import GridServices
 from grid_bus.host_registry import HostRegistry
-from grid_bus.lockstep import RUN_DEFAULTS, RUN_RANGES, STEP_TOPIC, LockstepRun, name_list
+from grid_bus.lockstep import RUN_DEFAULTS, RUN_RANGES, STEP_TOPIC, LockstepRun, counted, name_list
 from grid_bus.network.case import load_case, missing_voltage_source
 from grid_bus.parameters import descriptor, from_param
 from grid_bus.recorder_hold import ON_RECORD_FAILURE, RecorderHold
@@ -316,12 +316,13 @@ class GridBusNode(Node):
         print(STARTED_PREFIX + text, flush=True)
         self.state = "running"
         clock.start()
+        with ctrl_c_at_step_boundary() as ctrl_c:
+            return self._step_loop(run, executor, ctrl_c)
+
+    def _step_loop(self, run, executor, ctrl_c):
+        clock = self.clock
         spins = self.hosts.spins                       # the exchange spins while it waits
         wait = lambda s: executor.spin_once(timeout_sec=s)
-        with ctrl_c_at_step_boundary() as ctrl_c:
-            return self._step_loop(run, executor, clock, spins, wait, ctrl_c)
-
-    def _step_loop(self, run, executor, clock, spins, wait, ctrl_c):
         next_status = next_serve = clock.t_start
         while run.running:
             if ctrl_c:                                  # a whole step is the last: every topic ends on it
@@ -370,8 +371,9 @@ class GridBusNode(Node):
         rec = self.recorder
         held = f"; held {rec.holds} times for the recorder (longest {rec.held_s:.3f} s)" if rec.holds else ""
         failed = f"; {rec.failed}" if rec.failed and rec.failed not in message else ""
-        forged = [self.hosts.forged()] + [f"{rec.forged} recorder report{'s' * (rec.forged != 1)} not from this run "
-                                          "ignored"] * bool(rec.forged)
+        reports = rec.forged.total
+        forged = [self.hosts.forged(), f"{counted(reports, ('recorder report', 'recorder reports'))} not from this run "
+                                       "ignored" if reports else ""]
         forged = "".join(f"; {f}" for f in forged if f)
         return f"{message}; {self.clock.figures(self.k)}{held}{failed}{forged}"
 

@@ -35,7 +35,7 @@ class RecorderHold:
         self.failed = None                # why, once recording failed
         self.holds, self.held_s = 0, 0.0
         self.lost_topics = set()          # /<host>/states of hosts declared lost: no longer waited for
-        self.forged = 0                   # reports not tagged with the run key, ignored
+        self.forged = run_key.Dropped()   # topic -> reports not tagged with the run key, ignored
         self.sub = None
         if progress_topic:
             self.sub = node.create_subscription(RecorderProgress, progress_topic, self._on_progress, qos.PROGRESS)
@@ -43,14 +43,14 @@ class RecorderHold:
 
     def _on_progress(self, msg: RecorderProgress):
         key = self.node.key
-        tag = run_key.progress_tag(key, msg.state, msg.message, list(msg.topics), list(msg.last_step))
+        last_step = list(msg.last_step)
+        tag = run_key.progress_tag(key, msg.state, msg.message, list(msg.topics), last_step)
         if not run_key.genuine(key, tag, msg.run_tag):      # not the run's recorder (docs/security.md)
-            self.forged += 1
-            if self.forged == 1 or self.forged % 100 == 0:
+            if self.forged.note(self.sub.topic_name):
                 self.node.get_logger().warning(f"ignored a {self.sub.topic_name} report not from this run's recorder "
-                                               f"(state {msg.state!r}); {self.forged} ignored so far")
+                                               f"(state {msg.state!r}); {self.forged.total} ignored so far")
             return
-        if self.progress is None or list(msg.last_step) != list(self.progress.last_step):
+        if self.progress is None or last_step != list(self.progress.last_step):
             self.changed = time.monotonic()
         self.progress = msg
         self.recorded = self._recorded_step()

@@ -69,11 +69,14 @@ def key_file(path, create: bool) -> str:
     return text
 
 
-def _tag(key: bytes | None, kind: str, fields) -> bytes:
+def _tag(key: bytes | None, kind: str, fields, data=()) -> bytes:
+    """HMAC-SHA256 (first TAG_BYTES) of the fields as text, then of the buffers in `data` as bytes."""
     if key is None:
         return b""
-    text = "\x1f".join([kind, *(str(f) for f in fields)]).encode()
-    return hmac.new(key, text, hashlib.sha256).digest()[:TAG_BYTES]
+    h = hmac.new(key, "\x1f".join([kind, *(str(f) for f in fields)]).encode(), hashlib.sha256)
+    for buffer in data:
+        h.update(memoryview(buffer).cast("B"))
+    return h.digest()[:TAG_BYTES]
 
 
 def step_tag(key, step, stage, integrate) -> bytes:
@@ -96,12 +99,7 @@ def sources_tag(key, host, step, stage, arrays) -> bytes:
     """The tag of a lockstep reply: its host, step and stage and the bytes of its arrays as sent
     (the Norton currents, slips and torques: what the grid acts on; measured 2.6 us for 21
     devices, 18.5 us for a 1,000-device reply)."""
-    if key is None:
-        return b""
-    h = hmac.new(key, "\x1f".join(["sources", host, str(int(step)), str(int(stage))]).encode(), hashlib.sha256)
-    for a in arrays:
-        h.update(memoryview(a).cast("B"))
-    return h.digest()[:TAG_BYTES]
+    return _tag(key, "sources", (host, int(step), int(stage)), arrays)
 
 
 def group_tag(key, g) -> bytes:
@@ -109,6 +107,22 @@ def group_tag(key, g) -> bytes:
     return _tag(key, "group", (g.host, "\x1e".join(g.devices), "\x1e".join(g.buses), "\x1e".join(g.models),
                                ",".join(str(int(n)) for n in g.n_turbines),
                                ",".join(repr(float(m)) for m in g.rated_mva), g.machine, int(g.pid)))
+
+
+class Dropped(dict):
+    """Messages not taken (not from this run, or misshapen), counted by sender: {sender: count}."""
+
+    #: a sender's first dropped message is logged, then every LOG_EVERY-th
+    LOG_EVERY = 100
+
+    def note(self, sender) -> bool:
+        """Count one more from `sender`; whether to log this one."""
+        n = self[sender] = self.get(sender, 0) + 1
+        return n == 1 or n % self.LOG_EVERY == 0
+
+    @property
+    def total(self) -> int:
+        return sum(self.values())
 
 
 def requester_refusal(requester: str) -> str:

@@ -29,8 +29,9 @@ from wind_emulator import domain
 from wind_emulator.run_bag import resolved_parameters
 
 STOP_WAIT_S = 10.0
-#: the child that runs the grid (its log: grid_bus.log)
+#: the child process that runs the grid, and its log in the run directory
 GRID_CHILD = "grid_bus"
+GRID_LOG = f"{GRID_CHILD}.log"
 #: params-file key of a node: any namespace (`run --namespace NS` moves every node under /NS)
 PARAMS_KEY = "/**/{}"
 #: devices above which the park processes start their device nodes without services of their own
@@ -393,7 +394,7 @@ def launch_plan(params: dict) -> list:
                  for h in hosts if h not in composed]
     else:
         plan += [(n, "wind_emulator", "turbine", ["-r", f"__node:={n}"]) for n, p in nodes.items() if "bus" in p]
-    return plan + [("grid_bus", "wind_emulator", "emulator", []) if composed else ("grid_bus", "grid_bus", "grid_bus", [])]
+    return plan + [(GRID_CHILD, "wind_emulator", "emulator", []) if composed else (GRID_CHILD, "grid_bus", "grid_bus", [])]
 
 
 def clean_stale_shared_memory() -> int:
@@ -460,7 +461,7 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
             say(f"devices of {scenario.data.name} on this host: " + "; ".join(
                 f"{h} ({name_list(hosts[h])})" for h in here) + f"; the grid must run on another host; logs in {run_dir}")
             return _supervise_devices(live, here, say)
-        package, exe, extra = plan["grid_bus"]
+        package, exe, extra = plan[GRID_CHILD]
         grid = live.start(GRID_CHILD, [executable(package, exe), *ros, *extra])
         composed = params.get(PARAMS_KEY.format(COMPOSED_NODE), {}).get("ros__parameters", {}).get("hosts", [])
         apart = len(hosts) - len(composed)
@@ -493,9 +494,9 @@ def run_live(scenario, run_dir, record_dir=None, real_time_factor=1.0, duration_
         claim.release()
     if code < 0:            # the grid was killed: nothing of the run goes on without it (the others were stopped)
         return 1, (f"grid_bus was killed by {signal.Signals(-code).name}; every other process of the run was "
-                   f"stopped (see {run_dir / 'grid_bus.log'})")
-    line = last_line(run_dir / "grid_bus.log", "grid_bus: ")
-    return code, line or f"grid_bus exited with status {code} (see {run_dir / 'grid_bus.log'})"
+                   f"stopped (see {run_dir / GRID_LOG})")
+    line = last_line(run_dir / GRID_LOG, "grid_bus: ")
+    return code, line or f"grid_bus exited with status {code} (see {run_dir / GRID_LOG})"
 
 
 #: after a device process ends while the grid runs, how long `run` waits for the grid to end too
@@ -529,14 +530,14 @@ def _supervise_grid(live, grid, parks, say, began):
     run steps is the grid's to declare lost (exit status 3), as on another host."""
     warned = set()
     stepping = False                  # the grid's start-up line has come: it steps
-    progress = LogTail(live.run_dir / "grid_bus.log", PROGRESS_PREFIX)
+    progress = LogTail(live.run_dir / GRID_LOG, PROGRESS_PREFIX)
     while grid.poll() is None:
         for line in progress.new_lines():
             stepping = stepping or line.startswith(STARTED_PREFIX)
             say(line + (f"; start-up {time.monotonic() - began:.1f} s" if line.startswith(STARTED_PREFIX) else ""))
         for c in live.children:
             ended_ok = c.proc.poll() == 0 and c.name != "recorder"   # a recorder ends after the grid
-            if c.name == "grid_bus" or c.proc.poll() is None or ended_ok or c.name in warned:
+            if c.name == GRID_CHILD or c.proc.poll() is None or ended_ok or c.name in warned:
                 continue
             if c.name != "recorder":
                 try:        # a device process ends with the grid's final status (and its status): the grid's line tells

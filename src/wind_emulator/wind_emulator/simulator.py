@@ -148,9 +148,11 @@ _HUGE_PAGES = hasattr(mmap, "MADV_HUGEPAGE") and _transparent_huge_pages()
 
 def _prefaulted(shape, dtype):
     """np.empty(shape, dtype) with its pages mapped up front when it is large (a 1,000-turbine run
-    records 150 kB a step): one anonymous mmap in transparent huge pages, touched once (measured on
-    these VMs for 150 MB: 7-11 ms, against 40 ms with MAP_POPULATE's 4 kB pages and 170-270 ms
-    faulting each page at its first write), or with MAP_POPULATE where huge pages are off."""
+    records 150 kB a step): one anonymous mmap in transparent huge pages, touched once, or with
+    MAP_POPULATE where huge pages are off. Measured on these VMs for 150 MB (2026-12-24): 5-11 ms
+    once the process has held such memory before (a study's runs after its first), against 40 ms
+    with MAP_POPULATE's 4 kB pages; the first in a fresh process took 11-280 ms (the host backing
+    fresh guest pages), as did np.empty's first writes (156-270 ms)."""
     nbytes = int(np.prod(shape)) * np.dtype(dtype).itemsize
     if nbytes < 1 << 22 or not hasattr(mmap, "MAP_POPULATE"):
         return np.empty(shape, dtype)

@@ -49,7 +49,10 @@ def newton_raphson(ybus, kind, v0, s_spec, q_min=None, q_max=None, tol=1e-10, ma
     s_spec = np.array(s_spec, dtype=complex)
     switched = []
     dense = n <= DENSE_MAX_BUSES
-    ybus = ybus.toarray() if dense and sp.issparse(ybus) else (np.asarray(ybus) if dense else sp.csr_matrix(ybus))
+    if dense:
+        ybus = ybus.toarray() if sp.issparse(ybus) else np.asarray(ybus)
+    else:
+        ybus = sp.csr_matrix(ybus)
     it_total = 0
     while True:
         pv = np.flatnonzero(kind == "pv")

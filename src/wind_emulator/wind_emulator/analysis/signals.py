@@ -216,6 +216,16 @@ def _device_records(topic, messages, info) -> DeviceRecords:
                          fields=values)
 
 
+def _fixed_bytes(layout) -> np.ndarray:
+    """The bytes of a message layout (cdr.field_layout) outside its fields and padding: its strings
+    and sequence lengths, the same in every message of that layout."""
+    fields, padding = layout
+    fixed = ~padding
+    for offset, dtype, count in fields.values():
+        fixed[offset:offset + np.dtype(dtype).itemsize * count] = False
+    return fixed
+
+
 class _Stacked:
     """The messages of one topic as CDR bytes stacked in file order, read a field at a time as a
     (records, count) numpy array (cdr.field_layout) when every message has the first one's
@@ -239,11 +249,7 @@ class _Stacked:
     def uniform(self) -> bool:
         if self.layout is None or any(len(c) != self.size for c in self.raw):
             return False
-        layout, padding = self.layout
-        fixed = ~padding
-        for offset, dtype, count in layout.values():
-            fixed[offset:offset + np.dtype(dtype).itemsize * count] = False
-        block = self.block
+        fixed, block = _fixed_bytes(self.layout), self.block
         return bool((block[:, fixed] == block[0, fixed]).all())
 
     @property
@@ -265,19 +271,15 @@ class _Stacked:
             raise BagError(f"{self.topic}: its {type_name} messages were written with another definition of the "
                            "type than this installation's")
         sizes = [len(c) for c in self.raw]
-        size = max(set(sizes), key=sizes.count)
-        same = [c for c in self.raw if len(c) == size]
-        rows = np.frombuffer(b"".join(same), dtype=np.uint8).reshape(-1, size)
-        layout, padding = field_layout(type_name, same[0])
-        fixed = ~padding
-        for offset, dtype, count in layout.values():
-            fixed[offset:offset + np.dtype(dtype).itemsize * count] = False
-        patterns, which, counts = np.unique(rows[:, fixed], axis=0, return_inverse=True, return_counts=True)
-        keep = [c for c, w in zip(same, which.ravel()) if w == np.argmax(counts)]
-        dropped = len(self.raw) - len(keep)
-        self.raw, self._block, self.size = keep, None, size
-        self.first, self.layout = self.decode(keep[0]), field_layout(type_name, keep[0])
-        return dropped
+        n = len(self.raw)
+        self.size = max(set(sizes), key=sizes.count)
+        self.raw, self._block = [c for c in self.raw if len(c) == self.size], None
+        self.layout = field_layout(type_name, self.raw[0])
+        _, which, counts = np.unique(self.block[:, _fixed_bytes(self.layout)], axis=0, return_inverse=True,
+                                     return_counts=True)
+        self.raw, self._block = [c for c, w in zip(self.raw, which.ravel()) if w == np.argmax(counts)], None
+        self.first, self.layout = self.decode(self.raw[0]), field_layout(type_name, self.raw[0])
+        return n - len(self.raw)
 
     def column(self, path: str, rows=slice(None)) -> np.ndarray:
         """(records, count) values of one field of the messages (those of ``rows``, in its order)."""

@@ -139,24 +139,29 @@ def check_run_shape(args, sc) -> str:
             return (f"--duration {args.duration:g} s ends the run before the scenario's event {late[0].kind} "
                     f"{late[0].target!r} at {late[0].time_s:g} s (and {len(late) - 1} more); allowed from "
                     f"{max(ev.time_s for ev in sc.data.events):g} s")
-    if args.record is not None and args.record.exists():
-        if not args.record.is_dir():
-            return f"--record {args.record} exists and is not a directory; give a new directory for the bag"
-        if any(args.record.iterdir()):
-            return f"--record {args.record} exists and is not empty; a bag is never overwritten"
-        if not os.access(args.record, os.W_OK | os.X_OK):
-            return f"--record {args.record}: the directory is not writable (a read-only file system, or its mode)"
-    if args.record is not None and not args.record.exists():
-        parent = next((d for d in args.record.resolve().parents if d.exists()), None)
-        if parent is None or not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
-            return f"--record {args.record}: cannot create it ({parent} is not a writable directory)"
     if args.record is not None:
-        where = next(d for d in [args.record.resolve(), *args.record.resolve().parents] if d.exists())
-        free = shutil.disk_usage(where).free
-        if free < MIN_FREE_BYTES:
-            return (f"--record {args.record}: {free / 2**20:.1f} MiB free on its file system; a recording needs "
-                    f"at least {MIN_FREE_BYTES / 2**20:.0f} MiB (the bag writer's reserve, "
-                    f"{RESERVE_BYTES / 2**20:.0f} MiB, and a first chunk)")
+        return record_dir_error(args.record)
+    return ""
+
+
+def record_dir_error(record: pathlib.Path) -> str:
+    """Why `--record DIR` cannot take a bag ('' if it can): a file, a directory not empty or not
+    writable, no writable directory to create it in, or less room than a recording needs."""
+    where = next(d for d in [record.resolve(), *record.resolve().parents] if d.exists())
+    if where == record.resolve():
+        if not record.is_dir():
+            return f"--record {record} exists and is not a directory; give a new directory for the bag"
+        if any(record.iterdir()):
+            return f"--record {record} exists and is not empty; a bag is never overwritten"
+        if not os.access(record, os.W_OK | os.X_OK):
+            return f"--record {record}: the directory is not writable (a read-only file system, or its mode)"
+    elif not where.is_dir() or not os.access(where, os.W_OK | os.X_OK):
+        return f"--record {record}: cannot create it ({where} is not a writable directory)"
+    free = shutil.disk_usage(where).free
+    if free < MIN_FREE_BYTES:
+        return (f"--record {record}: {free / 2**20:.1f} MiB free on its file system; a recording needs at least "
+                f"{MIN_FREE_BYTES / 2**20:.0f} MiB (the bag writer's reserve, {RESERVE_BYTES / 2**20:.0f} MiB, and "
+                "a first chunk)")
     return ""
 
 

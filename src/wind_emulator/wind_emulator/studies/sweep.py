@@ -22,6 +22,7 @@ import tempfile
 import time
 
 from grid_bus.schema import ConfigError
+from wind_emulator.simulator import simulate
 from wind_emulator.studies.metrics import case_row
 from wind_emulator.studies.study import Study, study_digest
 
@@ -140,6 +141,11 @@ def _progress(total, initial, name, enabled):
                 dynamic_ncols=True)
 
 
+def _warm(scenario):
+    """Load the compiled kernels in this worker: a run of a few steps of the study's scenario."""
+    simulate(scenario, duration_s=0.05)
+
+
 def run_cases(batch) -> list:
     """The rows of a batch of cases (each the arguments of run_case): one Dask task, so that a case
     of a few milliseconds does not pay a task's overhead alone."""
@@ -168,7 +174,7 @@ def _on_dask(todo, args, keep, scheduler, workers) -> float:
     try:
         client.wait_for_workers(1, timeout=60)
         n_workers = len(client.scheduler_info()["workers"])
-        client.run(run_case, *args(todo[0]))      # each worker loads the compiled kernels (about 0.4 s) first
+        client.run(_warm, todo[0].scenario)       # each worker loads the compiled kernels (about 0.4 s) first
         t0 = time.perf_counter()
         by_future = {}
         for batch in batches(todo, n_workers):
