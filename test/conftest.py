@@ -117,14 +117,16 @@ def derived_scenario(base, path, **changes):
     return pathlib.Path(path)
 
 
-def one_turbine_scenario(path, network, events, duration_s, wind_mps=15.0, extra=""):
+def one_turbine_scenario(path, network, events, duration_s, wind_mps=15.0, extra="", protection=None):
     """A scenario of one two-inertia turbine wt01 (config/turbines/windpact_break50.yaml,
     config/generators/ig_1p68.yaml) at bus `gen` of `network`; events: YAML flow mappings;
-    extra: more `scenario:` lines (e.g. a stability section). Returns the path."""
+    extra: more `scenario:` lines (e.g. a stability section); protection: its protection file.
+    Returns the path."""
+    relays = f", protection: {protection}" if protection else ""
     lines = ["scenario:", f"  name: {pathlib.Path(path).stem}", f"  network: {network}", f"  duration_s: {duration_s}",
              "  devices:",
              f"    - {{name: wt01, bus: gen, turbine: {ROOT / 'config/turbines/windpact_break50.yaml'}, "
-             f"generator: {ROOT / 'config/generators/ig_1p68.yaml'}, wind_mps: {wind_mps}}}",
+             f"generator: {ROOT / 'config/generators/ig_1p68.yaml'}, wind_mps: {wind_mps}{relays}}}",
              "  events:"] + [f"    - {e}" for e in events]
     pathlib.Path(path).write_text("\n".join(lines) + "\n" + extra)
     return pathlib.Path(path)

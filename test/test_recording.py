@@ -703,3 +703,43 @@ def test_a_run_that_lost_a_device_is_reproduced_with_a_trip_device_event(env, tm
     assert n > 8 * round(duration / H)
     print(f"device {LOST} lost at step {k}: {n} live records equal to the offline rerun (trip_device "
           f"at step {k + 1}) within {worst['pu']:.3g} (pu and other fields), {worst['MW']:.3g} (MW, Mvar)")
+
+
+def test_a_run_whose_relays_trip_equals_its_offline_rerun(env, tmp_path):
+    """park7 for 3 s with a protection (docs/protection.md: under-voltage 0.5 pu for 0.05 s, over-
+    frequency, over-speed) on wt02, wt03, wt05 and wt06, in two park processes: wt01-wt04 in the
+    grid's (a direct call), wt05-wt07 over DDS (its replies carry breaker_opening): the bus-15 fault
+    trips the four at 1.05 s and opens their breakers at 1.1 s; the bag records both events of each
+    trip, its scenario carries the protection, and its offline rerun equals the live records within
+    1e-9."""
+    protection = tmp_path / "protection.yaml"
+    protection.write_text("protection:\n  name: park_test\n  breaker_s: 0.05\n  relays:\n"
+                          "    - {name: uv1, quantity: voltage_pu, trips: below, level: 0.5, delay_s: 0.05}\n"
+                          "    - {name: of1, quantity: frequency_hz, trips: above, level: 61.5, delay_s: 0.1}\n"
+                          "    - {name: os1, quantity: speed_pu, trips: above, level: 1.05, delay_s: 0.1}\n")
+    scenario = derived_scenario(PARK7, tmp_path / "park7_protected.yaml", name="park7_protected", duration_s=3.0)
+    doc = yaml.safe_load(scenario.read_text())
+    protected = ["wt02", "wt03", "wt05", "wt06"]
+    for d in doc["scenario"]["devices"]:
+        if d["name"] in protected:
+            d["protection"] = str(protection)
+    scenario.write_text(yaml.safe_dump(doc, sort_keys=False))
+    with LiveRun(scenario, tmp_path, env, "--device-processes", "2") as run:
+        code = run.wait()
+        output = run.output
+    assert code == 0, output
+    assert "over DDS" in output or "park_2" in output, output
+    assert "4 devices out of the network: wt02, wt03, wt05, wt06" in output, output
+    events = bag_events(run.bag)
+    assert sorted(e for e in events if e[3] == "protection") == sorted(
+        [(252, "relay_trip", name, "protection") for name in protected]
+        + [(264, "trip_device", name, "protection") for name in protected]), events
+    copy = tmp_path / "copy" / "park7_protected.yaml"
+    cli("scenario", run.bag, "--out", copy, env=env)
+    assert "protection:" in copy.read_text()
+    cli("simulate", copy, "--out", tmp_path / "offline", "--no-progress", env=env)
+    n, worst = compare_live_offline(run.bag, tmp_path / "offline")
+    assert n == (7 + 2) * (round(3.0 / H) + 1 + 3)        # 7 devices' states, bus voltages, flows; 3 event steps
+    assert sorted(events) == sorted(bag_events(tmp_path / "offline"))
+    print(f"4 of 7 devices tripped by their relays: {n} live records equal to the offline rerun within "
+          f"{worst['pu']:.3g} (pu and other fields), {worst['MW']:.3g} (MW, Mvar)")

@@ -14,6 +14,7 @@ Norton currents, slips and driving torques, in /grid/_step's device order):
   starts by default on one machine): a call into each (the same content, no DDS); such a host
   cannot be silent, and an error in it fails the run.
 """
+import array
 import time
 
 import numpy as np
@@ -35,6 +36,14 @@ RESEND_LATE_S = 0.1
 LISTEN_GAP_S = 0.1
 
 
+def _devices_out(device_on) -> array.array:
+    """StepCommand.devices_out: the indices of the devices out of the network (array('I'), what rclpy stores)."""
+    out = array.array("I")
+    if not device_on.all():
+        out.frombytes(np.flatnonzero(~device_on).astype(np.uint32).tobytes())
+    return out
+
+
 class RunFailed(RuntimeError):
     """The run cannot go on (a device missing at start-up, a failed power flow, `run` gone, ...)."""
 
@@ -54,16 +63,25 @@ class Host:
 
 class Replies:
     """What the hosts answered at the latest exchange, in /grid/_step's device order: Norton
-    currents after it (complex, system base), and slips and driving torques at t_k (pu, device
-    base; nan for a device out of the run)."""
+    currents after it (complex, system base), slips and driving torques at t_k (pu, device
+    base; nan for a device out of the run), and whose breakers their protection opens at the
+    next step boundary (`breakers_opening`)."""
 
     def __init__(self, source_i: np.ndarray):
         n = source_i.size
         self.source_i, self.slip, self.torque = source_i, np.zeros(n), np.zeros(n)
+        self.opening = np.zeros(n, dtype=bool)
 
-    def take(self, host: Host, source_i, slip, torque):
+    def take(self, host: Host, source_i, slip, torque, opening=()):
+        """A host's reply; opening: indices of its devices (in its block) whose breakers open next."""
         a, b = host.offset, host.stop
         self.source_i[a:b], self.slip[a:b], self.torque[a:b] = source_i, slip, torque
+        self.opening[a:b] = False
+        self.opening[a + np.asarray(opening, dtype=np.int64)] = True
+
+    def breakers_opening(self) -> np.ndarray:
+        """The devices whose breakers open at the next step boundary, as the latest replies said."""
+        return np.flatnonzero(self.opening)
 
     def drop(self, host: Host):
         """A host out of the run: its devices are never judged again (grid_bus.stability)."""
@@ -109,13 +127,18 @@ class DdsHosts:
             n = host.stop - host.offset
             raws = (msg.i_re_pu, msg.i_im_pu, msg.slip, msg.driving_torque_pu)
             i_re, i_im, slip, torque = (np.frombuffer(raw, dtype=np.float64) for raw in raws)
-            if not i_re.size == i_im.size == slip.size == torque.size == n:
+            flags = bytes(msg.breaker_opening)           # uint8[]: rclpy hands over a list or an array('B')
+            opening = np.frombuffer(flags, dtype=np.uint8)
+            if not (i_re.size == i_im.size == slip.size == torque.size == n and opening.size in (0, n)):
                 if self.misshapen.note(host.name):
                     self.node.get_logger().warning(
                         f"dropped a reply on /{host.name}/_sources for step {msg.step}: its arrays hold "
-                        f"{i_re.size}, {i_im.size}, {slip.size}, {torque.size} values, the host has {n} devices "
-                        "(a stranger on the domain, or a host of another run)")
+                        f"{i_re.size}, {i_im.size}, {slip.size}, {torque.size} and {opening.size} (breaker_opening: "
+                        f"0 or one per device) values, the host has {n} devices (a stranger on the domain, or a host "
+                        "of another run)")
                 return
+            if opening.size:
+                raws += (flags,)
             tag = run_key.sources_tag(self.key, host.name, msg.step, msg.stage, raws)
             if not run_key.genuine(self.key, tag, msg.run_tag):
                 if self.forged.note(host.name):
@@ -123,17 +146,18 @@ class DdsHosts:
                         f"dropped a reply on /{host.name}/_sources for step {msg.step}: not tagged with this run's "
                         "key (a stranger on the domain, or a host of another run; docs/security.md)")
                 return
-            self.replies.take(host, i_re + 1j * i_im, slip, torque)
+            self.replies.take(host, i_re + 1j * i_im, slip, torque, np.flatnonzero(opening))
             self.waiting.discard(host.name)
 
     def send(self, ex) -> None:
         sol = ex.solution
+        out = _devices_out(sol.device_on)
         self.msg = StepCommand(stamp=gm.stamp(ex.step * ex.h), step=ex.step, stage=ex.stage, integrate=ex.integrate,
                                step_s=ex.h, v_re_pu=gm.f64(sol.v_dev.real), v_im_pu=gm.f64(sol.v_dev.imag),
                                vth_re_pu=gm.f64(sol.vth.real), vth_im_pu=gm.f64(sol.vth.imag),
                                zth_re_pu=gm.f64(sol.zth.real), zth_im_pu=gm.f64(sol.zth.imag),
                                dvth_re_pu_per_s=gm.f64(sol.dvth.real), dvth_im_pu_per_s=gm.f64(sol.dvth.imag),
-                               run_tag=run_key.step_tag(self.key, ex.step, ex.stage, ex.integrate))
+                               devices_out=out, run_tag=run_key.step_tag(self.key, ex.step, ex.stage, ex.integrate, out))
         self.awaiting = (ex.step, ex.stage)
         self.waiting = {h.name for h in self.hosts if not h.lost}     # _on_sources crosses off each reply
         self.step_pub.publish(self.msg)

@@ -102,6 +102,7 @@ class Solution:
     zth: np.ndarray
     dvth: np.ndarray
     source_i: np.ndarray   # every Norton source current (devices, then machines)
+    device_on: np.ndarray  # bool (n_dev,): the devices in the network (breaker closed)
 
 
 @dataclass
@@ -238,7 +239,11 @@ class GridHalf:
         elif kind == "trip_device":
             if target not in self.device_names:
                 raise EventError(f"trip_device: {target!r} is not a device of this run")
-            self.device_on[self.device_names.index(target)] = False
+            j = self.device_names.index(target)
+            if not self.device_on[j]:                 # its protection and a request, or a loss, both asked
+                return f"device {target} already out of the network: no change"
+            self.device_on = self.device_on.copy()    # a new array: each Solution keeps the one it was solved with
+            self.device_on[j] = False
             desc = f"device {target} tripped out of the network"
         else:
             raise EventError(f"unknown grid event kind {kind!r} (allowed: {', '.join(GRID_EVENT_KINDS)})")
@@ -277,7 +282,7 @@ class GridHalf:
         v = self._network(source_i)
         vth, zth = self.solver.thevenin(v, source_i, self.n_dev)
         dvth = self._no_rate if self._prev_vth is None else thevenin_rate(vth, self._prev_vth, self.h)
-        return Solution(v, v[self.device_bus], vth, zth, dvth, source_i)
+        return Solution(v, v[self.device_bus], vth, zth, dvth, source_i, self.device_on)
 
     def advance(self, sol: Solution):
         """Close the step: advance the machines to t_(k+1) and remember Vth for the next step.

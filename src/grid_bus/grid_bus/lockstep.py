@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grid_bus.events import Event
+from grid_bus.events import PROTECTION, Event
 from grid_bus.events.queue import EventQueue
 from grid_bus.grid_half import EventError, GridHalf, Solution
 from grid_bus.jit import jit
@@ -76,7 +76,10 @@ class LockstepRun:
     t_k ((n_dev,) each, the torque in pu on the device base; nan: a device out of the run);
     circuits : their InductionCircuits; criteria : the run's StabilityCriteria (grid_bus.stability);
     on_solution(Exchange) : each recorded exchange (stage 0, and 2 at an event step), after the
-    devices replied; on_event(Event) : each event that acted, with its description.
+    devices replied; on_event(Event) : each event that acted, with its description;
+    breakers_opening() -> the indices of the devices whose protection opens their breaker at the
+    next step boundary, as the replies to a step's last exchange said (the run queues a
+    trip_device of each there, requester "protection"; None: no device has a protection).
 
     `status` is "running" until the run ends "finished", "failed" (a network that cannot be
     solved, an event that cannot be applied, a state not finite) or "unstable" (a machine out of
@@ -87,8 +90,9 @@ step being run (the last one once ended), `exchanges` counts the exchanges sent.
 
     def __init__(self, grid: GridHalf, queue: EventQueue, exchange, source_i, device_state,
                  circuits: InductionCircuits, criteria: StabilityCriteria | None = None, on_solution=None,
-                 on_event=None):
+                 on_event=None, breakers_opening=None):
         self.grid, self.queue, self.exchange = grid, queue, exchange
+        self.breakers_opening = breakers_opening
         self.source_i = source_i
         self.device_state = device_state
         self.monitor = StabilityMonitor(grid.device_names, circuits, grid.h, criteria)
@@ -125,6 +129,10 @@ step being run (the last one once ended), `exchanges` counts the exchanges sent.
         except (SolveError, EventError) as err:
             self._end("failed", f"failed at t = {t_s:.4f} s: {err}")
             return None
+        if self.breakers_opening is not None and k < self.n_steps:
+            for j in self.breakers_opening():
+                self.queue.by_step[k + 1].append(Event.at(k + 1, g.h, "trip_device", g.device_names[j],
+                                                          requester=PROTECTION))
         verdict = self.monitor.check(g, ex.solution, *self.device_state(), t_s)
         self._close_step(verdict, all_finite(g.x_m) and all_finite(self.source_i))
         return ex
@@ -151,6 +159,9 @@ step being run (the last one once ended), `exchanges` counts the exchanges sent.
         elif self.k == self.n_steps:
             self.status = "finished"
             self.message = f"finished {self.n_steps} steps ({self.n_steps * g.h:g} s) {self.monitor.summary(g)}".rstrip()
+            out = [name for name, on in zip(g.device_names, g.device_on) if not on]
+            if out:
+                self.message += f"; {counted(len(out), ('device', 'devices'))} out of the network: {name_list(out)}"
         else:
             self.k += 1
 

@@ -309,7 +309,8 @@ class GridBusNode(Node):
         started = self.start(executor)
         r, clock = self.hosts.replies, self.clock
         run = LockstepRun(self.grid, self.queue, lambda ex: self.exchange(ex, executor), r.source_i,
-                          lambda: (r.slip, r.torque), self.circuits, self.criteria, on_event=self.publish_event)
+                          lambda: (r.slip, r.torque), self.circuits, self.criteria, on_event=self.publish_event,
+                          breakers_opening=r.breakers_opening)
         run.warm()                                     # the step's kernels loaded now, not at step 0
         text = (f"{started}; stepping {self.n_steps} steps of {self.h:.6g} s at real-time factor {clock.rtf:g}")
         self.get_logger().info(text)

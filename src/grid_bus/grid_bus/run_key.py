@@ -21,10 +21,12 @@ import os
 import pathlib
 import secrets
 
+from grid_bus.events import PROTECTION
+
 RUN_KEY_ENV = "WIND_EMULATOR_RUN_KEY"
 #: requester names of the run's own events, refused from service callers (a request's requester is
 #: the caller's own claim, which nothing on an unauthenticated domain can verify)
-RESERVED_REQUESTERS = ("grid_bus", "scenario")
+RESERVED_REQUESTERS = ("grid_bus", "scenario", PROTECTION)
 TAG_BYTES = 16
 KEY_BYTES = 32
 
@@ -79,8 +81,9 @@ def _tag(key: bytes | None, kind: str, fields, data=()) -> bytes:
     return h.digest()[:TAG_BYTES]
 
 
-def step_tag(key, step, stage, integrate) -> bytes:
-    return _tag(key, "step", (int(step), int(stage), bool(integrate)))
+def step_tag(key, step, stage, integrate, devices_out=b"") -> bytes:
+    """The tag of a StepCommand: its control fields and the devices it says are out of the network."""
+    return _tag(key, "step", (int(step), int(stage), bool(integrate)), (devices_out,))
 
 
 def status_tag(key, state, step, message) -> bytes:

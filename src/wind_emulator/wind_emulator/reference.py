@@ -16,7 +16,7 @@ from grid_bus.network import sync_machine as sm
 from grid_bus.network.solve import NetworkSolver
 from grid_bus.events.queue import EventQueue
 from grid_bus.grid_half import GridHalf
-from wind_emulator.coupling.device_half import DeviceHalf
+from wind_emulator.coupling.device_half import DeviceHalf, terminal_voltages
 from wind_emulator.model import wind_generator as wg
 from wind_emulator.simulator import RunResult, schedule_device_events, start_up
 
@@ -57,7 +57,7 @@ class MonolithicSystem:
     def rhs(self, y, u):
         xd, xm = self.split(y)
         v = self.bus_voltages(y)
-        dd = wg.derivatives(xd, v[self.dev_bus], u, self.params)
+        dd = wg.derivatives(xd, terminal_voltages(xd, v[self.dev_bus], self.grid.device_on), u, self.params)
         dm = sm.derivatives(xm, v[self.mach_bus], self.mach, self.grid.refs)[0]
         return np.concatenate([dd.ravel(), dm.ravel()])
 
@@ -86,7 +86,9 @@ def simulate_reference(scenario, rtol=1e-8, atol=1e-10, progress=False) -> RunRe
         v = system.bus_voltages(y)
         faulted = np.zeros(len(grid.bus_ids), dtype=bool)
         faulted[list(grid.faults)] = True
-        rows.append((k, stage, v, wg.outputs(xd, v[system.dev_bus], u, params), grid.closed.copy(), faulted))
+        v_dev = terminal_voltages(xd, v[system.dev_bus], grid.device_on)
+        rows.append((k, stage, v, wg.outputs(xd, v_dev, u, params), grid.closed.copy(), faulted,
+                     grid.device_on))
 
     k = 0
     while k <= n_steps:
@@ -135,6 +137,7 @@ def _reference_result(scenario, params, grid, rows, log, counters):
         devices={key: np.array([o[key] for o in outs]) for key in outs[0]},
         v_bus=np.array([r[2] for r in rows]), s_from=np.array([f[0] for f in flows]),
         s_to=np.array([f[1] for f in flows]), closed=np.array([r[4] for r in rows]), faulted=faulted,
+        device_on=np.array([r[6] for r in rows]).reshape(len(rows), params.n),
         events=log, counters=counters, base_mva=grid.case.base_mva,
         device_meta={n: (b, m, int(nt), float(mva)) for n, b, m, nt, mva in
                      zip(params.names, params.buses, params.models, params.n_turbines, params.rated_mva)})

@@ -27,12 +27,14 @@ STATES_TOPIC = f"/{HOST}/states"
 
 
 def resolved_parameters(scenario, h) -> dict:
-    """The scenario's resolved data: step, duration, devices with their data files' contents."""
+    """The scenario's resolved data: step, duration, devices with their data files' contents (and
+    their protection's, for a device that has one)."""
     return dict(
         scenario=scenario.data.name, step_s=h, duration_s=scenario.data.duration_s,
         network=dataclasses.asdict(scenario.case),
         devices=[dict(name=d.name, bus=d.bus, model=d.model, n_turbines=d.n_turbines,
-                      turbine=dataclasses.asdict(d.turbine), generator=dataclasses.asdict(d.generator))
+                      turbine=dataclasses.asdict(d.turbine), generator=dataclasses.asdict(d.generator),
+                      **({} if d.protection is None else {"protection": dataclasses.asdict(d.protection)}))
                  for d in scenario.devices],
         winds_mps=list(scenario.winds_mps))
 

@@ -17,6 +17,7 @@ from grid_bus.network.case import NetworkCase, load_case, missing_voltage_source
 from grid_bus.schema import ConfigError, from_dict, load_yaml, param, resolve_path
 from grid_bus.stability import StabilityCriteria
 from wind_emulator.model.per_unit import F_BASE_HZ
+from wind_emulator.model.protection import load_protection
 from wind_emulator.model.turbine import load_generator, load_turbine
 from grid_bus.events import DEVICE_TARGET_KINDS, SCENARIO_EVENT_KINDS, Event, steps_of
 from wind_emulator.model.wind_generator import MODELS, DeviceSpec
@@ -36,6 +37,8 @@ class DeviceEntry:
     wind_mps: float = param("m/s", "free wind speed at t = 0", (3.0, 30.0))
     model: str = param("", "turbine model", choices=MODELS, default="two_inertia")
     n_turbines: int = param("-", "turbines the device stands for", (1, 100000), default=1)
+    protection: str = param("", "protection file (config/protection/*.yaml: its relays and breaker), relative to "
+                                "the scenario file; empty: none", default="")
 
 
 @dataclass(frozen=True)
@@ -182,7 +185,11 @@ def load_scenario(path, document: dict | None = None, source: str | None = None)
             cache[tp] = load_turbine(tp)
         if gp not in cache:
             cache[gp] = load_generator(gp)
-        specs.append(DeviceSpec(d.name, d.bus, d.model, d.n_turbines, cache[tp], cache[gp], case.system))
+        pp = resolve_path(d.protection, path) if d.protection else None
+        if pp is not None and pp not in cache:
+            cache[pp] = load_protection(pp)
+        specs.append(DeviceSpec(d.name, d.bus, d.model, d.n_turbines, cache[tp], cache[gp], case.system,
+                                cache.get(pp)))
     for k, ev in enumerate(data.events):
         cycles = [f for f in ("at_cycles", "duration_cycles") if getattr(ev, f) is not None]
         if cycles and case.frequency_hz != F_BASE_HZ:

@@ -46,6 +46,7 @@ class RunResult:
     s_to: np.ndarray
     closed: np.ndarray               # (n_rec, n_branch) bool
     faulted: np.ndarray              # (n_rec, n_bus) bool
+    device_on: np.ndarray            # (n_rec, n_dev) bool: each device in the network (its breaker closed)
     events: list = field(default_factory=list)   # grid_bus.events.Event that acted, by step (then the end of a run that did not finish)
     counters: dict = field(default_factory=dict)
     device_meta: dict = field(default_factory=dict)   # name -> (bus, model, n_turbines, rated_mva)
@@ -92,18 +93,20 @@ class Recorder:
         if grid.topology_changes != self._seen:
             faulted = np.zeros(len(grid.bus_ids), dtype=bool)
             faulted[list(grid.faults)] = True
-            self._topology, self._seen = (grid.closed.copy(), faulted), grid.topology_changes
+            self._topology, self._seen = (grid.closed.copy(), faulted, grid.device_on), grid.topology_changes
         self.v_bus[len(self.index)] = sol.v_bus
         self.index.append((k, stage, self._topology))
 
 
 class DeviceOutputs(Mapping):
     """The DeviceState fields of a run, {field: (n_rec, n_dev)}, computed from the recorded
-    states, terminal voltages and inputs (wind_generator.output_columns, the function the live
-    nodes publish from) on first access, all fields at once."""
+    states, terminal voltages (E' where a device's breaker is open, device_half.terminal_voltages)
+    and inputs (wind_generator.output_columns, the function the live nodes publish from) on first
+    access, all fields at once."""
 
-    def __init__(self, params, x, v_bus, device_bus, inputs):
+    def __init__(self, params, x, v_bus, device_bus, inputs, device_on):
         self._params, self._x, self._v_bus, self._bus, self._inputs = params, x, v_bus, device_bus, inputs
+        self._on = device_on
         self._out = None
 
     def _all(self):
@@ -114,7 +117,10 @@ class DeviceOutputs(Mapping):
             p_aero = np.array([u.p_aero_pu for _, u in self._inputs], dtype=float).reshape(len(first), -1)
             wind = np.array([u.wind_mps for _, u in self._inputs], dtype=float).reshape(len(first), -1)
             self._out = _prefaulted((n_rec, len(wg.OUTPUT_FIELDS), self._params.n), float)
-            _output_rows(self._x, np.ascontiguousarray(self._v_bus[:, self._bus]), p_aero, wind, version, self._params.packed,
+            v = np.ascontiguousarray(self._v_bus[:, self._bus])
+            if not self._on.all():
+                v = np.where(self._on, v, self._x[:, wg.E_D] + 1j * self._x[:, wg.E_Q])
+            _output_rows(self._x, v, p_aero, wind, version, self._params.packed,
                          np.ascontiguousarray(self._params.device_mva, dtype=float), self._out)
         return self._out
 
@@ -212,15 +218,17 @@ def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
     queue = EventQueue(scenario.case, n_steps, h, scenario.timed_events(h))
     queue.grid = grid
     device_events = schedule_device_events(dev, queue.take_device_events(), h)
-    n_rows = n_steps + 1 + len({k for k, evs in queue.by_step.items() if evs and k <= n_steps})
+    # a row per step and one more per event step; each protected device can trip once: one more each
+    n_rows = n_steps + 1 + len({k for k, evs in queue.by_step.items() if evs and k <= n_steps}) + \
+        sum(d is not None and bool(d.relays) for d in params.protection)
     t0 = time.perf_counter()                             # wall_s counts from here: recording, stepping, result
     rec = Recorder(n_rows, len(grid.bus_ids), params.n)
 
     def exchange(ex):
         sol = ex.solution
         rec.add_devices(dev.x, dev.inputs_at(ex.step))
-        return dev.exchange(StepInput(ex.step, ex.stage, ex.integrate, h, sol.v_dev, sol.vth, sol.zth, sol.dvth),
-                            outputs=False)[1]
+        return dev.exchange(StepInput(ex.step, ex.stage, ex.integrate, h, sol.v_dev, sol.vth, sol.zth, sol.dvth,
+                                      sol.device_on), outputs=False)[1]
 
     def device_state():
         x = rec.last_states()
@@ -228,7 +236,8 @@ def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
         return wg.rotor_slip(x, params.tip_inertia_share), wg.driving_torque(x, u.p_aero_pu, u.t_brake_pu)
 
     run = LockstepRun(grid, queue, exchange, dev.sources()[0], device_state, params.circuits,
-                      scenario.data.stability, on_solution=lambda ex: rec.add(ex.step, ex.stage, grid, ex.solution))
+                      scenario.data.stability, on_solution=lambda ex: rec.add(ex.step, ex.stage, grid, ex.solution),
+                      breakers_opening=None if dev.protection is None else lambda: dev.opening)
     every = max(n_steps // 100, 1)
     compiled = 0                                         # steps the compiled loop took (coupling.quiet_steps)
     while run.running:
@@ -243,7 +252,7 @@ def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
         _progress(n_steps, n_steps, t0)
     counters = dict(steps=n_steps, exchanges=run.exchanges, initialise_s=t0 - t_start, compiled_steps=compiled,
                     factorisations=grid.solver.factorisations, device_rhs_evaluations=dev.rhs_evaluations)
-    acted = [e for e in device_events if e.step <= run.k] + run.events    # a run that ended early: not the later inputs
+    acted = [e for e in device_events if e.step <= run.k] + run.events + dev.trips  # an early end: not the later inputs
     result = _result(scenario, params, grid, h, rec, sorted(acted, key=lambda e: e.step), counters, run.status,
                      run.message)
     counters["wall_s"] = time.perf_counter() - t0
@@ -271,6 +280,7 @@ def _result(scenario, params, grid, h, rec: Recorder, events, counters, status, 
     n = len(rec.index)
     v_bus = rec.v_bus[:n]
     closed = np.array([r[2][0] for r in rec.index])
+    device_on = np.array([r[2][2] for r in rec.index]).reshape(n, params.n)
     s_from, s_to = grid.branch_flows(v_bus, closed, out=(_prefaulted(closed.shape, complex),
                                                         _prefaulted(closed.shape, complex)))
     return RunResult(
@@ -279,8 +289,8 @@ def _result(scenario, params, grid, h, rec: Recorder, events, counters, status, 
         branch_from=list(grid.branches.from_ids), branch_to=list(grid.branches.to_ids),
         step=np.array([r[0] for r in rec.index]), stage=np.array([r[1] for r in rec.index]),
         t_s=np.array([r[0] for r in rec.index]) * h,
-        devices=DeviceOutputs(params, rec.x[:n], v_bus, grid.device_bus, rec.inputs),
+        devices=DeviceOutputs(params, rec.x[:n], v_bus, grid.device_bus, rec.inputs, device_on),
         v_bus=v_bus, s_from=s_from, s_to=s_to, closed=closed,
-        faulted=np.array([r[2][1] for r in rec.index]), events=events, counters=counters, base_mva=grid.case.base_mva,
+        faulted=np.array([r[2][1] for r in rec.index]), device_on=device_on, events=events, counters=counters, base_mva=grid.case.base_mva,
         device_meta={n: (b, m, int(nt), float(mva)) for n, b, m, nt, mva in
                      zip(params.names, params.buses, params.models, params.n_turbines, params.rated_mva)})

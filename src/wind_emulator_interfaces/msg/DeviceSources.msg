@@ -12,4 +12,6 @@ float64[] i_re_pu               # Norton source current, real part [pu, system b
 float64[] i_im_pu               # imaginary part [pu]
 float64[] slip                  # slip of each device's drive train at t_k, before it integrated: 1 - (H1 w1 + H2 w2) / (H1 + H2) (the grid's stability check)
 float64[] driving_torque_pu     # wind torque less brake at t_k [pu, device base] (the grid's stability check)
-uint8[] run_tag                 # HMAC-SHA256 (first 16 bytes) of host, step, stage and the four arrays' bytes with the run's key (grid_bus.run_key.sources_tag; empty: no key); a grid with a key takes only tagged replies
+uint8[] breaker_opening         # per device, 1: its protection opens its breaker at the next step boundary (the
+                                #   grid trips it there); empty from a host whose devices have no protection
+uint8[] run_tag                 # HMAC-SHA256 (first 16 bytes) of host, step, stage and the arrays' bytes with the run's key (grid_bus.run_key.sources_tag; empty: no key); a grid with a key takes only tagged replies

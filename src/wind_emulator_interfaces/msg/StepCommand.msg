@@ -20,4 +20,6 @@ float64[] zth_re_pu             # Thevenin impedance of the rest of the network 
 float64[] zth_im_pu
 float64[] dvth_re_pu_per_s      # rate of change of the Thevenin voltage, for its linear
 float64[] dvth_im_pu_per_s      #   extrapolation over the step [pu/s] (0 on the first step after an event)
+uint32[] devices_out            # indices (into these arrays) of the devices out of the network, their breaker open
+                                #   (tripped, lost): they carry no current, their terminals are at their own E'
 uint8[] run_tag                 # HMAC-SHA256 (first 16 bytes) of the control fields with the run's key, docs/security.md (empty: no key)

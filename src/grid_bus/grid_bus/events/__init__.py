@@ -23,6 +23,9 @@ DEVICE_EVENT_KINDS = ("set_wind", "brake_pulse")
 SCENARIO_EVENT_KINDS = GRID_EVENT_KINDS[:4] + DEVICE_EVENT_KINDS + GRID_EVENT_KINDS[4:]
 #: scenario events whose target is a device: its inputs, and tripping it out of the network
 DEVICE_TARGET_KINDS = DEVICE_EVENT_KINDS + ("trip_device",)
+#: the requester of the trip_device a device's protection asks for (its breaker opens), and the kind
+#: of the report of the relay that tripped (which relay, the value it measured)
+PROTECTION, RELAY_TRIP = "protection", "relay_trip"
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,8 @@ rebuilds the same from the bag's own ``/grid/events`` and device states.
 Which recorded events are injected: the scenario's events expanded to steps (a fault with a
 duration also clears; scenario.timed_events) are matched, as a multiset of (step, kind,
 target), against the recorded ones; what is left over was injected (whatever its requester
-says). Kinds and their scenario events:
+says), except the breaker openings a device's protection asked for (requester "protection",
+which the service callers cannot give): the scenario's protection files make them again. Kinds and their scenario events:
 
 - apply_fault: bus, r_pu and x_pu from the description (grid_bus.events.text, which writes it),
   no duration: a fault asked for with a duration is recorded as an apply_fault and, later, a
@@ -40,7 +41,7 @@ from pathlib import Path
 import yaml
 from grid_bus import yaml_text
 from grid_bus.events import text as event_text
-from grid_bus.events import GRID_EVENT_KINDS, SCENARIO_EVENT_KINDS, Event
+from grid_bus.events import GRID_EVENT_KINDS, PROTECTION, SCENARIO_EVENT_KINDS, Event
 
 from .errors import BagError
 from .metadata import RUN_RECORD
@@ -208,7 +209,7 @@ def injected_events(scenario_keys: Counter, recorded, h: float,
     last_state_step = last_state_step or {}
     out = []
     for ev in recorded:
-        if ev.kind not in INJECTED_KINDS:
+        if ev.kind not in INJECTED_KINDS or ev.requester == PROTECTION:   # a relay's trip: the scenario's protection
             continue
         key = (ev.step, ev.kind, ev.target)
         if remaining[key] > 0:
@@ -418,8 +419,8 @@ def _first_difference(a, b, path="parameters"):
 def write_runnable_scenario(bag_dir, out_path) -> tuple[Path, BagScenario]:
     """Write the bag's scenario as a scenario file ``out_path`` that runs anywhere here.
 
-    The network case and every device's turbine and generator data are written from the
-    bag's resolved parameters into ``<out_path stem>_data/`` next to it (one file per
+    The network case and every device's turbine and generator data (and protection settings)
+    are written from the bag's resolved parameters into ``<out_path stem>_data/`` next to it (one file per
     distinct content), and the scenario names them; its step is the run's step. The copy is
     then loaded and its resolved parameters compared with the bag's: any difference is a
     ProvenanceError. Returns (out_path, BagScenario).
@@ -452,6 +453,11 @@ def write_runnable_scenario(bag_dir, out_path) -> tuple[Path, BagScenario]:
             data_dir, stem, "turbine", _turbine_content(d["turbine"], d["name"]), written)
         entry["generator"] = f"{data_dir.name}/" + _data_file(
             data_dir, "generator", "generator", d["generator"], written)
+        if d.get("protection"):
+            entry["protection"] = f"{data_dir.name}/" + _data_file(
+                data_dir, "protection", "protection", d["protection"], written)
+        else:
+            entry.pop("protection", None)
     sc["step_s"] = float(p["step_s"])
     doc.pop("definitions", None)
     out_path.write_text(f"# The scenario of bag {bag_dir} ({found.source}); data files from "

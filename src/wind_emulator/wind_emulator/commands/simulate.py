@@ -33,6 +33,12 @@ def run(args) -> int:
         print(f"wind-emulator simulate: --out {out}: already exists and is not an empty directory; a bag is never "
               "overwritten: give another directory or remove it", file=sys.stderr)
         return 2
+    protected = [d.name for d in sc.devices if d.protection is not None]
+    if args.reference and protected:
+        print(f"wind-emulator simulate: --reference: the DAE reference does not run protection relays, and devices "
+              f"{', '.join(protected[:5])}{' ...' if len(protected) > 5 else ''} have them (docs/protection.md); "
+              "run without --reference, or without their protection files", file=sys.stderr)
+        return 2
     method = "DAE reference (Radau, rtol 1e-8)" if args.reference else "lockstep"
     print(f"simulating {sc.data.name}: {len(sc.devices)} devices, {sc.data.duration_s:g} s, "
           f"h = {args.step or sc.h:.6g} s, {method}; voltage sources in the dynamics: {voltage_sources(sc.case)}")

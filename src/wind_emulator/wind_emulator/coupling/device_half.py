@@ -8,6 +8,12 @@ Thevenin equivalent (V = (Vth(t) + Zth Y_N E') / (1 + Zth Y_N)); it replies with
 source at t_(k+1). One exchange per step; second order in h through the Vth extrapolation,
 exact in the device's own feedback through Zth. The turbine and park nodes and the offline
 simulator call this same class.
+
+A device whose breaker is open (the grid says which: StepInput.on) carries no stator current:
+its terminal voltage is its own E' (V = E', I = 0), so its flux decays with T0' and its rotor
+runs on under the aerodynamic torque less any brake. Its relays (model/protection.py) are
+sampled at every integrating exchange; a trip schedules its breaker's opening, which the reply
+reports at the step before (`opening`) and the grid then applies as a trip_device.
 """
 import copy
 from dataclasses import dataclass, field
@@ -15,21 +21,27 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from grid_bus.jit import inline_jit, jit
+from wind_emulator.model import protection as relays
 from wind_emulator.model import wind_generator as wg
 
 _thevenin_weights = inline_jit(wg.thevenin_weights)
+_NONE_OPENING = np.zeros(0, dtype=np.int64)
 
 
 @jit
-def rk4_step(x, vth, zth, dvth, h, p_aero, t_brake, pk):
+def rk4_step(x, vth, zth, dvth, h, p_aero, t_brake, pk, on):
     """x (6, n) advanced by h with classical RK4, each device against its Thevenin equivalent
     (Vth + dVth tau, Zth): in every stage the terminal voltage is solved from it
-    (V = a Vth + b E', wind_generator.thevenin_weights), then wind_generator.device_rates."""
+    (V = a Vth + b E', wind_generator.thevenin_weights), then wind_generator.device_rates; a
+    device not `on` (its breaker open) has V = E' (a = 0, b = 1: no stator current)."""
     n = x.shape[1]
     a = np.empty(n, dtype=np.complex128)
     b = np.empty(n, dtype=np.complex128)
     for j in range(n):
-        a[j], b[j] = _thevenin_weights(zth[j], complex(pk[wg.Y_RE, j], pk[wg.Y_IM, j]))
+        if on[j]:
+            a[j], b[j] = _thevenin_weights(zth[j], complex(pk[wg.Y_RE, j], pk[wg.Y_IM, j]))
+        else:
+            a[j], b[j] = 0.0, 1.0
     k = np.empty((wg.N_STATES, n))           # the stage's derivatives
     xs = x.copy()                             # the stage's states
     x_new = x.copy()                          # accumulates x + h/6 (k1 + 2 k2 + 2 k3 + k4)
@@ -58,6 +70,14 @@ class StepInput:
     vth: np.ndarray
     zth: np.ndarray
     dvth: np.ndarray
+    on: np.ndarray | None = None      # (n,) bool: the device's breaker closed (None: all are)
+
+
+def terminal_voltages(x, v, on):
+    """The devices' terminal voltages: the grid's v where connected, E' where the breaker is open."""
+    if on is None or on.all():
+        return v
+    return np.where(on, v, x[wg.E_D] + 1j * x[wg.E_Q])
 
 
 @dataclass
@@ -90,6 +110,16 @@ class DeviceHalf:
     brakes: list = field(default_factory=list)
     rhs_evaluations: int = 0
     _held: wg.DeviceInputs | None = None  # the inputs of the last step asked for (None: recompute)
+    protection: relays.DeviceProtection | None = None   # the devices' relays (None: no device has one)
+    opening: np.ndarray = field(default_factory=lambda: _NONE_OPENING)   # after an exchange: the devices whose breakers open at the next step
+    trips: list = field(default_factory=list)   # the relays' trip events (grid_bus.events.Event), in order
+
+    def __post_init__(self):
+        if self.protection is None:
+            self.protection = relays.DeviceProtection.of(self.params.protection, self.params.names,
+                                                         np.full(self.params.n, self.params.system.frequency_hz))
+        self._all_on = np.ones(self.params.n, dtype=np.bool_)
+        self._idle_relays = None
 
     @classmethod
     def at_steady_state(cls, params, v, wind_mps):
@@ -113,6 +143,13 @@ class DeviceHalf:
             return False
         return any(r.start_step <= k <= r.start_step + r.ramp_steps for r in self.ramps) or \
             any(b.start_step == k or b.end_step == k for b in self.brakes)
+
+    def next_report(self, k: int) -> int | None:
+        """The first step from k on whose reply reports a breaker opening (`opening`), None when none is scheduled."""
+        if self.protection is None:
+            return None
+        due = self.protection.open_at[self.protection.open_at > k]
+        return int(due.min()) - 1 if due.size else None
 
     def next_input_change(self, k: int) -> int | None:
         """The first step from k on whose inputs differ from the step before's (changes_at), None
@@ -166,11 +203,38 @@ class DeviceHalf:
         if cmd.step != self.step:
             raise ValueError(f"device half is at step {self.step}, got an exchange for step {cmd.step}")
         u = self.inputs_at(cmd.step)
-        out = wg.output_array(self.x, cmd.v, u, self.params) if outputs else None
+        v = terminal_voltages(self.x, cmd.v, cmd.on)
+        out = wg.output_array(self.x, v, u, self.params) if outputs else None
+        self.opening = _NONE_OPENING
+        if cmd.integrate and self.protection is not None:
+            settings, state = self.protection.kernel(cmd.h)
+            if relays.sample(cmd.step, cmd.h, np.asarray(v, dtype=complex), self.x[wg.W2], settings, state):
+                self.take_trips()
+            self.opening = self.protection.opening_at(cmd.step + 1)
         if cmd.integrate:
             self.x = self._rk4(cmd, u)
             self.step += 1
         return out, wg.norton_source(self.x, self.params)
+
+    def relay_kernel(self, h: float):
+        """(whether any device has relays, and the arrays protection.sample runs on at step h [s]):
+        what the compiled loop (coupling.quiet_steps) takes; idle ones of the same types when none."""
+        if self.protection is not None:
+            return True, *self.protection.kernel(h)
+        if self._idle_relays is None:
+            self._idle_relays = relays.DeviceProtection([None] * self.params.n, self.params.names,
+                                                        np.zeros(self.params.n)).kernel(h)
+        return False, *self._idle_relays
+
+    def take_trips(self):
+        """The relays' new trip signals: each recorded (`trips`) and its brake (the protection
+        data's brake_pu) put on from the breaker's opening to the end of the run."""
+        for j, ev in self.protection.new_trips():
+            self.trips.append(ev)
+            brake = self.params.protection[j].brake_pu
+            if brake > 0:
+                k_open = int(self.protection.open_at[j])
+                self.schedule_brake(j, brake, relays.NEVER, k_open)
 
     def warm(self, v, h: float):
         """Load the compiled kernels of an exchange (numba loads a cached kernel at its first
@@ -187,4 +251,4 @@ class DeviceHalf:
         self.rhs_evaluations += 4
         return rk4_step(self.x, np.asarray(cmd.vth, dtype=complex), np.asarray(cmd.zth, dtype=complex),
                         np.asarray(cmd.dvth, dtype=complex), float(cmd.h), u.p_aero_pu, u.t_brake_pu,
-                        self.params.packed)
+                        self.params.packed, self._all_on if cmd.on is None else cmd.on)

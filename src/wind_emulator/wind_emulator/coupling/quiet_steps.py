@@ -9,8 +9,9 @@ loads' chord Newton, the Thevenin voltages; GridHalf.solve), the device half's R
 stop rules (grid_bus.stability.judge); so the results are the same to the bit as step by step
 (test_quiet_steps.py). It hands back to the Python loop at the first step it cannot take alike:
 an event step, a change of the devices' inputs (a wind ramp, a brake pulse), the last step, a
-step whose loads need a new Newton Jacobian, or a stop rule that fired (the message is made by
-the monitor). Per step it saves the Python calls of both halves, about 13-15 us
+step whose loads need a new Newton Jacobian, a step whose reply reports a breaker opening, a
+relay's trip signal (the device half records it), or a stop rule that fired (the message is
+made by the monitor). Per step it saves the Python calls of both halves, about 13-15 us
 (bench/offline_speed.py, 2026-12-24: example 1 2.6 us a step instead of 15.5, example 4 9.1
 instead of 23.7).
 """
@@ -23,10 +24,11 @@ from grid_bus.network import sync_machine as sm
 from grid_bus.network.solve import LOAD_MAX_ITERATIONS, LOAD_TOLERANCE, bus_voltages, chord_newton, thevenin_voltages
 from grid_bus.stability import NOTHING, judge
 from wind_emulator.coupling.device_half import DeviceHalf, rk4_step
+from wind_emulator.model import protection as relays
 from wind_emulator.model import wind_generator as wg
 
 #: what the kernel stopped at besides a stop rule (grid_bus.stability's codes are 0 .. 5)
-NOT_FINITE, NEEDS_PYTHON = 100, 101
+NOT_FINITE, NEEDS_PYTHON, TRIPPED = 100, 101, 102
 #: fewer steps than this to the next event are stepped in Python (a kernel call costs about 30 us)
 MIN_STEPS = 4
 
@@ -36,17 +38,19 @@ _NO_EXTRA = np.zeros(0, dtype=complex)
 @jit
 def _steps(k0, k1, h, row0, network, loads, source_y, z_thevenin, machine_bus, mpk, refs, z_mm, x_m, prev_vth,
            prev_v_m, prev_i_m, x, dev_i, pk, p_aero, t_brake, tip_share, faulted, topology, rules, c, s_po, run,
-           window, low_since, state, rec_x, rec_v):
+           window, low_since, state, rec_x, rec_v, has_relays, relay_settings, relay_state):
     """Steps k0 .. k1 - 1 (module docstring), every state array advanced in place and each step's
     row recorded at rec_x, rec_v[row0 + k - k0]; (the step it stopped at, what stopped it, the
     index the stop rule names): k1 and NOTHING when it ran them all, NEEDS_PYTHON before any
-    change of step k, a stop rule or NOT_FINITE after step k."""
+    change of step k, a stop rule, NOT_FINITE or TRIPPED (a relay's trip signal) after step k."""
     pos, unknown, source_bus, source_on, rhs_known, v_template, lp, li, lx, up, ui, ux, row_of, col_of = network
     load_bus, z_load_cols, z_ll, load_c, load_s, jac_inv, last_vl = loads
     n_dev, m = x.shape[1], x_m.shape[1]
     source_i = np.empty(n_dev + m, dtype=np.complex128)
     vth = np.empty(n_dev, dtype=np.complex128)
     zth = z_thevenin[:n_dev]
+    on = source_on[:n_dev]
+    v_dev = np.empty(n_dev, dtype=np.complex128)
     for k in range(k0, k1):
         # the grid half: the network at t_k (GridHalf.solve)
         source_i[:n_dev] = dev_i
@@ -66,8 +70,13 @@ def _steps(k0, k1, h, row0, network, loads, source_y, z_thevenin, machine_bus, m
         rec_v[row] = v
         slip = wg.rotor_slip(x, tip_share)
         torque = wg.driving_torque(x, p_aero, t_brake)
-        # the device half: to t_(k+1), its Norton currents there (DeviceHalf.exchange)
-        x[:] = rk4_step(x, vth, zth, dvth, h, p_aero, t_brake, pk)
+        # the device half: its relays at t_k, to t_(k+1), its Norton currents there (DeviceHalf.exchange)
+        tripped = False
+        if has_relays:
+            for j in range(n_dev):        # device_half.terminal_voltages
+                v_dev[j] = v[source_bus[j]] if on[j] else complex(x[wg.E_D, j], x[wg.E_Q, j])
+            tripped = relays.sample(k, h, v_dev, x[wg.W2], relay_settings, relay_state) > 0
+        x[:] = rk4_step(x, vth, zth, dvth, h, p_aero, t_brake, pk, on)
         dev_i[:] = wg.norton_currents(x, pk)
         # the grid half: its machines to t_(k+1) (GridHalf.advance)
         if m:
@@ -84,6 +93,8 @@ def _steps(k0, k1, h, row0, network, loads, source_y, z_thevenin, machine_bus, m
             return k, found, index
         if not (all_finite(x_m) and all_finite(dev_i)):
             return k, NOT_FINITE, -1
+        if tripped:
+            return k, TRIPPED, -1
     return k1, NOTHING, -1
 
 
@@ -92,8 +103,9 @@ def run_between_events(run: LockstepRun, dev: DeviceHalf, rec, stop: int) -> int
     cannot take (module docstring), recording each in `rec` (simulator.Recorder); how many it
     took (0: step run.k runs in Python, LockstepRun.step)."""
     k, grid, monitor = run.k, run.grid, run.monitor
-    change = dev.next_input_change(k)
-    end = min(stop, run.next_event_step(), run.n_steps if change is None else change)
+    change, report = dev.next_input_change(k), dev.next_report(k)
+    end = min(stop, run.next_event_step(), run.n_steps if change is None else change,
+              run.n_steps if report is None else report)
     if end - k < MIN_STEPS or monitor.topology != grid.topology_changes or dev.step != k or not dev.holds_inputs(k):
         return 0
     steps = grid.between_events()
@@ -101,13 +113,15 @@ def run_between_events(run: LockstepRun, dev: DeviceHalf, rec, stop: int) -> int
         return 0
     u, p, h = dev.inputs_at(k), dev.params, grid.h
     x, dev_i = dev.x.copy(), np.array(run.source_i, dtype=complex)
+    has_relays, relay_settings, relay_state = dev.relay_kernel(h)
     row0 = rec.rows
     k_end, found, index = _steps(k, end, h, row0, steps.network, steps.loads, steps.source_y, steps.z_thevenin,
                                  steps.machine_bus, steps.machine_pk, steps.machine_refs, steps.z_mm, steps.x_m,
                                  steps.prev_vth, steps.prev_v_m, steps.prev_i_m, x, dev_i, p.packed, u.p_aero_pu,
                                  u.t_brake_pu, p.tip_inertia_share, bool(grid.faults), monitor.judged_topology,
                                  monitor.rules, monitor.c, monitor.s_po, monitor.run, monitor.window,
-                                 monitor.low_since, monitor.state, rec.x, rec.v_bus)
+                                 monitor.low_since, monitor.state, rec.x, rec.v_bus, has_relays, relay_settings,
+                                 relay_state)
     taken = k_end - k if found in (NOTHING, NEEDS_PYTHON) else k_end - k + 1
     if not taken:
         return 0
@@ -118,8 +132,10 @@ def run_between_events(run: LockstepRun, dev: DeviceHalf, rec, stop: int) -> int
     last = row0 + taken - 1
     slip = wg.rotor_slip(rec.x[last], p.tip_inertia_share)
     monitor.last = (slip, (k + taken - 1) * h)
+    if dev.protection is not None:
+        dev.take_trips()
     verdict = None
-    if found not in (NOTHING, NEEDS_PYTHON, NOT_FINITE):
+    if found not in (NOTHING, NEEDS_PYTHON, NOT_FINITE, TRIPPED):
         verdict = monitor.verdict(found, index, grid, rec.v_bus[last], slip, (k + taken - 1) * h)
     run.took_steps(taken, verdict, found != NOT_FINITE)
     return taken

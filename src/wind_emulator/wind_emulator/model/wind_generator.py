@@ -22,6 +22,7 @@ from wind_emulator.model.induction_generator import (electrical_torque, open_cir
                                                      synchronous_reactance, transient_admittance,
                                                      transient_reactance)
 from wind_emulator.model.per_unit import NOMINAL, SystemBase
+from wind_emulator.model.protection import ProtectionData
 from wind_emulator.model.turbine import GeneratorData, TurbineData, drive_train_pu_values
 
 E_D, E_Q = 4, 5
@@ -61,6 +62,7 @@ class DeviceSpec:
     turbine: TurbineData
     generator: GeneratorData
     system: SystemBase = NOMINAL
+    protection: ProtectionData | None = None   # its relays and breaker (model/protection.py); None: none
 
 
 @dataclass(frozen=True)
@@ -87,6 +89,7 @@ class WindGeneratorParams:
     rated_speed_rad_s: np.ndarray
     air_density_kg_m3: np.ndarray
     cp_tables: tuple
+    protection: tuple = ()      # ProtectionData or None per device
 
     @property
     def n(self):
@@ -170,7 +173,7 @@ def build_params(specs) -> WindGeneratorParams:
         rotor_radius_m=arr(lambda s: s.turbine.rotor_radius_m),
         rated_speed_rad_s=arr(lambda s: s.turbine.rated_speed_rad_s),
         air_density_kg_m3=arr(lambda s: s.turbine.air_density_kg_m3),
-        cp_tables=tuple(s.turbine.cp_table for s in g))
+        cp_tables=tuple(s.turbine.cp_table for s in g), protection=tuple(s.protection for s in g))
 
 
 def aerodynamic_power_pu(wind_mps, p: WindGeneratorParams):

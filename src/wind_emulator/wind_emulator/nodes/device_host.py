@@ -41,6 +41,7 @@ from grid_bus.per_unit import BASE_MVA_RANGE, FREQUENCIES_HZ, NOMINAL, SystemBas
 from wind_emulator import messages as dm
 from wind_emulator.coupling.device_half import DeviceHalf, StepInput
 from wind_emulator.model import wind_generator as wg
+from wind_emulator.model.protection import load_protection
 from wind_emulator.model.turbine import load_generator, load_turbine
 from wind_emulator.scenario import DeviceEntry
 from wind_emulator_interfaces.msg import (DeviceGroup, DeviceSources, DeviceState, DeviceStates, GridEvent, GridStatus,
@@ -66,6 +67,7 @@ def _stamp_ns(step, h):
 # are frozen dataclasses)
 _turbine = functools.lru_cache(maxsize=None)(load_turbine)
 _generator = functools.lru_cache(maxsize=None)(load_generator)
+_protection = functools.lru_cache(maxsize=None)(load_protection)
 
 
 class DeviceNode(Node):
@@ -79,6 +81,9 @@ class DeviceNode(Node):
         self.declare_parameter("n_turbines", 1, from_param(DeviceEntry, "n_turbines"))
         self.declare_parameter("turbine_file", "", descriptor("turbine data file (config/turbines/*.yaml), a path or a package:// URI"))
         self.declare_parameter("generator_file", "", descriptor("generator data file (config/generators/*.yaml), a path or a package:// URI"))
+        self.declare_parameter("protection_file", "", descriptor(
+            "protection file (config/protection/*.yaml: the device's relays and breaker, docs/protection.md), a path "
+            "or a package:// URI; empty: no protection"))
         self.declare_parameter("wind_mps", 12.0, from_param(DeviceEntry, "wind_mps"))
         self.declare_parameter("state_rate_hz", STATE_RATE_HZ, descriptor(
             f"rate of /{name}/state [Hz] (stage-0 solutions, at most one per step; 0 = off); every step "
@@ -99,7 +104,9 @@ class DeviceNode(Node):
         self.spec = wg.DeviceSpec(name, g("bus"), g("model"), int(g("n_turbines")),
                                   _turbine(package_uri.resolve(g("turbine_file"), "turbine_file")),
                                   _generator(package_uri.resolve(g("generator_file"), "generator_file")),
-                                  SystemBase(float(g("system_frequency_hz")), float(g("system_base_mva"))))
+                                  SystemBase(float(g("system_frequency_hz")), float(g("system_base_mva"))),
+                                  _protection(package_uri.resolve(g("protection_file"), "protection_file"))
+                                  if g("protection_file") else None)
         self.wind_mps = float(g("wind_mps"))
         self.state_rate_hz = float(g("state_rate_hz"))
         self.device = name
@@ -185,11 +192,14 @@ class DeviceHost:
         self.state_every = []         # steps between two /<device>/state of each device (set with h)
         self.event_pub = host_node.create_publisher(GridEvent, "grid/events", qos.LATCHED_EVENTS)
         self.events_sent = 0          # GridEvent.sequence of the next
+        self.trips_sent = 0           # the device half's trips published so far
         host_node.create_service(InitialiseDevices, f"~/{INITIALISE_SERVICE}", self.initialise_all,
                                  qos_profile=qos.SERVICES)
         if not direct:                # the exchange over DDS: its reply, publisher and subscriptions
-            self.reply = dm.Preserialized(dm.device_sources(n, self.key is not None))
-            self.reply_arrays = [self.reply.field(f) for f in ("i_re_pu", "i_im_pu", "slip", "driving_torque_pu")]
+            protected = self.half.protection is not None
+            self.reply = dm.Preserialized(dm.device_sources(n, self.key is not None, protected))
+            self.reply_arrays = [self.reply.field(f) for f in ("i_re_pu", "i_im_pu", "slip", "driving_torque_pu")
+                                 + (("breaker_opening",) if protected else ())]
             self.sources_pub = host_node.create_publisher(DeviceSources, f"~/{SOURCES_TOPIC}", qos.LOCKSTEP)
             host_node.create_subscription(StepCommand, STEP_TOPIC, self._on_step, qos.LOCKSTEP)
             host_node.create_subscription(GridStatus, "grid/status", self._on_status, qos.STATUS)
@@ -364,7 +374,8 @@ class DeviceHost:
 
     # ------------------------------------------------------------ the exchange
     def _on_step(self, msg: StepCommand):
-        if not run_key.genuine(self.key, run_key.step_tag(self.key, msg.step, msg.stage, msg.integrate), msg.run_tag):
+        if not run_key.genuine(self.key, run_key.step_tag(self.key, msg.step, msg.stage, msg.integrate, msg.devices_out),
+                                 msg.run_tag):
             self.refused_steps += 1
             if self.refused_steps in (1, 10, 100, 1000):
                 self.node.get_logger().warning(
@@ -387,11 +398,21 @@ class DeviceHost:
         a, b = self.offset, self.offset + self.params.n
         take = lambda re, im: (np.frombuffer(re, dtype=np.float64)[a:b] + 1j * np.frombuffer(im, dtype=np.float64)[a:b]
                                if len(re) else np.zeros(b - a, dtype=complex))
-        src, slip, torque = self._step(StepInput(msg.step, msg.stage, msg.integrate, msg.step_s,
-                                                 take(msg.v_re_pu, msg.v_im_pu), take(msg.vth_re_pu, msg.vth_im_pu),
-                                                 take(msg.zth_re_pu, msg.zth_im_pu),
-                                                 take(msg.dvth_re_pu_per_s, msg.dvth_im_pu_per_s)))
+        out = np.frombuffer(msg.devices_out, dtype=np.uint32) if len(msg.devices_out) else None
+        on = None
+        if out is not None and ((out >= a) & (out < b)).any():
+            on = np.ones(b - a, dtype=np.bool_)
+            on[out[(out >= a) & (out < b)] - a] = False
+        src, slip, torque, opening = self._step(StepInput(msg.step, msg.stage, msg.integrate, msg.step_s,
+                                                          take(msg.v_re_pu, msg.v_im_pu),
+                                                          take(msg.vth_re_pu, msg.vth_im_pu),
+                                                          take(msg.zth_re_pu, msg.zth_im_pu),
+                                                          take(msg.dvth_re_pu_per_s, msg.dvth_im_pu_per_s), on))
         r = self.reply
+        if self.half.protection is not None:
+            flags = r.field("breaker_opening")
+            flags[:] = 0
+            flags[opening] = 1
         r.set_stamp(_stamp_ns(msg.step, msg.step_s))
         r.field("step")[0], r.field("stage")[0] = msg.step, msg.stage
         r.field("slip")[:], r.field("driving_torque_pu")[:] = slip, torque
@@ -405,13 +426,14 @@ class DeviceHost:
 
     def answer(self, ex):
         """The exchange `ex` (grid_bus.lockstep.Exchange) from the grid node of this process:
-        (Norton currents after it, slips, driving torques) of this host's devices, its block
-        of the exchange's arrays (grid_bus.exchange.DirectHosts)."""
+        (Norton currents after it, slips, driving torques, the devices whose breakers open at the
+        next step) of this host's devices, its block of the exchange's arrays
+        (grid_bus.exchange.DirectHosts)."""
         a, b = self.offset, self.offset + self.params.n
         sol = ex.solution
         self._last = (ex.step, ex.stage, None)
         return self._step(StepInput(ex.step, ex.stage, ex.integrate, ex.h, sol.v_dev[a:b], sol.vth[a:b],
-                                    sol.zth[a:b], sol.dvth[a:b]))
+                                    sol.zth[a:b], sol.dvth[a:b], sol.device_on[a:b]))
 
     def _set_step(self, h: float):
         """The run's step h [s] (from the commit, or the first exchange of a grid that does not
@@ -426,8 +448,9 @@ class DeviceHost:
         self.listened = []
 
     def _step(self, cmd: StepInput):
-        """The device half at one exchange, its states published: (Norton currents after it
-        (system base), slips (the drive train's) and driving torques [pu] at t_k)."""
+        """The device half at one exchange, its states published, its relays' trips on
+        /grid/events: (Norton currents after it (system base), slips (the drive train's) and
+        driving torques [pu] at t_k, the devices whose breakers open at the next step)."""
         if self.h is None:
             self._set_step(cmd.h)
         slip = wg.rotor_slip(self.half.x, self.params.tip_inertia_share)    # at t_k, before the device half integrates
@@ -436,7 +459,13 @@ class DeviceHost:
         out, src = self.half.exchange(cmd)
         if cmd.stage in STATE_STAGES:
             self._publish_states(cmd.step, cmd.stage, _stamp_ns(cmd.step, cmd.h), out)
-        return src, slip, torque
+        while self.trips_sent < len(self.half.trips):
+            ev = self.half.trips[self.trips_sent]
+            self.node.get_logger().warning(ev.description)
+            self.event_pub.publish(grid_event(ev, self.key, self.events_sent))
+            self.events_sent += 1
+            self.trips_sent += 1
+        return src, slip, torque, self.half.opening
 
     def _publish_states(self, step, stage, t_ns, out):
         rows = out[dm.STATE_ROWS]
