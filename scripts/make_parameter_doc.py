@@ -1,5 +1,5 @@
 """Write docs/parameters.md: every field of the configuration files (scenario, turbine,
-generator, protection, network case, study), with its unit, allowed values and default, from the param()
+generator, protection, grid code, network case, study), with its unit, allowed values and default, from the param()
 declarations of the code (grid_bus.schema.field_rows), so the table cannot drift from the checks
 that load the files. test/test_docs.py fails when the committed file is not what this writes.
 
@@ -10,6 +10,7 @@ import sys
 
 from grid_bus.network.case import NetworkCase
 from grid_bus.schema import field_rows
+from wind_emulator.analysis.ride_through import GridCode
 from wind_emulator.model.induction_generator import GeneratorData
 from wind_emulator.model.protection import ProtectionData
 from wind_emulator.model.turbine import TurbineData
@@ -21,6 +22,7 @@ FILES = (("Scenario files", "scenario", ScenarioData, "config/scenarios/"),
          ("Turbine files", "turbine", TurbineData, "config/turbines/"),
          ("Generator files", "generator", GeneratorData, "config/generators/"),
          ("Protection files (docs/protection.md)", "protection", ProtectionData, "config/protection/"),
+         ("Grid-code files (docs/protection.md)", "grid_code", GridCode, "config/grid_codes/"),
          ("Network case files", "network", NetworkCase, "config/networks/"),
          ("Study files (docs/studies.md)", "study", StudyData, "config/studies/"))
 

@@ -127,7 +127,7 @@ def one_turbine_scenario(path, network, events, duration_s, wind_mps=15.0, extra
              "  devices:",
              f"    - {{name: wt01, bus: gen, turbine: {ROOT / 'config/turbines/windpact_break50.yaml'}, "
              f"generator: {ROOT / 'config/generators/ig_1p68.yaml'}, wind_mps: {wind_mps}{relays}}}",
-             "  events:"] + [f"    - {e}" for e in events]
+             "  events:" if events else "  events: []"] + [f"    - {e}" for e in events]
     pathlib.Path(path).write_text("\n".join(lines) + "\n" + extra)
     return pathlib.Path(path)
 
@@ -148,3 +148,13 @@ def weak_connection(directory, fault_steps, duration_s=15.0, xe=0.15, h=1.0 / 24
     return one_turbine_scenario(directory / f"weak_{xe:g}_{fault_steps}.yaml", net,
                                 [f"{{kind: apply_fault, target: gen, at_s: 1.0, duration_s: {fault_steps * h!r}}}"],
                                 duration_s)
+
+
+def turbine_with_capacitors(directory, kvar):
+    """config/turbines/windpact_break50.yaml with capacitor_kvar (its blade table by absolute path)."""
+    text = (ROOT / "config/turbines/windpact_break50.yaml").read_text().replace(
+        "blade_csv: windpact_1p5mw_blade.csv", f"blade_csv: {ROOT / 'config/turbines/windpact_1p5mw_blade.csv'}")
+    assert "capacitor_kvar" not in text and str(ROOT) in text
+    path = directory / f"turbine_{kvar:g}kvar.yaml"
+    path.write_text(text.replace("turbine:\n", f"turbine:\n  capacitor_kvar: {kvar!r}\n", 1))
+    return path

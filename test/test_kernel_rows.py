@@ -66,7 +66,8 @@ def test_device_rows_hold_their_parameters():
     y_tr = 1.0 / (0.0048 + 1j * x_tr)
     expected = dict(h1=p.drive.h1_s[0], h2=p.drive.h2_s[0], k=p.drive.k_pu[0], d=p.drive.d_pu[0], one_inertia=0.0,
                     x_syn=3.89, x_tr=x_tr, t0_tr=3.89 / (W_B * 0.0104), ytr_re=y_tr.real, ytr_im=y_tr.imag,
-                    y_re=(3 * 1.68 / 100.0 * y_tr).real, y_im=(3 * 1.68 / 100.0 * y_tr).imag, w_b=W_B)
+                    y_re=(3 * 1.68 / 100.0 * y_tr).real, y_im=(3 * 1.68 / 100.0 * y_tr).imag, w_b=W_B,
+                    b_dev=0.0, b_sys=0.0)          # no terminal capacitors in the shipped turbine
     assert set(expected) == set(wg.DEVICE_PARAMETERS)
     for name, value in expected.items():
         assert p.packed[wg.DEVICE_PARAMETERS.index(name), 0] == pytest.approx(value, rel=1e-12), name
@@ -103,7 +104,7 @@ def test_device_outputs_write_every_field():
     x, _ = wg.initial_state(v, p_aero, p)
     x[wg.THETA1] += 0.01
     out = np.full((len(wg.OUTPUT_FIELDS), 1), np.nan)
-    wg.output_columns(x, v, p_aero, np.array([12.0]), p.packed, p.device_mva, out)
+    wg.output_columns(x, v, p_aero, np.array([12.0]), p.packed, p.device_mva, np.ones(1, dtype=bool), out)
     assert [f for f, row in zip(wg.OUTPUT_FIELDS, out) if np.isnan(row).any()] == []
 
 

@@ -32,7 +32,8 @@ import warnings
 import pytest
 import yaml
 
-from conftest import assert_no_crash_in_logs, derived_scenario, kill_by_argument, processes_with_argument, run_bounded
+from conftest import (assert_no_crash_in_logs, derived_scenario, kill_by_argument, processes_with_argument, run_bounded,
+                      turbine_with_capacitors)
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 WIND_EMULATOR = ROOT / ".venv" / "bin" / "wind-emulator"
@@ -707,7 +708,8 @@ def test_a_run_that_lost_a_device_is_reproduced_with_a_trip_device_event(env, tm
 
 def test_a_run_whose_relays_trip_equals_its_offline_rerun(env, tmp_path):
     """park7 for 3 s with a protection (docs/protection.md: under-voltage 0.5 pu for 0.05 s, over-
-    frequency, over-speed) on wt02, wt03, wt05 and wt06, in two park processes: wt01-wt04 in the
+    frequency, over-speed) on wt02, wt03, wt05 and wt06 (wt03 and wt06 with no-load capacitors too),
+    in two park processes: wt01-wt04 in the
     grid's (a direct call), wt05-wt07 over DDS (its replies carry breaker_opening): the bus-15 fault
     trips the four at 1.05 s and opens their breakers at 1.1 s; the bag records both events of each
     trip, its scenario carries the protection, and its offline rerun equals the live records within
@@ -720,9 +722,12 @@ def test_a_run_whose_relays_trip_equals_its_offline_rerun(env, tmp_path):
     scenario = derived_scenario(PARK7, tmp_path / "park7_protected.yaml", name="park7_protected", duration_s=3.0)
     doc = yaml.safe_load(scenario.read_text())
     protected = ["wt02", "wt03", "wt05", "wt06"]
+    compensated = turbine_with_capacitors(tmp_path, 300.0)       # and no-load capacitors on wt03 and wt06
     for d in doc["scenario"]["devices"]:
         if d["name"] in protected:
             d["protection"] = str(protection)
+        if d["name"] in ("wt03", "wt06"):
+            d["turbine"] = str(compensated)
     scenario.write_text(yaml.safe_dump(doc, sort_keys=False))
     with LiveRun(scenario, tmp_path, env, "--device-processes", "2") as run:
         code = run.wait()

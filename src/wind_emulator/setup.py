@@ -14,9 +14,9 @@ setup(
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
-        # the shipped data (config -> ../../config): scenarios, networks, turbines, generators, protection settings
+        # the shipped data (config -> ../../config): scenarios, networks, turbines, generators, protection, grid codes
         *[(f"share/{PACKAGE}/config/{kind}", sorted(glob(f"config/{kind}/*")))
-          for kind in ("scenarios", "networks", "turbines", "generators", "protection")],
+          for kind in ("scenarios", "networks", "turbines", "generators", "protection", "grid_codes")],
     ],
     # docs/toolchain.md: what each brings; dask ... tqdm are imported only by `wind-emulator sweep`
     install_requires=["setuptools", "numpy", "scipy", "numba", "pyyaml", "mcap", "mcap-ros2-support", "matplotlib",

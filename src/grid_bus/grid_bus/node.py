@@ -253,7 +253,8 @@ class GridBusNode(Node):
             raise RunFailed(f"devices committed with derivatives up to {worst:.3g} (allowed {COMMIT_DERIVATIVE_TOL:g})")
         hosts.replies.source_i[:] = column("i_re_pu") + 1j * column("i_im_pu")
         self.circuits = InductionCircuits.of(column("rs_pu"), column("xs_pu"), column("xm_pu"), column("rr_pu"),
-                                             column("xr_pu"), self.case.system.device_to_system(hosts.device_mva))
+                                             column("xr_pu"), self.case.system.device_to_system(hosts.device_mva),
+                                             column("b_cap_pu"))
         for t in self.ready_topics:
             hosts.spin_until(executor, lambda t=t: t in self.ready_seen, lambda t=t: f"a message on {t}")
         hosts.forward_device_events(executor, self.queue.take_device_events(), self.h)

@@ -56,22 +56,35 @@ class StabilityCriteria:
 class InductionCircuits:
     """Each device's steady-state equivalent circuit [pu, device base] (docs/model.md 6-7): stator
     R_s + jX_s, magnetising jX_m, rotor jX_r + R_r/s; base_ratio = S_dev / S_sys (system-base
-    impedances times it are on the device base)."""
+    impedances times it are on the device base); b_cap the susceptance of its terminal capacitors
+    (they are part of the source its generator sees: `generator_source`)."""
     rs: np.ndarray
     xs: np.ndarray
     xm: np.ndarray
     rr: np.ndarray
     xr: np.ndarray
     base_ratio: np.ndarray
+    b_cap: np.ndarray
 
     @classmethod
-    def of(cls, rs, xs, xm, rr, xr, base_ratio):
-        return cls(*(np.atleast_1d(np.asarray(a, dtype=float)) for a in (rs, xs, xm, rr, xr, base_ratio)))
+    def of(cls, rs, xs, xm, rr, xr, base_ratio, b_cap=0.0):
+        rs = np.atleast_1d(np.asarray(rs, dtype=float))
+        return cls(*(np.atleast_1d(np.asarray(a, dtype=float)) for a in (rs, xs, xm, rr, xr, base_ratio)),
+                   np.broadcast_to(np.asarray(b_cap, dtype=float), rs.shape).copy())
 
     @property
     def packed(self):
-        """(6, n): rs, xs, xm, rr, xr, base_ratio (the kernels' rows)."""
-        return np.ascontiguousarray(np.stack([self.rs, self.xs, self.xm, self.rr, self.xr, self.base_ratio]))
+        """(7, n): rs, xs, xm, rr, xr, base_ratio, b_cap (the kernels' rows)."""
+        return np.ascontiguousarray(np.stack([self.rs, self.xs, self.xm, self.rr, self.xr, self.base_ratio,
+                                              self.b_cap]))
+
+
+@jit
+def generator_source(v_src, z_src, b_cap):
+    """The Thevenin source a generator sees, (V, Z) of the rest of the network (v_src, z_src)
+    with its terminal capacitors jB in parallel: (V, Z) / (1 + jB Z) [pu, device base]."""
+    k = 1.0 / (1.0 + 1j * b_cap * z_src)
+    return v_src * k, z_src * k
 
 
 @jit
@@ -107,7 +120,8 @@ def _pull_out_slips(z_src_sys, islanded, c, out):
         if islanded[j] or not np.isfinite(z_src_sys[j]):
             out[j] = np.nan
         else:
-            out[j] = pull_out_slip(z_src_sys[j] * c[5, j], c[0, j], c[1, j], c[2, j], c[3, j], c[4, j])
+            _, z = generator_source(0j, z_src_sys[j] * c[5, j], c[6, j])
+            out[j] = pull_out_slip(z, c[0, j], c[1, j], c[2, j], c[3, j], c[4, j])
 
 
 @jit
@@ -124,7 +138,8 @@ def _runaway(slip, torque, s_po, v_src, z_src_sys, c, margin, run, window, check
         window[slot, j] = s
         beyond = False
         if s < s_po[j]:           # False for nan
-            t_ss = steady_state_torque(s, v_src[j], z_src_sys[j] * c[5, j], c[0, j], c[1, j], c[2, j], c[3, j], c[4, j])
+            v, z = generator_source(v_src[j], z_src_sys[j] * c[5, j], c[6, j])
+            t_ss = steady_state_torque(s, v, z, c[0, j], c[1, j], c[2, j], c[3, j], c[4, j])
             beyond = t_ss < (1.0 - margin) * torque[j]
         run[j] = run[j] + 1 if beyond else 0
         oldest = window[(checks + 1) % (hold + 1), j]       # the slip hold checks ago

@@ -87,7 +87,7 @@ def simulate_reference(scenario, rtol=1e-8, atol=1e-10, progress=False) -> RunRe
         faulted = np.zeros(len(grid.bus_ids), dtype=bool)
         faulted[list(grid.faults)] = True
         v_dev = terminal_voltages(xd, v[system.dev_bus], grid.device_on)
-        rows.append((k, stage, v, wg.outputs(xd, v_dev, u, params), grid.closed.copy(), faulted,
+        rows.append((k, stage, v, wg.outputs(xd, v_dev, u, params, grid.device_on), grid.closed.copy(), faulted,
                      grid.device_on))
 
     k = 0

@@ -20,7 +20,7 @@ from grid_bus.grid_half import GridHalf
 from grid_bus.jit import jit
 from grid_bus.lockstep import LockstepRun
 from grid_bus.per_unit import NOMINAL_BASE_MVA
-from wind_emulator.coupling.device_half import DeviceHalf, StepInput
+from wind_emulator.coupling.device_half import DeviceHalf, StepInput, terminal_voltages
 from wind_emulator.coupling.quiet_steps import run_between_events
 from wind_emulator.model import wind_generator as wg
 
@@ -119,9 +119,10 @@ class DeviceOutputs(Mapping):
             self._out = _prefaulted((n_rec, len(wg.OUTPUT_FIELDS), self._params.n), float)
             v = np.ascontiguousarray(self._v_bus[:, self._bus])
             if not self._on.all():
-                v = np.where(self._on, v, self._x[:, wg.E_D] + 1j * self._x[:, wg.E_Q])
+                v = terminal_voltages(self._x.transpose(1, 0, 2), v, self._on)
             _output_rows(self._x, v, p_aero, wind, version, self._params.packed,
-                         np.ascontiguousarray(self._params.device_mva, dtype=float), self._out)
+                         np.ascontiguousarray(self._params.device_mva, dtype=float),
+                         np.ascontiguousarray(self._on, dtype=np.bool_), self._out)
         return self._out
 
     def __getitem__(self, field):
@@ -135,9 +136,9 @@ class DeviceOutputs(Mapping):
 
 
 @jit
-def _output_rows(x, v, p_aero, wind, version, pk, mva, out):
+def _output_rows(x, v, p_aero, wind, version, pk, mva, on, out):
     for r in range(x.shape[0]):
-        wg.output_columns(x[r], v[r], p_aero[version[r]], wind[version[r]], pk, mva, out[r])
+        wg.output_columns(x[r], v[r], p_aero[version[r]], wind[version[r]], pk, mva, on[r], out[r])
 
 
 def _transparent_huge_pages() -> bool:
@@ -196,7 +197,7 @@ def start_up(scenario, h=None) -> StartUp:
     the devices' parameters, the grid half with step h (default the scenario's), the power flow with
     every device's own P and Q (docs/model.md 5 rule), then every device at steady state."""
     params = wg.build_params(scenario.devices)
-    grid = GridHalf(scenario.case, params.names, params.buses, params.y_norton_sys, scenario.h if h is None else h)
+    grid = GridHalf(scenario.case, params.names, params.buses, params.y_source_sys, scenario.h if h is None else h)
     winds = np.array(scenario.winds_mps, dtype=float)
     p_aero = wg.aerodynamic_power_pu(winds, params)
 

@@ -17,7 +17,10 @@ as asked:
   column per signal named as in ``--signals`` (default: every device signal); empty where a
   signal has no record at that time. The first line is the header, no comment lines;
 - ``--list-signals``: every signal of the bag, with its unit and short label (instead of the
-  summary).
+  summary);
+- ``--ride-through CODE``: per device, whether the voltage at its bus left a grid code's
+  envelope after the run's first fault, whether and when it tripped, and whether that trip was
+  permitted (analysis.ride_through; CODE a shipped code, config/grid_codes/, or a file).
 
 Signal names: ``<device>.<field>`` (e.g. ``wt01.generator_speed_pu``), ``bus.<id>.v_pu``,
 ``branch.<id>.p_from_mw``, ``machine.<name>.speed_pu``, or the short labels of grid signals
@@ -29,7 +32,9 @@ from pathlib import Path
 
 import numpy as np
 
+from grid_bus.schema import ConfigError
 from wind_emulator.analysis import matrix_pencil as mp
+from wind_emulator.analysis import ride_through
 from wind_emulator.analysis.signals import (
     SignalError, TIME_TOL_S, device_signal_names, load_recording, labels_by_name, select_signal, signal_names,
     stage0_table, uniform_window, unit_of,
@@ -75,6 +80,9 @@ def add_arguments(parser) -> None:
                         help="signals of --csv (default: every device signal)")
     parser.add_argument("--list-signals", action="store_true",
                         help="list every signal of the bag (name, unit, short label) instead of the summary")
+    parser.add_argument("--ride-through", metavar="CODE",
+                        help="judge each device's trips against a grid code's voltage envelope (a shipped code: "
+                             "ferc_661a, eon_2006, nerc_prc_024_2; or a grid-code file; docs/protection.md)")
 
 
 def signal_list(rec) -> str:
@@ -287,6 +295,11 @@ def run(args) -> int:
               file=sys.stderr)
         return 2
     try:
+        code = ride_through.load_grid_code(args.ride_through) if args.ride_through else None
+    except (ConfigError, ValueError) as err:
+        print(f"{PROG}: error: {err}", file=sys.stderr)
+        return 2
+    try:
         rec = load_recording(args.bag_dir)
         if args.list_signals:
             print(signal_list(rec))
@@ -300,6 +313,9 @@ def run(args) -> int:
         for name in [args.modes] * (args.modes is not None) + (csv_names or []):
             select_signal(rec, name)  # an unknown name fails before anything is written
         print(summary(rec))
+        if code is not None:
+            print()
+            print(ride_through.report(code, rec))
         if args.modes is not None:
             print()
             print(modes_report(rec, args.modes, *args.window, order=args.order,
@@ -310,7 +326,7 @@ def run(args) -> int:
         if args.csv is not None:
             n_rows, n_cols = write_csv(rec, args.csv, csv_names)
             print(f"\nWrote {args.csv}: {n_rows} rows (stage-0 records) x {n_cols} columns")
-    except (BagError, SignalError, mp.PencilError) as err:
+    except (BagError, SignalError, mp.PencilError, ride_through.RideThroughError) as err:
         print(f"{PROG}: error: {err}", file=sys.stderr)
         return 1
     except OSError as err:

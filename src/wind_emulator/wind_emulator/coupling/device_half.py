@@ -39,7 +39,7 @@ def rk4_step(x, vth, zth, dvth, h, p_aero, t_brake, pk, on):
     b = np.empty(n, dtype=np.complex128)
     for j in range(n):
         if on[j]:
-            a[j], b[j] = _thevenin_weights(zth[j], complex(pk[wg.Y_RE, j], pk[wg.Y_IM, j]))
+            a[j], b[j] = _thevenin_weights(zth[j], complex(pk[wg.Y_RE, j], pk[wg.Y_IM, j]), pk[wg.B_SYS, j])
         else:
             a[j], b[j] = 0.0, 1.0
     k = np.empty((wg.N_STATES, n))           # the stage's derivatives
@@ -74,7 +74,8 @@ class StepInput:
 
 
 def terminal_voltages(x, v, on):
-    """The devices' terminal voltages: the grid's v where connected, E' where the breaker is open."""
+    """The devices' terminal voltages: the grid's v where connected, E' where the breaker is open
+    (the terminal capacitors leave with the generator: docs/protection.md)."""
     if on is None or on.all():
         return v
     return np.where(on, v, x[wg.E_D] + 1j * x[wg.E_Q])
@@ -191,7 +192,7 @@ class DeviceHalf:
 
     def sources(self):
         """Norton current and admittance of every device on the system base (complex (n,))."""
-        return wg.norton_source(self.x, self.params), self.params.y_norton_sys
+        return wg.norton_source(self.x, self.params), self.params.y_source_sys
 
     def exchange(self, cmd: StepInput, outputs=True):
         """Outputs at t_k and, if cmd.integrate, advance to t_(k+1).
@@ -204,7 +205,7 @@ class DeviceHalf:
             raise ValueError(f"device half is at step {self.step}, got an exchange for step {cmd.step}")
         u = self.inputs_at(cmd.step)
         v = terminal_voltages(self.x, cmd.v, cmd.on)
-        out = wg.output_array(self.x, v, u, self.params) if outputs else None
+        out = wg.output_array(self.x, v, u, self.params, cmd.on) if outputs else None
         self.opening = _NONE_OPENING
         if cmd.integrate and self.protection is not None:
             settings, state = self.protection.kernel(cmd.h)

@@ -220,6 +220,9 @@ def _render_turbine(plan, g, paths, command) -> str:
              "  cp_table:", "    tip_speed_ratio: [0.0, 30.0]", f"    cp: [{scalar(w['cp'])}, {scalar(w['cp'])}]",
              "  drive_train_pu:", f"    h1_s: {scalar(h1)}", f"    h2_s: {scalar(h2)}", f"    k_pu: {scalar(k_pu)}",
              f"    d_pu: {scalar(d_pu)}"]
+    if g.capacitor_kvar:
+        lines += [f"  # the members' terminal capacitors summed: {g.capacitor_kvar * g.n_turbines:.6g} kvar over "
+                  f"{g.n_turbines} turbines", f"  capacitor_kvar: {scalar(g.capacitor_kvar)}"]
     return "\n".join(lines) + "\n"
 
 

@@ -80,6 +80,7 @@ class Group:
     z_alternatives_pu: dict          # collector method -> Z [pu, system base]
     equivalent_frequency_hz: float   # grouping frequency of the equivalent itself
     system: SystemBase               # the scenario's system (frequency, MVA base)
+    capacitor_kvar: float = 0.0      # terminal capacitors per turbine: the members' banks summed over n_turbines
 
     @property
     def frequency_range_hz(self):
@@ -265,6 +266,7 @@ def _group(number, device, bus, members, collector_method, frequency_method, gen
     hub = float(np.sum(counts * [m.spec.turbine.hub_radius_m for m in members]) / n_eq)
     radius = math.sqrt(wind["area_m2"] / (math.pi * n_eq))      # mean swept area per turbine
     j_gen = float(np.sum(counts * [m.spec.generator.rotor_inertia_kgm2 for m in members]) / n_eq)
+    kvar = float(np.sum(counts * [m.spec.turbine.capacitor_kvar for m in members]) / n_eq)   # the sum of the banks
     # collector
     if no_feeder:
         b, alternatives = 0.0, {}
@@ -286,7 +288,7 @@ def _group(number, device, bus, members, collector_method, frequency_method, gen
                 rated_kv=g.rated_kv, hub_radius_m=hub, blade_length_m=radius - hub,
                 rotor_inertia_kgm2=j_gen, model=first.spec.model, collector=first.feeder.collector,
                 z_collector_pu=None, b_collector_pu=b, z_alternatives_pu=alternatives,
-                equivalent_frequency_hz=float("nan"), system=first.spec.system)
+                equivalent_frequency_hz=float("nan"), system=first.spec.system, capacitor_kvar=kvar)
     spec = equivalent_device_spec(grp)
     if not no_feeder:
         alternatives["flow_matching"] = park.collector_flow_matching(
@@ -324,7 +326,7 @@ def equivalent_device_spec(group: Group) -> wg.DeviceSpec:
                           hub_radius_m=group.hub_radius_m, rated_speed_rpm=group.rated_speed_rpm,
                           air_density_kg_m3=group.wind["rho_kg_m3"],
                           cp_table=CpTable((0.0, 30.0), (group.wind["cp"], group.wind["cp"])),
-                          drive_train_pu=DriveTrainPuData(h1, h2, k_pu, d_pu))
+                          drive_train_pu=DriveTrainPuData(h1, h2, k_pu, d_pu), capacitor_kvar=group.capacitor_kvar)
     rs, xs, xm, rr, xr = group.generator_pu
     generator = GeneratorData(rated_mva=group.s_mva / group.n_turbines, rated_kv=group.rated_kv,
                               pole_pairs=group.pole_pairs, rs_pu=rs, xs_pu=xs, xm_pu=xm, rr_pu=rr,

@@ -29,6 +29,9 @@ class TurbineData:
     cp_table: CpTable = param(doc="power coefficient versus tip-speed ratio (docs/model.md 5a)")
     drive_train_pu: DriveTrainPuData | None = param(doc="drive train in pu on the generator base", default=None)
     drive_train_physical: DriveTrainPhysicalData | None = param(doc="drive train from physical data", default=None)
+    capacitor_kvar: float = param("kvar", "no-load compensation: capacitors at the generator terminals, switched with "
+                                          "it (inside its breaker), their reactive power at 1 pu voltage (Q = B V^2)",
+                                  (0.0, 1e5), default=0.0)
     source_path: str = param("", "file the data came from (set by the loader)", default="")
 
     def validate(self):

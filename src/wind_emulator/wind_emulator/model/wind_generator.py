@@ -32,11 +32,13 @@ MODELS = ("two_inertia", "one_inertia")
 
 #: the parameters the compiled kernels take, in the order of their rows of WindGeneratorParams.packed
 #: (float (N_PACKED, n), grid_bus.kernel_rows): drive train (H1, H2 [s], K, D [pu], one-inertia
-#: flag), circuit (X, X' [pu], T0' [s]), y' on the device base and Norton admittance Y_N on the
-#: system base [pu], electrical base speed w_b [rad/s]
+#: flag), circuit (X, X' [pu], T0' [s]), y' on the device base and the generator's Norton
+#: admittance Y_N on the system base [pu], electrical base speed w_b [rad/s], the terminal
+#: capacitors' susceptance B on the device and on the system base [pu]
 DEVICE_PARAMETERS = ("h1", "h2", "k", "d", "one_inertia", "x_syn", "x_tr", "t0_tr", "ytr_re", "ytr_im",
-                     "y_re", "y_im", "w_b")
-H1, H2, K, D, ONE_INERTIA, X_SYN, X_TR, T0_TR, YTR_RE, YTR_IM, Y_RE, Y_IM, W_B = range(len(DEVICE_PARAMETERS))
+                     "y_re", "y_im", "w_b", "b_dev", "b_sys")
+(H1, H2, K, D, ONE_INERTIA, X_SYN, X_TR, T0_TR, YTR_RE, YTR_IM, Y_RE, Y_IM, W_B, B_DEV,
+ B_SYS) = range(len(DEVICE_PARAMETERS))
 N_PACKED = len(DEVICE_PARAMETERS)
 
 #: rows of the output array (DeviceState fields, docs/architecture.md section 4, then the terminal voltage and
@@ -89,6 +91,7 @@ class WindGeneratorParams:
     rated_speed_rad_s: np.ndarray
     air_density_kg_m3: np.ndarray
     cp_tables: tuple
+    b_cap: np.ndarray = None    # terminal capacitors' susceptance B [pu, device base] (TurbineData.capacitor_kvar)
     protection: tuple = ()      # ProtectionData or None per device
 
     @property
@@ -107,8 +110,20 @@ class WindGeneratorParams:
 
     @cached_property
     def y_norton_sys(self):
-        """Norton admittance n/(R_s + jX') x S_gen/S_sys on the system base [pu]."""
+        """The generator's Norton admittance Y_N = n/(R_s + jX') x S_gen/S_sys on the system base
+        [pu]: its source current is Y_N E'."""
         return self.system.device_to_system(self.device_mva) * self.y_transient
+
+    @cached_property
+    def b_cap_sys(self):
+        """The terminal capacitors' susceptance on the system base [pu]."""
+        return self.system.device_to_system(self.device_mva) * self.b_cap
+
+    @cached_property
+    def y_source_sys(self):
+        """The device's Norton admittance as the network sees it, Y_N + jB (the capacitors in
+        parallel) on the system base [pu]: it injects Y_N E' - (Y_N + jB) V."""
+        return self.y_norton_sys + 1j * self.b_cap_sys
 
     @cached_property
     def tip_inertia_share(self):
@@ -128,7 +143,7 @@ class WindGeneratorParams:
         """Each device's steady-state circuit on its base and S_dev / S_sys: what grid_bus.stability
         judges a runaway by (its pull-out slip and torque on its Thevenin source)."""
         return InductionCircuits.of(self.rs, self.xs, self.xm, self.rr, self.xr,
-                                    self.system.device_to_system(self.device_mva))
+                                    self.system.device_to_system(self.device_mva), self.b_cap)
 
     @cached_property
     def packed(self):
@@ -137,7 +152,8 @@ class WindGeneratorParams:
         return pack(DEVICE_PARAMETERS, dict(
             h1=d.h1_s, h2=d.h2_s, k=d.k_pu, d=d.d_pu, one_inertia=d.one_inertia, x_syn=self.x, x_tr=self.x_tr,
             t0_tr=self.t0_tr, ytr_re=self.y_transient.real, ytr_im=self.y_transient.imag,
-            y_re=self.y_norton_sys.real, y_im=self.y_norton_sys.imag, w_b=self.w_b), self.n)
+            y_re=self.y_norton_sys.real, y_im=self.y_norton_sys.imag, w_b=self.w_b, b_dev=self.b_cap,
+            b_sys=self.b_cap_sys), self.n)
 
 
 def build_params(specs) -> WindGeneratorParams:
@@ -173,7 +189,9 @@ def build_params(specs) -> WindGeneratorParams:
         rotor_radius_m=arr(lambda s: s.turbine.rotor_radius_m),
         rated_speed_rad_s=arr(lambda s: s.turbine.rated_speed_rad_s),
         air_density_kg_m3=arr(lambda s: s.turbine.air_density_kg_m3),
-        cp_tables=tuple(s.turbine.cp_table for s in g), protection=tuple(s.protection for s in g))
+        cp_tables=tuple(s.turbine.cp_table for s in g),
+        b_cap=arr(lambda s: s.turbine.capacitor_kvar / (1e3 * s.generator.rated_mva)),
+        protection=tuple(s.protection for s in g))
 
 
 def aerodynamic_power_pu(wind_mps, p: WindGeneratorParams):
@@ -259,27 +277,30 @@ def norton_currents(x, pk):
     return out
 
 
-def thevenin_weights(zth, y_norton):
+def thevenin_weights(zth, y_norton, b_cap):
     """(a, b) with V = a Vth + b E' the terminal voltage of a device whose rest of the network is
-    Vth + Zth I_g, I_g = Y_N (E' - V): a = 1 / (1 + Zth Y_N), b = Zth Y_N a [pu, system base]."""
-    zy = zth * y_norton
-    a = 1.0 / (1.0 + zy)
-    return a, zy * a
+    Vth + Zth I_g, I_g = Y_N (E' - V) - jB V (its generator and its terminal capacitors):
+    a = 1 / (1 + Zth (Y_N + jB)), b = Zth Y_N a [pu, system base]."""
+    a = 1.0 / (1.0 + zth * (y_norton + 1j * b_cap))
+    return a, zth * y_norton * a
+
 
 
 @jit
-def output_columns(x, v, p_aero, wind, pk, mva, out):
+def output_columns(x, v, p_aero, wind, pk, mva, on, out):
     """The OUTPUT_FIELDS rows of `out` (len(OUTPUT_FIELDS), n) at states x and terminal
-    voltages v (complex (n,)); generator convention, P and Q on the device base and in MW/Mvar."""
+    voltages v (complex (n,)); generator convention, P and Q on the device base and in MW/Mvar;
+    a device not `on` (breaker open) without its terminal capacitors, which leave with it."""
     for j in range(x.shape[1]):
         e = complex(x[E_D, j], x[E_Q, j])
-        i = _stator_current(e, v[j], complex(pk[YTR_RE, j], pk[YTR_IM, j]))
+        i_s = _stator_current(e, v[j], complex(pk[YTR_RE, j], pk[YTR_IM, j]))
+        i = i_s + 1j * pk[B_DEV, j] * v[j] if on[j] else i_s    # with the capacitors' (motor convention)
         s_out = -v[j] * np.conj(i)          # power delivered to the grid [pu, device base]
         out[OUT_P_MW, j], out[OUT_Q_MVAR, j] = s_out.real * mva[j], s_out.imag * mva[j]
         out[OUT_P_PU, j], out[OUT_Q_PU, j], out[OUT_V_PU, j] = s_out.real, s_out.imag, abs(v[j])
         out[OUT_GENERATOR_SPEED_PU, j], out[OUT_BLADE_TIP_SPEED_PU, j] = x[W2, j], x[W1, j]
         out[OUT_SLIP, j] = 1.0 - x[W2, j]
-        out[OUT_ELECTRICAL_TORQUE_PU, j] = _electrical_torque(e, i)
+        out[OUT_ELECTRICAL_TORQUE_PU, j] = _electrical_torque(e, i_s)
         out[OUT_AERO_TORQUE_PU, j] = _wind_torque(p_aero[j], x[W1, j])
         out[OUT_SHAFT_TWIST_RAD, j] = x[THETA1, j] - x[THETA2, j]
         out[OUT_E_D_PU, j], out[OUT_E_Q_PU, j] = e.real, e.imag
@@ -305,17 +326,19 @@ def driving_torque(x, p_aero_pu, t_brake_pu):
     return _wind_torque(p_aero_pu, x[W1]) - t_brake_pu
 
 
-def output_array(x, v, u: DeviceInputs, p: WindGeneratorParams):
-    """Outputs as one array (len(OUTPUT_FIELDS), n), rows in OUTPUT_FIELDS order (`OUT[name]`)."""
+def output_array(x, v, u: DeviceInputs, p: WindGeneratorParams, on=None):
+    """Outputs as one array (len(OUTPUT_FIELDS), n), rows in OUTPUT_FIELDS order (`OUT[name]`);
+    on (n,) bool: the devices in the network (None: all)."""
     out = np.empty((len(OUTPUT_FIELDS), p.n))
     output_columns(np.ascontiguousarray(x, dtype=float), np.asarray(v, dtype=complex), _f64(u.p_aero_pu),
-                   _f64(u.wind_mps), p.packed, _f64(p.device_mva), out)
+                   _f64(u.wind_mps), p.packed, _f64(p.device_mva), np.ones(p.n, dtype=np.bool_) if on is None
+                   else np.asarray(on, dtype=np.bool_), out)
     return out
 
 
-def outputs(x, v, u: DeviceInputs, p: WindGeneratorParams) -> dict:
+def outputs(x, v, u: DeviceInputs, p: WindGeneratorParams, on=None) -> dict:
     """The DeviceState fields (docs/architecture.md section 4) as a dict of arrays (n,), generator convention."""
-    out = output_array(x, v, u, p)
+    out = output_array(x, v, u, p, on)
     return {name: out[row] for row, name in enumerate(OUTPUT_FIELDS)}
 
 
@@ -323,7 +346,8 @@ def initial_state(v, p_aero_pu, p: WindGeneratorParams):
     """Steady state at terminal voltage v delivering P_aero (docs/model.md 2.4 and 5).
 
     w1 = w2 = 1 - s0, shaft twist theta1 - theta2 = T_e0 / K_pu (theta2 = 0), E' from the
-    equivalent circuit. Returns (x0 (6, n), s_out (complex (n,)) power delivered [pu, device base]).
+    equivalent circuit. Returns (x0 (6, n), s_out (complex (n,)) power delivered [pu, device base],
+    the terminal capacitors' B |V|^2 in it).
     """
     v = np.asarray(v, dtype=complex)
     s, e, i = steady_state(v, p_aero_pu, p.rs, p.xs, p.xm, p.rr, p.xr)
@@ -332,4 +356,4 @@ def initial_state(v, p_aero_pu, p: WindGeneratorParams):
     x0[W1] = x0[W2] = 1.0 - s
     x0[THETA1] = np.where(p.drive.one_inertia, 0.0, te0 / p.drive.k_pu)
     x0[E_D], x0[E_Q] = e.real, e.imag
-    return x0, -v * np.conj(i)
+    return x0, -v * np.conj(i) + 1j * p.b_cap * np.abs(v) ** 2

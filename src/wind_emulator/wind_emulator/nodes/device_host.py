@@ -268,8 +268,8 @@ class DeviceHost:
                                                self.half.inputs_at(self.half.step).t_brake_pu)
         except ValueError as err:
             return _fail(resp, f"initialise_devices {self.name}: {err}")
-        y = self.params.y_norton_sys
-        i = y * (x0[wg.E_D] + 1j * x0[wg.E_Q])
+        y = self.params.y_source_sys
+        i = self.params.y_norton_sys * (x0[wg.E_D] + 1j * x0[wg.E_Q])
         s_sys = s_out * self.params.system.device_to_system(self.params.device_mva)
         if req.commit:
             self.half.x = x0
@@ -283,6 +283,7 @@ class DeviceHost:
         resp.max_derivative = float(dx.max()) if n else 0.0
         c = self.params.circuits
         resp.rs_pu, resp.xs_pu, resp.xm_pu, resp.rr_pu, resp.xr_pu = c.rs, c.xs, c.xm, c.rr, c.xr
+        resp.b_cap_pu = c.b_cap
         return resp
 
     def initialise_one(self, j, req, resp):
@@ -297,8 +298,8 @@ class DeviceHost:
                                                self.half.inputs_at(self.half.step).t_brake_pu[one])
         except ValueError as err:
             return _fail(resp, f"initialise {self.params.names[j]}: {err}")
-        y = self.params.y_norton_sys[j]
-        i = y * complex(x0[wg.E_D, 0], x0[wg.E_Q, 0])
+        y = self.params.y_source_sys[j]
+        i = self.params.y_norton_sys[j] * complex(x0[wg.E_D, 0], x0[wg.E_Q, 0])
         if req.commit:
             self.half.x[:, j] = x0[:, 0]
         scale = self.params.system.device_to_system(self.params.device_mva[j])
