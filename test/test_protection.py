@@ -214,3 +214,41 @@ def test_bad_protection_settings_stop_loading_with_the_field_and_the_allowed_val
     with pytest.raises(ConfigError, match="protection.yaml") as err:
         load_scenario(path)
     assert message in str(err.value)
+
+
+def test_an_equivalent_carries_its_members_relays_and_refuses_mixed_ones(tmp_path):
+    import yaml
+    from wind_emulator.equivalent import EquivalentError, plan_equivalent, write_equivalent
+    from wind_emulator.park_generator import Site, write_park
+    turbine, generator = ROOT / "config/turbines/windpact_break50.yaml", ROOT / "config/generators/ig_1p68.yaml"
+    prot = protection_file(tmp_path, ["{name: uv2, quantity: voltage_pu, trips: below, level: 0.3, delay_s: 0.1}"])
+    sp, _ = write_park([Site(str(turbine), str(generator), 11.0, 1.0), Site(str(turbine), str(generator), 11.0, 2.0)],
+                       tmp_path / "park.yaml", tmp_path / "park_net.yaml", ROOT / "config/networks/fig7.yaml")
+    doc = yaml.safe_load(sp.read_text())
+    for d in doc["scenario"]["devices"]:
+        d["protection"] = str(prot)
+    sp.write_text(yaml.safe_dump(doc, sort_keys=False))
+    plan = plan_equivalent(load_scenario(sp), one_group=True)
+    assert plan.groups[0].protection == relays.load_protection(prot)
+    write_equivalent(plan, tmp_path / "eq.yaml")
+    assert load_scenario(tmp_path / "eq.yaml").devices[0].protection == relays.load_protection(prot)
+    del doc["scenario"]["devices"][1]["protection"]
+    sp.write_text(yaml.safe_dump(doc, sort_keys=False))
+    with pytest.raises(EquivalentError, match=r"group 1 \(wt01, wt02\): the turbines have different protection "
+                                              r"settings: .*test \(wt01\).*none \(wt02\)"):
+        plan_equivalent(load_scenario(sp), one_group=True)
+
+
+def test_the_shipped_protection_study_scenario_is_what_its_script_writes():
+    """config/scenarios/example4_protection.yaml (docs/protection_example4.md) is scripts/
+    make_protection_doc.py's rendering of example 4, and it runs: no trip at its 5-cycle fault."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("make_protection_doc", ROOT / "scripts/make_protection_doc.py")
+    doc_script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(doc_script)
+    assert (ROOT / "config/scenarios/example4_protection.yaml").read_text() == doc_script.scenario_text(), \
+        "run .venv/bin/python scripts/make_protection_doc.py"
+    r = simulate(load_scenario(ROOT / "config/scenarios/example4_protection.yaml"))
+    assert r.status == "finished" and not kinds(r, RELAY_TRIP)
+    assert all(d.protection is not None and d.turbine.capacitor_kvar == 400.0 for d in load_scenario(
+        ROOT / "config/scenarios/example4_protection.yaml").devices)

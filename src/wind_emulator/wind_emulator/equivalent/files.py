@@ -1,5 +1,6 @@
 """The files of a park equivalent: a runnable scenario with its own network, turbine and generator
-files (where they go: `output_paths`), each headed by comments saying how it was made."""
+files, and protection files for groups with relays (where they go: `output_paths`), each headed
+by comments saying how it was made."""
 from dataclasses import dataclass
 import json
 import math
@@ -20,6 +21,7 @@ class OutputPaths:
     network: pathlib.Path
     turbines: dict     # device -> path
     generators: dict
+    protections: dict  # device -> path, for a group with protection
 
 
 def output_paths(plan: EquivalentPlan, out_path) -> OutputPaths:
@@ -38,7 +40,8 @@ def output_paths(plan: EquivalentPlan, out_path) -> OutputPaths:
     return OutputPaths(
         scenario=out, network=ndir / nname.format(stem=stem),
         turbines={g.device: tdir / tname.format(stem=stem, dev=g.device) for g in plan.groups},
-        generators={g.device: gdir / gname.format(stem=stem, dev=g.device) for g in plan.groups})
+        generators={g.device: gdir / gname.format(stem=stem, dev=g.device) for g in plan.groups},
+        protections={g.device: tdir / f"{stem}_{g.device}_protection.yaml" for g in plan.groups if g.protection})
 
 
 def _method_text(plan) -> str:
@@ -114,6 +117,10 @@ def render_equivalent(plan: EquivalentPlan, out_path) -> dict:
     for g in plan.groups:
         files[paths.turbines[g.device]] = _render_turbine(plan, g, paths, command)
         files[paths.generators[g.device]] = _render_generator(plan, g, paths, command)
+        if g.protection:
+            files[paths.protections[g.device]] = "\n".join(
+                [f"# Protection of the equivalent {g.device} of {plan.scenario.data.name}: its members' (one set of "
+                 "relays, docs/protection.md)", f"# Written by: {command}", *block("protection", g.protection)]) + "\n"
     return files
 
 
@@ -136,7 +143,8 @@ def _render_scenario(plan, paths, header) -> str:
         lines.append(f"    - {{name: {g.device}, bus: {scalar(g.bus)}, model: {g.model}, "
                      f"n_turbines: {g.n_turbines}, wind_mps: {scalar(g.wind['wind_mps'])},")
         lines.append(f"       turbine: {relative(paths.turbines[g.device], here)},")
-        lines.append(f"       generator: {relative(paths.generators[g.device], here)}}}")
+        protection = f", protection: {relative(paths.protections[g.device], here)}" if g.protection else ""
+        lines.append(f"       generator: {relative(paths.generators[g.device], here)}{protection}}}")
     if d.events:
         lines.append("  events:")
         for ev in d.events:

@@ -13,6 +13,7 @@ from wind_emulator.equivalent.feeders import Feeder, find_feeders
 from wind_emulator.model import park
 from wind_emulator.model import wind_generator as wg
 from wind_emulator.model.aero import power_coefficient, swept_area_m2, tip_speed_ratio
+from wind_emulator.model.protection import ProtectionData
 from wind_emulator.model.turbine import drive_train_pu_values
 from wind_emulator.simulator import start_up
 
@@ -81,6 +82,7 @@ class Group:
     equivalent_frequency_hz: float   # grouping frequency of the equivalent itself
     system: SystemBase               # the scenario's system (frequency, MVA base)
     capacitor_kvar: float = 0.0      # terminal capacitors per turbine: the members' banks summed over n_turbines
+    protection: ProtectionData | None = None   # the members' relays (one set: they must share it)
 
     @property
     def frequency_range_hz(self):
@@ -241,6 +243,12 @@ def _group(number, device, bus, members, collector_method, frequency_method, gen
         raise EquivalentError(f"group {label}: {member_names(no_feeder, 4)} sit at the collector bus "
                               f"{first.feeder.collector!r} while the others have feeders; lump only "
                               f"devices connected alike")
+    protections = list(dict.fromkeys(m.spec.protection for m in members))     # in the members' order
+    if len(protections) > 1:
+        listing = "; ".join(f"{p.name if p else 'none'} ({member_names([m for m in members if m.spec.protection == p], 4)})"
+                            for p in protections)
+        raise EquivalentError(f"group {label}: the turbines have different protection settings: {listing}. One "
+                              "equivalent has one set of relays: give its members one protection file, or none.")
     t, g = first.spec.turbine, first.spec.generator
     n_blades = t.n_blades
     # eq. (7): reflected sums over every turbine (a device's totals are on its device base)
@@ -288,7 +296,8 @@ def _group(number, device, bus, members, collector_method, frequency_method, gen
                 rated_kv=g.rated_kv, hub_radius_m=hub, blade_length_m=radius - hub,
                 rotor_inertia_kgm2=j_gen, model=first.spec.model, collector=first.feeder.collector,
                 z_collector_pu=None, b_collector_pu=b, z_alternatives_pu=alternatives,
-                equivalent_frequency_hz=float("nan"), system=first.spec.system, capacitor_kvar=kvar)
+                equivalent_frequency_hz=float("nan"), system=first.spec.system, capacitor_kvar=kvar,
+                protection=first.spec.protection)
     spec = equivalent_device_spec(grp)
     if not no_feeder:
         alternatives["flow_matching"] = park.collector_flow_matching(
@@ -331,7 +340,8 @@ def equivalent_device_spec(group: Group) -> wg.DeviceSpec:
     generator = GeneratorData(rated_mva=group.s_mva / group.n_turbines, rated_kv=group.rated_kv,
                               pole_pairs=group.pole_pairs, rs_pu=rs, xs_pu=xs, xm_pu=xm, rr_pu=rr,
                               xr_pu=xr, rotor_inertia_kgm2=group.rotor_inertia_kgm2)
-    return wg.DeviceSpec(group.device, group.bus, group.model, group.n_turbines, turbine, generator, group.system)
+    return wg.DeviceSpec(group.device, group.bus, group.model, group.n_turbines, turbine, generator, group.system,
+                         group.protection)
 
 
 def _check_events(scenario, members, removed_buses, removed_branches):
