@@ -109,9 +109,10 @@ def derived_scenario(base, path, **changes):
     sc = doc["scenario"]
     here = pathlib.Path(base).parent
     sc["network"] = str((here / sc["network"]).resolve())
-    for d in sc["devices"]:
-        d["turbine"] = str((here / d["turbine"]).resolve())
-        d["generator"] = str((here / d["generator"]).resolve())
+    for d in sc.get("devices") or []:
+        for data_file in ("turbine", "generator", "protection"):
+            if d.get(data_file):
+                d[data_file] = str((here / d[data_file]).resolve())
     sc.update({k: v for k, v in changes.items() if v is not None})
     pathlib.Path(path).write_text(yaml.safe_dump(doc, sort_keys=False))
     return pathlib.Path(path)

@@ -21,9 +21,8 @@ import re
 
 import numpy as np
 import pytest
-import yaml
 
-from conftest import run_bounded
+from conftest import derived_scenario, run_bounded
 from grid_bus.grid_half import GridHalf
 from grid_bus.network import sync_machine as sm
 import grid_bus.lockstep as lockstep
@@ -67,16 +66,7 @@ def write_scenario(path, name, network, devices, events, duration_s):
 
 def copy_without_events(src, dst_dir):
     """A copy of scenario `src` with no events and absolute paths to its data files."""
-    data = yaml.safe_load(src.read_text())
-    sc = data["scenario"]
-    sc.pop("events", None)
-    sc["network"] = str((src.parent / sc["network"]).resolve())
-    for d in sc.get("devices") or []:
-        d["turbine"] = str((src.parent / d["turbine"]).resolve())
-        d["generator"] = str((src.parent / d["generator"]).resolve())
-    path = dst_dir / src.name
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path
+    return derived_scenario(src, dst_dir / src.name, events=[])
 
 
 @contextlib.contextmanager

@@ -748,3 +748,47 @@ def test_a_run_whose_relays_trip_equals_its_offline_rerun(env, tmp_path):
     assert sorted(events) == sorted(bag_events(tmp_path / "offline"))
     print(f"4 of 7 devices tripped by their relays: {n} live records equal to the offline rerun within "
           f"{worst['pu']:.3g} (pu and other fields), {worst['MW']:.3g} (MW, Mvar)")
+
+
+def test_a_bank_switched_by_a_client_and_by_its_controller_live_equals_its_offline_rerun(env, tmp_path):
+    """A grid-only case (test_capacitor_banks: a 4-step bank behind 0.5 pu from an infinite bus)
+    whose controller switches a step in every 0.5 s up to 4 steps, live at real time; a client
+    switches it to 1 step by /grid/switch_bank after 1.5 s. The bag records the controller's
+    switchings (requester bank_controller) and the client's; the scenario it stores adds only the
+    client's, and its offline rerun, where the controller switches again, equals the live records."""
+    from test_capacitor_banks import bank_case
+    from wind_emulator_interfaces import srv
+    duration = 3.0
+    scenario = bank_case(tmp_path, controller=", controller: {v_low_pu: 1.19, v_high_pu: 1.2, delay_s: 0.5}",
+                         duration_s=duration)
+    client = None
+    with LiveRun(scenario, tmp_path, env, "--real-time-factor", "1") as run:
+        try:
+            client = Client(int(env["ROS_DOMAIN_ID"]))
+            client.spin_until(lambda: client.last_bus_ns is not None and client.last_bus_ns > 1.5e9, STARTUP_S,
+                              "sim time 1.5 s")
+            bad = client.call(srv.SwitchBank, "/grid/switch_bank", srv.SwitchBank.Request(
+                bank="cb1", steps=9, at_time_s=-1.0, requester=REQUESTER))
+            done = client.call(srv.SwitchBank, "/grid/switch_bank", srv.SwitchBank.Request(
+                bank="cb1", steps=1, at_time_s=-1.0, requester=REQUESTER))
+        finally:
+            if client is not None:
+                client.close()
+        code = run.wait()
+        output = run.output
+    assert code == 0, output
+    assert not bad.success and "steps = 9 is outside [0, 4]" in bad.message
+    assert done.success, done.message
+    events = [e for e in bag_events(run.bag) if e[1] == "switch_bank"]
+    by_client = [e for e in events if e[3] == REQUESTER]
+    assert len(by_client) == 1 and by_client[0][0] == round(done.applied_at_s / H)
+    assert [e[0] for e in events if e[3] == "bank_controller"][:2] == [121, 242], events
+    copy = tmp_path / "copy" / "bank.yaml"
+    cli("scenario", run.bag, "--out", copy, env=env)
+    stored = yaml.safe_load(copy.read_text())["scenario"]["events"]
+    assert [(e["kind"], e["steps"], e["requester"]) for e in stored] == [("switch_bank", 1, REQUESTER)], stored
+    cli("simulate", copy, "--out", tmp_path / "offline", "--no-progress", env=env)
+    n, worst = compare_live_offline(run.bag, tmp_path / "offline")
+    assert sorted(bag_events(run.bag)) == sorted(bag_events(tmp_path / "offline"))
+    print(f"bank switched {len(events)} times ({len(events) - 1} by its controller): {n} live records equal to the "
+          f"offline rerun within {worst['pu']:.3g} pu")

@@ -22,6 +22,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/ApplyFault.srv"
   "srv/ClearFault.srv"
   "srv/SwitchBranch.srv"
+  "srv/SwitchBank.srv"
   "srv/SetWind.srv"
   "srv/BrakePulse.srv"
   "srv/Initialise.srv"

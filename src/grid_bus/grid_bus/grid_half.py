@@ -21,6 +21,7 @@ from grid_bus.events import text as event_text
 from grid_bus.events import GRID_EVENT_KINDS
 from grid_bus.jit import jit
 from grid_bus.network import sync_machine as sm
+from grid_bus.network.capacitor_banks import Banks
 from grid_bus.network.case import NetworkCase, islands
 from grid_bus.network.loads import convert_loads
 from grid_bus.network.power_flow import SolveError, newton_raphson
@@ -146,6 +147,7 @@ class GridHalf:
         self.closed = np.array([b.closed for b in case.branches], dtype=bool)
         self.device_on = np.ones(self.n_dev, dtype=bool)
         self.faults: dict[int, complex] = {}   # bus index -> fault impedance (0 = bolted)
+        self.banks = Banks(case, self.idx)      # switched capacitor banks: their steps in
         self.topology_changes = 0               # events applied so far (branches, faults, devices)
         self.solver = None
         self.x_m = np.zeros((sm.N_STATES, self.machines.n))
@@ -173,7 +175,7 @@ class GridHalf:
         s_load = np.zeros(n, dtype=complex)
         for ld in self.case.loads:
             s_load[self.idx[ld.bus]] += complex(ld.p_pu, ld.q_pu)
-        ybus = build_ybus(n, self.branches, self.closed, shunt_admittances(self.case))
+        ybus = build_ybus(n, self.branches, self.closed, shunt_admittances(self.case) + self.banks.shunts(n))
         v = v0.copy()
         s_dev_prev = None
         for _ in range(max_outer):
@@ -211,7 +213,7 @@ class GridHalf:
         return v
 
     # ---------------------------------------------------------------- events
-    def apply(self, kind: str, target: str, r_pu=0.0, x_pu=0.0) -> str:
+    def apply(self, kind: str, target: str, r_pu=0.0, x_pu=0.0, steps=0) -> str:
         """Apply a grid event now; returns a description. Raises EventError and changes nothing
         when the request is invalid."""
         if kind == "apply_fault":
@@ -245,6 +247,11 @@ class GridHalf:
             self.device_on = self.device_on.copy()    # a new array: each Solution keeps the one it was solved with
             self.device_on[j] = False
             desc = f"device {target} tripped out of the network"
+        elif kind == "switch_bank":
+            try:
+                desc = self.banks.switch(target, int(steps))
+            except ValueError as err:
+                raise EventError(f"switch_bank: {err}") from None
         else:
             raise EventError(f"unknown grid event kind {kind!r} (allowed: {', '.join(GRID_EVENT_KINDS)})")
         self._dirty = True
@@ -259,11 +266,16 @@ class GridHalf:
     # ---------------------------------------------------------------- the exchange
     def _refactor(self):
         on = np.concatenate([self.device_on, np.ones(self.machines.n, dtype=bool)])
-        self.solver.update_with_faults(self.closed, on, self.infinite, self.faults)
+        self.solver.update_with_faults(self.closed, on, self.infinite, self.faults, self.bank_shunts())
         self.z_mm = self.solver.impedance_columns(self.machine_bus)[self.machine_bus]
         self._dirty = False
         self._prev_vth = None
         self._prev_mach = None
+
+    def bank_shunts(self) -> dict:
+        """{bus index: jB} of the capacitor banks' steps in now (beside the case's fixed shunts) [pu]."""
+        y = self.banks.shunts(len(self.bus_ids))
+        return {int(k): y[k] for k in np.flatnonzero(y)}
 
     def _network(self, source_i):
         """Bus voltages with the non-impedance loads solved (NetworkSolver.solve_with_loads)."""

@@ -1,12 +1,12 @@
 """The grid node's fault and switching services (docs/architecture.md section 4, docs/live.md): /grid/apply_fault,
-/grid/clear_fault, /grid/trip_branch, /grid/close_branch. A request is checked and queued by the
+/grid/clear_fault, /grid/trip_branch, /grid/close_branch, /grid/switch_bank. A request is checked and queued by the
 run's EventQueue and acts at the next step boundary or the requested later time; a refused one
 (an unknown bus, a time in the past, a reserved requester name) is answered with why, and the
 run goes on whatever the request was.
 """
 from grid_bus import qos, run_key
 from grid_bus.events.queue import Refused
-from wind_emulator_interfaces.srv import ApplyFault, ClearFault, SwitchBranch
+from wind_emulator_interfaces.srv import ApplyFault, ClearFault, SwitchBank, SwitchBranch
 
 
 class GridServices:
@@ -18,7 +18,8 @@ class GridServices:
         services = ((ApplyFault, "grid/apply_fault", self._apply_fault),
                     (ClearFault, "grid/clear_fault", self._clear_fault),
                     (SwitchBranch, "grid/trip_branch", lambda q, r: self._switch(q, r, "trip_branch")),
-                    (SwitchBranch, "grid/close_branch", lambda q, r: self._switch(q, r, "close_branch")))
+                    (SwitchBranch, "grid/close_branch", lambda q, r: self._switch(q, r, "close_branch")),
+                    (SwitchBank, "grid/switch_bank", self._switch_bank))
         for kind, name, handler in services:
             node.create_service(kind, name, handler, qos_profile=qos.SERVICES)
 
@@ -51,3 +52,8 @@ class GridServices:
         n = self.node
         return self._answer(resp, kind, req.requester,
                             lambda who: n.queue.switch(kind, req.branch, req.at_time_s, n.k, who))
+
+    def _switch_bank(self, req, resp):
+        n = self.node
+        return self._answer(resp, "switch_bank", req.requester,
+                            lambda who: n.queue.switch_bank(req.bank, int(req.steps), req.at_time_s, n.k, who))

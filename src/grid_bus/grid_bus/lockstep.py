@@ -18,6 +18,7 @@ from grid_bus.events import PROTECTION, Event
 from grid_bus.events.queue import EventQueue
 from grid_bus.grid_half import EventError, GridHalf, Solution
 from grid_bus.jit import jit
+from grid_bus.network.capacitor_banks import BANK_CONTROLLER
 from grid_bus.network.power_flow import SolveError
 from grid_bus.stability import InductionCircuits, StabilityCriteria, StabilityMonitor
 
@@ -133,18 +134,28 @@ step being run (the last one once ended), `exchanges` counts the exchanges sent.
             for j in self.breakers_opening():
                 self.queue.by_step[k + 1].append(Event.at(k + 1, g.h, "trip_device", g.device_names[j],
                                                           requester=PROTECTION))
+        self.queue_switchings(g.banks.decide(k, g.h, ex.solution.v_bus))
         verdict = self.monitor.check(g, ex.solution, *self.device_state(), t_s)
         self._close_step(verdict, all_finite(g.x_m) and all_finite(self.source_i))
         return ex
 
-    def took_steps(self, n: int, verdict=None, finite=True):
+    def took_steps(self, n: int, verdict=None, finite=True, switchings=()):
         """n steps k .. k + n - 1 were run elsewhere (the offline simulator's compiled loop, the same
         kernels in the order of `step`), none of them the last nor one with events, their
-        exchanges recorded; the last of them judged `verdict` (the monitor's message or None) and
-        left finite states or not."""
+        exchanges recorded; the last of them judged `verdict` (the monitor's message or None), left
+        finite states or not, and had its banks' controllers decide `switchings` [(bank, steps)]."""
         self.exchanges += n
         self.k += n - 1
+        self.queue_switchings(switchings)
         self._close_step(verdict, finite)
+
+    def queue_switchings(self, decisions):
+        """The capacitor banks' controllers' decisions at step k [(bank, steps)], as switch_bank events
+        at k + 1 (requester "bank_controller"; none after the last step)."""
+        k = self.k
+        for bank, steps in decisions if k < self.n_steps else ():
+            self.queue.by_step[k + 1].append(Event.at(k + 1, self.grid.h, "switch_bank", bank, steps=steps,
+                                                      requester=BANK_CONTROLLER))
 
     def next_event_step(self) -> int:
         """The first step from k on with grid events (n_steps when none is queued before it)."""
@@ -177,7 +188,7 @@ step being run (the last one once ended), `exchanges` counts the exchanges sent.
         if grid_events:
             self._send(Exchange(k, STAGE_SOLUTION, False, g.h, sol))
             for ev in grid_events:
-                acted = ev.acted(g.apply(ev.kind, ev.target, ev.r_pu, ev.x_pu))
+                acted = ev.acted(g.apply(ev.kind, ev.target, ev.r_pu, ev.x_pu, ev.steps))
                 self.events.append(acted)
                 if self.on_event:
                     self.on_event(acted)

@@ -22,11 +22,12 @@ import pathlib
 import secrets
 
 from grid_bus.events import PROTECTION
+from grid_bus.network.capacitor_banks import BANK_CONTROLLER
 
 RUN_KEY_ENV = "WIND_EMULATOR_RUN_KEY"
 #: requester names of the run's own events, refused from service callers (a request's requester is
 #: the caller's own claim, which nothing on an unauthenticated domain can verify)
-RESERVED_REQUESTERS = ("grid_bus", "scenario", PROTECTION)
+RESERVED_REQUESTERS = ("grid_bus", "scenario", PROTECTION, BANK_CONTROLLER)
 TAG_BYTES = 16
 KEY_BYTES = 32
 

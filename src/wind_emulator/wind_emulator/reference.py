@@ -43,7 +43,7 @@ class MonolithicSystem:
         """The network in the topology of the grid half now (the events applied to it so far)."""
         g = self.grid
         self.solver.update_with_faults(g.closed, np.concatenate([g.device_on, np.ones(self.mach.n, dtype=bool)]),
-                                       g.infinite, g.faults)
+                                       g.infinite, g.faults, g.bank_shunts())
 
     def split(self, y):
         nd = wg.N_STATES * self.n_dev
@@ -97,7 +97,7 @@ def simulate_reference(scenario, rtol=1e-8, atol=1e-10, progress=False) -> RunRe
         stage = 0
         if grid_evs:
             record(k, 0, x, u)
-            log += [ev.acted(grid.apply(ev.kind, ev.target, ev.r_pu, ev.x_pu)) for ev in grid_evs]
+            log += [ev.acted(grid.apply(ev.kind, ev.target, ev.r_pu, ev.x_pu, ev.steps)) for ev in grid_evs]
             system.set_topology()
             stage = 2
         record(k, stage, x, u)

@@ -45,9 +45,10 @@ class DeviceEntry:
 class EventEntry:
     """A timed event. Faults: bus `target`, r_pu/x_pu (0, 0 = bolted), optional duration
     (then cleared automatically); branches: branch id; set_wind/brake_pulse: device name;
-    trip_device: device name (its source leaves the network, as a device declared lost)."""
+    trip_device: device name (its breaker opens, as a device declared lost); switch_bank:
+    capacitor bank id, with the steps it is to have in."""
     kind: str = param("", "event kind", choices=SCENARIO_EVENT_KINDS)
-    target: str = param("", "bus id, branch id or device name")
+    target: str = param("", "bus id, branch id, device name or capacitor bank id")
     at_s: float | None = param("s", "time of the event", (0.0, 1e6), default=None)
     at_cycles: float | None = param("cycles", "time of the event in 60 Hz cycles", (0.0, 6e7), default=None)
     duration_s: float | None = param("s", "fault or brake-pulse duration", (0.0, 1e6), default=None)
@@ -57,6 +58,7 @@ class EventEntry:
     wind_mps: float = param("m/s", "new wind speed (set_wind)", (3.0, 30.0), default=10.0)
     ramp_s: float = param("s", "wind ramp duration (set_wind)", (0.0, 1e4), default=0.0)
     torque_pu: float = param("pu", "brake torque of rated torque (brake_pulse)", (0.0, 10.0), default=0.0)
+    steps: int = param("-", "steps in after the switching (switch_bank)", (0, 100), default=0)
     requester: str = param("", "who asked for it (logged)", default="scenario")
 
     def validate(self):
@@ -152,7 +154,7 @@ def timed_events(data: ScenarioData, h: float) -> list:
         dur = 0 if ev.duration is None else steps_of(ev.duration, h)
         out.append(Event.at(k, h, ev.kind, ev.target, r_pu=ev.r_pu, x_pu=ev.x_pu, wind_mps=ev.wind_mps,
                             ramp_steps=steps_of(ev.ramp_s, h), torque_pu=ev.torque_pu, duration_steps=dur,
-                            requester=ev.requester))
+                            steps=ev.steps, requester=ev.requester))
         if ev.kind == "apply_fault" and dur:
             out.append(Event.at(k + dur, h, "clear_fault", ev.target, requester=ev.requester))
     return sorted(out, key=lambda e: e.step)
@@ -202,6 +204,14 @@ def load_scenario(path, document: dict | None = None, source: str | None = None)
         if ev.kind in ("trip_branch", "close_branch") and ev.target not in branch_ids:
             raise ConfigError(f"{where}: scenario.events[{k}] ({ev.kind}): branch {ev.target!r} is not a branch "
                               f"of network {case.name!r}")
+        if ev.kind == "switch_bank":
+            bank = next((b for b in case.capacitor_banks if b.id == ev.target), None)
+            if bank is None:
+                raise ConfigError(f"{where}: scenario.events[{k}] (switch_bank): {ev.target!r} is not a capacitor bank "
+                                  f"of network {case.name!r} (banks: {', '.join(b.id for b in case.capacitor_banks) or 'none'})")
+            if ev.steps > bank.steps:
+                raise ConfigError(f"{where}: scenario.events[{k}] (switch_bank {ev.target!r}): steps = {ev.steps} is "
+                                  f"outside [0, {bank.steps}] (the bank's steps)")
     bad = event_sequence_error(data, case)
     if bad:
         raise ConfigError(f"{where}: scenario.{bad}")

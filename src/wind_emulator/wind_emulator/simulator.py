@@ -67,10 +67,23 @@ class Recorder:
         self._topology = None
         self._seen = -1
 
+    def ensure(self, rows: int):
+        """Room for `rows` rows in all (events a run makes as it goes: relay trips, bank switchings,
+        add rows the first estimate did not count): the buffers grow by half at least."""
+        if rows <= self.x.shape[0]:
+            return
+        n = max(rows, self.x.shape[0] * 3 // 2)
+        for name in ("v_bus", "x"):
+            old = getattr(self, name)
+            new = _prefaulted((n,) + old.shape[1:], old.dtype)
+            new[:len(self.index)] = old[:len(self.index)]
+            setattr(self, name, new)
+
     def add_devices(self, x, u: wg.DeviceInputs):
         """The devices' part of the next row: states at t_k and the inputs held over the step
         (their terminal voltages are the row's bus voltages at their buses)."""
         row = len(self.index)
+        self.ensure(row + 1)
         self.x[row] = x
         if not self.inputs or self.inputs[-1][1] is not u:
             self.inputs.append((row, u))
@@ -94,6 +107,7 @@ class Recorder:
             faulted = np.zeros(len(grid.bus_ids), dtype=bool)
             faulted[list(grid.faults)] = True
             self._topology, self._seen = (grid.closed.copy(), faulted, grid.device_on), grid.topology_changes
+        self.ensure(len(self.index) + 1)
         self.v_bus[len(self.index)] = sol.v_bus
         self.index.append((k, stage, self._topology))
 
@@ -219,9 +233,8 @@ def simulate(scenario, h=None, progress=False, duration_s=None) -> RunResult:
     queue = EventQueue(scenario.case, n_steps, h, scenario.timed_events(h))
     queue.grid = grid
     device_events = schedule_device_events(dev, queue.take_device_events(), h)
-    # a row per step and one more per event step; each protected device can trip once: one more each
-    n_rows = n_steps + 1 + len({k for k, evs in queue.by_step.items() if evs and k <= n_steps}) + \
-        sum(d is not None and bool(d.relays) for d in params.protection)
+    # a row per step and one more per event step of the scenario (Recorder.ensure: the run's own, more)
+    n_rows = n_steps + 1 + len({k for k, evs in queue.by_step.items() if evs and k <= n_steps})
     t0 = time.perf_counter()                             # wall_s counts from here: recording, stepping, result
     rec = Recorder(n_rows, len(grid.bus_ids), params.n)
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass, replace
 import math
 
 #: what the grid half applies at a step boundary (each makes the step two exchanges: before and after the switch)
-GRID_EVENT_KINDS = ("apply_fault", "clear_fault", "trip_branch", "close_branch", "trip_device")
+GRID_EVENT_KINDS = ("apply_fault", "clear_fault", "trip_branch", "close_branch", "trip_device", "switch_bank")
 #: the device inputs (the device half applies them)
 DEVICE_EVENT_KINDS = ("set_wind", "brake_pulse")
 #: every kind a scenario may give
@@ -36,7 +36,7 @@ class Event:
 
     The values that belong to its kind: apply_fault r_pu + j x_pu (system base; 0 = bolted);
     set_wind wind_mps [m/s] over ramp_steps; brake_pulse torque_pu [pu of rated torque] over
-    duration_steps; the others have none. `description` is how the event was described once it
+    duration_steps; switch_bank the bank's `steps` in after it; the others have none. `description` is how the event was described once it
     acted ('' before; grid_bus.events.text); `requester` who asked for it.
     """
     step: int
@@ -49,6 +49,7 @@ class Event:
     ramp_steps: int = 0
     torque_pu: float = 0.0
     duration_steps: int = 0
+    steps: int = 0
     requester: str = "scenario"
     description: str = ""
 

@@ -129,3 +129,15 @@ class EventQueue:
             raise Refused(f"branch {branch!r} is already {'closed' if kind == 'close_branch' else 'open'} at "
                           f"t = {k * self.h:.6g} s")
         return k, self._add(Event.at(k, self.h, kind, branch, requester=requester))
+
+    def switch_bank(self, bank, steps, at_time_s, now, requester) -> tuple[int, str]:
+        """A capacitor bank to `steps` steps in."""
+        k = self.target_step(at_time_s, now)
+        banks = self.grid.banks
+        if bank not in banks.index:
+            raise Refused(f"bank {bank!r} is not a capacitor bank of network {self.case.name!r} "
+                          f"(banks: {', '.join(banks.ids) or 'none'})")
+        top = int(banks.steps_max[banks.index[bank]])
+        if not 0 <= steps <= top:
+            raise Refused(f"steps = {steps} is outside [0, {top}] (bank {bank!r} has {top} steps)")
+        return k, self._add(Event.at(k, self.h, "switch_bank", bank, steps=int(steps), requester=requester))

@@ -4,6 +4,7 @@ kind, so that a bag's scenario can be rebuilt from its events (wind_emulator.bag
     apply_fault   "three-phase fault at bus B (bolted)" or "... (through R + jX pu)"
     set_wind      "wind of D to W m/s over R s"
     brake_pulse   "brake pulse T pu on D for S s"
+    switch_bank   "capacitor bank K to S of N steps (from P)"
 
 Numbers are written with repr, which reads back exactly. No ROS.
 """
@@ -13,9 +14,11 @@ _NUMBER = r"([-+0-9.eEinfa]+)"
 _FAULT_THROUGH = re.compile(rf"\(through {_NUMBER} \+ j{_NUMBER} pu\)$")
 _SET_WIND = re.compile(rf"^wind of (\S+) to {_NUMBER} m/s over {_NUMBER} s$")
 _BRAKE = re.compile(rf"^brake pulse {_NUMBER} pu on (\S+) for {_NUMBER} s$")
+_BANK = re.compile(r"^capacitor bank (\S+) to ([0-9]+) of ([0-9]+) steps \(from ([0-9]+)\)$")
 #: kind -> the form of its description (what an unreadable one is told it should look like)
 FORMS = {"apply_fault": "three-phase fault at bus B (bolted | through R + jX pu)",
-         "set_wind": "wind of D to W m/s over R s", "brake_pulse": "brake pulse T pu on D for S s"}
+         "set_wind": "wind of D to W m/s over R s", "brake_pulse": "brake pulse T pu on D for S s",
+         "switch_bank": "capacitor bank K to S of N steps (from P)"}
 
 
 def fault(bus: str, r_pu: float, x_pu: float) -> str:
@@ -29,6 +32,10 @@ def set_wind(device: str, wind_mps: float, ramp_s: float) -> str:
 
 def brake_pulse(device: str, torque_pu: float, duration_s: float) -> str:
     return f"brake pulse {torque_pu!r} pu on {device} for {duration_s!r} s"
+
+
+def switch_bank(bank: str, steps: int, steps_max: int, before: int) -> str:
+    return f"capacitor bank {bank} to {int(steps)} of {int(steps_max)} steps (from {int(before)})"
 
 
 def parse(kind: str, target: str, description: str) -> dict:
@@ -49,6 +56,10 @@ def parse(kind: str, target: str, description: str) -> dict:
             m = _BRAKE.match(description)
             if m and m.group(2) == target:
                 return {"torque_pu": float(m.group(1)), "duration_s": float(m.group(3))}
+        elif kind == "switch_bank":
+            m = _BANK.match(description)
+            if m and m.group(1) == target:
+                return {"steps": int(m.group(2))}
         else:
             raise ValueError(f"{kind} events carry no values in their description")
     except ValueError as err:

@@ -10,6 +10,7 @@ import dataclasses
 from dataclasses import dataclass
 import pathlib
 
+from grid_bus.network.capacitor_banks import CapacitorBank
 from grid_bus.network.sync_machine import MachineData
 from grid_bus.per_unit import BASE_MVA_RANGE, FREQUENCIES_HZ, NOMINAL_BASE_MVA, NOMINAL_FREQUENCY_HZ, SystemBase
 from grid_bus.schema import ConfigError, from_dict, load_yaml, param, read_yaml, resolve_path
@@ -99,22 +100,29 @@ class NetworkCase:
     shunts: tuple[Shunt, ...] = param(doc="fixed shunts", default=())
     loads: tuple[Load, ...] = param(doc="loads", default=())
     machines: tuple[MachineData, ...] = param(doc="synchronous machines", default=())
+    capacitor_banks: tuple[CapacitorBank, ...] = param(doc="switched capacitor banks", default=())
 
     def validate(self):
         ids = [b.id for b in self.buses]
         _no_duplicates(ids, "buses")
         _no_duplicates([b.id for b in self.branches], "branches")
         _no_duplicates([s.id for s in self.shunts], "shunts")
+        _no_duplicates([b.id for b in self.capacitor_banks], "capacitor_banks")
         known = set(ids)
         for br in self.branches:
             for end in ("from_bus", "to_bus"):
                 if getattr(br, end) not in known:
                     raise ConfigError(f"branches: branch {br.id!r} {end} {getattr(br, end)!r} is not a bus of the case")
-        for what, items in (("shunts", self.shunts), ("loads", self.loads), ("machines", self.machines)):
+        for what, items in (("shunts", self.shunts), ("loads", self.loads), ("machines", self.machines),
+                            ("capacitor_banks", self.capacitor_banks)):
             for it in items:
                 if it.bus not in known:
                     label = getattr(it, "id", None) or getattr(it, "name")
                     raise ConfigError(f"{what}: {what[:-1]} {label!r} bus {it.bus!r} is not a bus of the case")
+        for bank in self.capacitor_banks:
+            if bank.controller is not None and bank.controller.bus and bank.controller.bus not in known:
+                raise ConfigError(f"capacitor_banks: bank {bank.id!r} controller.bus {bank.controller.bus!r} is not a "
+                                  "bus of the case")
         _no_duplicates([ld.id for ld in self.loads], "loads")
         _no_duplicates([m.name for m in self.machines], "machines")
         types = {b.id: b.type for b in self.buses}
@@ -233,7 +241,8 @@ def load_case(path) -> NetworkCase:
         base_path = resolve_path(str(section["base"]), path)
         base = load_case(base_path)
         own = load_yaml(_CaseExtension, path, section="network")
-        merged = {f: getattr(base, f) + getattr(own, f) for f in ("buses", "branches", "shunts", "loads", "machines")}
+        merged = {f: getattr(base, f) + getattr(own, f)
+                  for f in ("buses", "branches", "shunts", "loads", "machines", "capacitor_banks")}
         return from_dict(NetworkCase, {"name": own.name, "base_mva": base.base_mva, "frequency_hz": base.frequency_hz,
                                        **{k: [dataclasses.asdict(x) for x in v] for k, v in merged.items()}},
                          source=f"{path} (with base {base_path.name})", prefix="network")
@@ -251,3 +260,4 @@ class _CaseExtension:
     shunts: tuple[Shunt, ...] = param(doc="added shunts", default=())
     loads: tuple[Load, ...] = param(doc="added loads", default=())
     machines: tuple[MachineData, ...] = param(doc="added machines", default=())
+    capacitor_banks: tuple[CapacitorBank, ...] = param(doc="added switched capacitor banks", default=())

@@ -101,16 +101,17 @@ class NetworkSolver:
         self.factorisations = 0
         self._last_vl = None            # the load voltages of the last solution (the next one starts there)
 
-    def update_with_faults(self, closed, source_on, infinite: dict, faults: dict):
+    def update_with_faults(self, closed, source_on, infinite: dict, faults: dict, shunts: dict | None = None):
         """`update` for infinite-bus voltages {bus: V} and faults {bus: impedance}: a bolted
-        fault (impedance 0) holds its bus at 0 V, any other is the shunt admittance 1/z."""
+        fault (impedance 0) holds its bus at 0 V, any other is the shunt admittance 1/z; shunts
+        {bus: admittance}: switched ones (capacitor banks) beside the fixed shunt_y."""
         fixed = dict(infinite)
-        fault_y = {}
+        fault_y = dict(shunts or {})
         for k, z in faults.items():
             if z == 0:
                 fixed[k] = 0j
             else:
-                fault_y[k] = 1.0 / z
+                fault_y[k] = fault_y.get(k, 0j) + 1.0 / z
         self.update(closed, source_on, fixed, fault_y)
 
     def update(self, closed, source_on, fixed_v: dict, fault_y: dict):

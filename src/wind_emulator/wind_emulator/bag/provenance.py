@@ -14,8 +14,9 @@ rebuilds the same from the bag's own ``/grid/events`` and device states.
 Which recorded events are injected: the scenario's events expanded to steps (a fault with a
 duration also clears; scenario.timed_events) are matched, as a multiset of (step, kind,
 target), against the recorded ones; what is left over was injected (whatever its requester
-says), except the breaker openings a device's protection asked for (requester "protection",
-which the service callers cannot give): the scenario's protection files make them again. Kinds and their scenario events:
+says), except the breaker openings a device's protection asked for (requester "protection") and
+the switchings of a capacitor bank's controller (requester "bank_controller"), which service
+callers cannot give: the scenario's protection files and banks make them again. Kinds and their scenario events:
 
 - apply_fault: bus, r_pu and x_pu from the description (grid_bus.events.text, which writes it),
   no duration: a fault asked for with a duration is recorded as an apply_fault and, later, a
@@ -42,6 +43,7 @@ import yaml
 from grid_bus import yaml_text
 from grid_bus.events import text as event_text
 from grid_bus.events import GRID_EVENT_KINDS, PROTECTION, SCENARIO_EVENT_KINDS, Event
+from grid_bus.network.capacitor_banks import BANK_CONTROLLER
 
 from .errors import BagError
 from .metadata import RUN_RECORD
@@ -209,8 +211,8 @@ def injected_events(scenario_keys: Counter, recorded, h: float,
     last_state_step = last_state_step or {}
     out = []
     for ev in recorded:
-        if ev.kind not in INJECTED_KINDS or ev.requester == PROTECTION:   # a relay's trip: the scenario's protection
-            continue
+        if ev.kind not in INJECTED_KINDS or ev.requester in (PROTECTION, BANK_CONTROLLER):
+            continue                             # a relay's trip, a bank controller's switching: the scenario's own
         key = (ev.step, ev.kind, ev.target)
         if remaining[key] > 0:
             remaining[key] -= 1

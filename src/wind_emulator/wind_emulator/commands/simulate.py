@@ -34,10 +34,12 @@ def run(args) -> int:
               "overwritten: give another directory or remove it", file=sys.stderr)
         return 2
     protected = [d.name for d in sc.devices if d.protection is not None]
-    if args.reference and protected:
-        print(f"wind-emulator simulate: --reference: the DAE reference does not run protection relays, and devices "
-              f"{', '.join(protected[:5])}{' ...' if len(protected) > 5 else ''} have them (docs/protection.md); "
-              "run without --reference, or without their protection files", file=sys.stderr)
+    controlled = [b.id for b in sc.case.capacitor_banks if b.controller is not None]
+    if args.reference and (protected or controlled):
+        what = (f"protection relays, and devices {', '.join(protected[:5])}{' ...' if len(protected) > 5 else ''} "
+                "have them" if protected else f"bank controllers, and banks {', '.join(controlled)} have them")
+        print(f"wind-emulator simulate: --reference: the DAE reference does not run {what} (docs/protection.md); "
+              "run without --reference", file=sys.stderr)
         return 2
     method = "DAE reference (Radau, rtol 1e-8)" if args.reference else "lockstep"
     print(f"simulating {sc.data.name}: {len(sc.devices)} devices, {sc.data.duration_s:g} s, "

@@ -10,8 +10,8 @@ stop rules (grid_bus.stability.judge); so the results are the same to the bit as
 (test_quiet_steps.py). It hands back to the Python loop at the first step it cannot take alike:
 an event step, a change of the devices' inputs (a wind ramp, a brake pulse), the last step, a
 step whose loads need a new Newton Jacobian, a step whose reply reports a breaker opening, a
-relay's trip signal (the device half records it), or a stop rule that fired (the message is
-made by the monitor). Per step it saves the Python calls of both halves, about 13-15 us
+relay's trip signal (the device half records it), a capacitor bank's controller deciding to
+switch (the run queues it), or a stop rule that fired (the message is made by the monitor). Per step it saves the Python calls of both halves, about 13-15 us
 (bench/offline_speed.py, 2026-12-24: example 1 2.6 us a step instead of 15.5, example 4 9.1
 instead of 23.7).
 """
@@ -21,6 +21,7 @@ from grid_bus.grid_half import machine_rk4, thevenin_rate
 from grid_bus.jit import jit
 from grid_bus.lockstep import LockstepRun, all_finite
 from grid_bus.network import sync_machine as sm
+from grid_bus.network.capacitor_banks import control
 from grid_bus.network.solve import LOAD_MAX_ITERATIONS, LOAD_TOLERANCE, bus_voltages, chord_newton, thevenin_voltages
 from grid_bus.stability import NOTHING, judge
 from wind_emulator.coupling.device_half import DeviceHalf, rk4_step
@@ -28,7 +29,7 @@ from wind_emulator.model import protection as relays
 from wind_emulator.model import wind_generator as wg
 
 #: what the kernel stopped at besides a stop rule (grid_bus.stability's codes are 0 .. 5)
-NOT_FINITE, NEEDS_PYTHON, TRIPPED = 100, 101, 102
+NOT_FINITE, NEEDS_PYTHON, TRIPPED, SWITCHED = 100, 101, 102, 103
 #: fewer steps than this to the next event are stepped in Python (a kernel call costs about 30 us)
 MIN_STEPS = 4
 
@@ -38,13 +39,15 @@ _NO_EXTRA = np.zeros(0, dtype=complex)
 @jit
 def _steps(k0, k1, h, row0, network, loads, source_y, z_thevenin, machine_bus, mpk, refs, z_mm, x_m, prev_vth,
            prev_v_m, prev_i_m, x, dev_i, pk, p_aero, t_brake, tip_share, faulted, topology, rules, c, s_po, run,
-           window, low_since, state, rec_x, rec_v, has_relays, relay_settings, relay_state):
+           window, low_since, state, rec_x, rec_v, has_relays, relay_settings, relay_state, banks):
     """Steps k0 .. k1 - 1 (module docstring), every state array advanced in place and each step's
     row recorded at rec_x, rec_v[row0 + k - k0]; (the step it stopped at, what stopped it, the
     index the stop rule names): k1 and NOTHING when it ran them all, NEEDS_PYTHON before any
-    change of step k, a stop rule, NOT_FINITE or TRIPPED (a relay's trip signal) after step k."""
+    change of step k, a stop rule, NOT_FINITE, TRIPPED (a relay's trip signal) or SWITCHED (a bank
+    controller's decision) after step k."""
     pos, unknown, source_bus, source_on, rhs_known, v_template, lp, li, lx, up, ui, ux, row_of, col_of = network
     load_bus, z_load_cols, z_ll, load_c, load_s, jac_inv, last_vl = loads
+    controlled, (bank_bus, v_low, v_high, delay), bank_on, bank_max, (since_low, since_high, pending, decided) = banks
     n_dev, m = x.shape[1], x_m.shape[1]
     source_i = np.empty(n_dev + m, dtype=np.complex128)
     vth = np.empty(n_dev, dtype=np.complex128)
@@ -93,8 +96,10 @@ def _steps(k0, k1, h, row0, network, loads, source_y, z_thevenin, machine_bus, m
             return k, found, index
         if not (all_finite(x_m) and all_finite(dev_i)):
             return k, NOT_FINITE, -1
-        if tripped:
-            return k, TRIPPED, -1
+        switched = controlled and control(k, h, v, bank_bus, v_low, v_high, delay, bank_on, bank_max, since_low,
+                                          since_high, pending, decided) > 0
+        if tripped or switched:
+            return k, TRIPPED if tripped else SWITCHED, -1
     return k1, NOTHING, -1
 
 
@@ -115,13 +120,14 @@ def run_between_events(run: LockstepRun, dev: DeviceHalf, rec, stop: int) -> int
     x, dev_i = dev.x.copy(), np.array(run.source_i, dtype=complex)
     has_relays, relay_settings, relay_state = dev.relay_kernel(h)
     row0 = rec.rows
+    rec.ensure(row0 + end - k)
     k_end, found, index = _steps(k, end, h, row0, steps.network, steps.loads, steps.source_y, steps.z_thevenin,
                                  steps.machine_bus, steps.machine_pk, steps.machine_refs, steps.z_mm, steps.x_m,
                                  steps.prev_vth, steps.prev_v_m, steps.prev_i_m, x, dev_i, p.packed, u.p_aero_pu,
                                  u.t_brake_pu, p.tip_inertia_share, bool(grid.faults), monitor.judged_topology,
                                  monitor.rules, monitor.c, monitor.s_po, monitor.run, monitor.window,
                                  monitor.low_since, monitor.state, rec.x, rec.v_bus, has_relays, relay_settings,
-                                 relay_state)
+                                 relay_state, grid.banks.kernel())
     taken = k_end - k if found in (NOTHING, NEEDS_PYTHON) else k_end - k + 1
     if not taken:
         return 0
@@ -135,7 +141,7 @@ def run_between_events(run: LockstepRun, dev: DeviceHalf, rec, stop: int) -> int
     if dev.protection is not None:
         dev.take_trips()
     verdict = None
-    if found not in (NOTHING, NEEDS_PYTHON, NOT_FINITE, TRIPPED):
+    if found not in (NOTHING, NEEDS_PYTHON, NOT_FINITE, TRIPPED, SWITCHED):
         verdict = monitor.verdict(found, index, grid, rec.v_bus[last], slip, (k + taken - 1) * h)
-    run.took_steps(taken, verdict, found != NOT_FINITE)
+    run.took_steps(taken, verdict, found != NOT_FINITE, grid.banks.decisions())
     return taken

@@ -177,10 +177,10 @@ def _render_network(plan, paths, command) -> str:
         base = load_case(base_path)
         keep = lambda items, ids: [x for x in items if getattr(x, "id", getattr(x, "name", None)) not in ids]
         base_ids = {f: {getattr(x, "id", getattr(x, "name", None)) for x in getattr(base, f)}
-                    for f in ("buses", "branches", "shunts", "loads", "machines")}
+                    for f in ("buses", "branches", "shunts", "loads", "machines", "capacitor_banks")}
         own = {f: keep(getattr(case, f), base_ids[f]) for f in base_ids}
     else:
-        own = {f: list(getattr(case, f)) for f in ("buses", "branches", "shunts", "loads", "machines")}
+        own = {f: list(getattr(case, f)) for f in ("buses", "branches", "shunts", "loads", "machines", "capacitor_banks")}
     own["buses"] = [b for b in own["buses"] if b.id not in plan.removed_buses]
     own["branches"] = [b for b in own["branches"] if b.id not in plan.removed_branches]
     for g in plan.groups:
@@ -200,7 +200,7 @@ def _render_network(plan, paths, command) -> str:
         lines.append(f"  base: {relative(base_path, here)}")            # its system (frequency, MVA base) too
     else:
         lines += [f"  frequency_hz: {scalar(case.frequency_hz)}", f"  base_mva: {scalar(case.base_mva)}"]
-    for f in ("buses", "branches", "shunts", "loads", "machines"):
+    for f in ("buses", "branches", "shunts", "loads", "machines", "capacitor_banks"):
         if own[f]:
             lines.append(f"  {f}:")
             lines += [f"    - {flow(x)}" for x in own[f]]
