@@ -181,6 +181,45 @@ def test_a_gencls_record_with_an_inertia_is_a_classical_machine(tmp_path):
                for c in r.summary.converted)
 
 
+# ------------------------------------------------------------------ 2b. the relay records that go with WT1G1
+RELAYS = ("1 'VTGTPAT' 1 1 'W' 0.75 1.3 0.2 0.05 /\n"        # MINS 'VTGTPAT' VOLTBUS GENBUS ID VL VU TP TB
+          "2 'FRQTPAT' 1 1 'W' 57.5 62.0 0.3 0.05 /\n")      # MINS 'FRQTPAT' FREBUS GENBUS ID FL FU TP TB
+
+
+def test_vtgtpat_and_frqtpat_records_become_the_wind_device_s_protection(own_turbine, tmp_path, capsys):
+    r, tmp, _ = own_turbine
+    dyr = tmp_path / "relays.dyr"
+    dyr.write_text(own_turbine_dyr(r, RELAYS))
+    assert main(["import", str(tmp / "wind.raw"), "--dyr", str(dyr), "-o", str(tmp_path / "wind.yaml")]) == 0
+    text = capsys.readouterr().out
+    assert "relays.dyr line 6 (VTGTPAT at bus 1 '1'): the protection of wind device wt1_W" in text
+    sc = load_scenario(tmp_path / "wind_scenario.yaml")
+    prot = sc.devices[0].protection
+    assert prot.breaker_s == 0.05
+    got = {(x.quantity, x.trips, x.level, x.delay_s) for x in prot.relays}
+    assert got == {("voltage_pu", "below", 0.75, 0.2), ("voltage_pu", "above", 1.3, 0.2),
+                   ("frequency_hz", "below", 57.5, 0.3), ("frequency_hz", "above", 62.0, 0.3)}
+    assert "(VTGTPAT at bus 1 '1'): VTGTPAT, voltage below 0.75 or above 1.3 pu for TP = 0.2 s" in \
+        (tmp_path / "wind_wt1_W_protection.yaml").read_text()
+
+
+@pytest.mark.parametrize("relays, message", [
+    ("1 'VTGTPAT' 7 1 'W' 0.75 1.3 0.2 0.05 /\n",
+     r"line 6: VTGTPAT at bus 1 '7': the relay watches bus 7, its generator 'W' is at bus 1; the project's relays "
+     r"measure at the device's terminals"),
+    ("1 'VTGTPAT' 1 1 'W' 0.75 1.3 0.2 0.05 /\n2 'FRQTPAT' 1 1 'W' 57.5 62.0 0.3 0.1 /\n",
+     r"line 7: FRQTPAT at bus 2 '1': breaker time TB = 0.1 s; the other relay of wind device wt1_W has 0.05 s"),
+    ("1 'VTGTPAT' 1 1 'X' 0.75 1.3 0.2 0.05 /\n", r"the RAW file has no generator 'X' at bus 1"),
+    ("1 'VTGTPAT' 1 1 'W' 0.75 1.3 /\n", r"VTGTPAT at bus 1 '1': 4 values; VTGTPAT has 6 \(GENBUS, ID, VL, VU, TP, TB\)"),
+])
+def test_bad_relay_records_are_refused_with_the_line(own_turbine, tmp_path, relays, message):
+    r, tmp, _ = own_turbine
+    dyr = tmp_path / "relays.dyr"
+    dyr.write_text(own_turbine_dyr(r, relays))
+    with pytest.raises(ConfigError, match=message):
+        import_network(tmp / "wind.raw", dyr=dyr)
+
+
 # ------------------------------------------------------------------ 3. errors
 @pytest.mark.parametrize("dyr, message", [
     ("1 'GENTPJ' 1 8.0 0.03 0.4 0.05 6.5 0 1.8 1.7 0.3 0.55 0.25 0.2 0 0 0 /\n",

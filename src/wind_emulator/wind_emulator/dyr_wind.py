@@ -33,7 +33,12 @@ device's wind speed is the one at which the rotor gives the aerodynamic power P_
 delivers the RAW generator's PG at the bus's solved voltage VM (PST's rule,
 induction_generator.steady_state_electrical): P_aero = T_e0 (1 - s0) S_B. A set_wind on the device
 then scales P_aero as v^3.
+
+Relays (VTGTPAT, FRQTPAT records of the generator; grid_bus.network.importers.psse_dyr): each
+becomes two definite-time relays of the device's protection (docs/protection.md), below the
+lower and above the upper level for TP, and the device's breaker time is TB.
 """
+import dataclasses
 from dataclasses import dataclass, field
 import math
 
@@ -43,6 +48,7 @@ from grid_bus.per_unit import SystemBase
 from grid_bus.schema import ConfigError, from_dict
 from wind_emulator.model.drive_train import DriveTrainPuData, stiffness_from_natural_frequency
 from wind_emulator.model.induction_generator import GeneratorData, electrical_torque, steady_state_electrical
+from wind_emulator.model.protection import ProtectionData, RelaySettings
 from wind_emulator.model.turbine import TurbineData
 from wind_emulator.model.wind_generator import DeviceSpec
 
@@ -59,12 +65,14 @@ FREQ1_RANGE_HZ = (0.1, 20.0)   #: FREQ1 allowed [Hz] (a value in pu of f_b would
 @dataclass(frozen=True)
 class WindDevice:
     """A scenario device from one WT1G1 + WT12T1 pair: what it is (its DeviceSpec, in the case's
-    system), its initial wind, its aerodynamic power [MW], where it came from and the notes."""
+    system), its initial wind, its aerodynamic power [MW], where it came from, the notes, and the
+    relay records its protection came from ((model, CONs, where), psse_dyr.WindRecord.relays)."""
     spec: DeviceSpec
     wind_mps: float
     p_aero_mw: float
     where: str
     notes: tuple = field(default_factory=tuple)
+    relays: tuple = ()
 
 
 def circuit_from_wt1g1(c: dict, w_b: float, where: str):
@@ -169,5 +177,22 @@ def wind_device(rec, stem: str) -> WindDevice:
     notes.append(f"{raw.where}: PG = {raw.p_mw:g} MW at VM = {raw.vm_pu:g} pu: slip {100 * s0:.4f} %, P_aero = "
                  f"{p_aero_pu * mbase:.6g} MW (wind {wind:.6g} m/s on the placeholder rotor); the device's Q is its own "
                  f"({float(np.imag(raw.vm_pu * np.conj(i))) * mbase:.4g} Mvar absorbed at VM), not QG = {raw.q_mvar:g} Mvar")
-    return WindDevice(DeviceSpec(name, rec.bus, model, n, turbine, generator, system), wind, p_aero_pu * mbase,
-                      rec.generator_where, tuple(notes))
+    return WindDevice(DeviceSpec(name, rec.bus, model, n, turbine, generator, system, protection_of(rec)), wind,
+                      p_aero_pu * mbase, rec.generator_where, tuple(notes), rec.relays)
+
+
+def protection_of(rec) -> ProtectionData | None:
+    """The device's protection from its relay records (module docstring), None without any."""
+    if not rec.relays:
+        return None
+    relays = []
+    for k, (model, c, where) in enumerate(rec.relays, start=1):
+        quantity, lo, hi, tag = (("voltage_pu", "VL", "VU", "v") if model == "VTGTPAT" else
+                                 ("frequency_hz", "FL", "FU", "f"))
+        for trips, level, side in (("below", c[lo], "u"), ("above", c[hi], "o")):
+            relays.append(from_dict(RelaySettings, dict(name=f"{side}{tag}_{model.lower()}_{k}", quantity=quantity,
+                                                       trips=trips, level=level, delay_s=c["TP"]),
+                                    source=where, prefix=f"{model} ({lo if trips == 'below' else hi}, TP)"))
+    breaker = from_dict(ProtectionData, dict(name=f"{rec.name}_relays", breaker_s=rec.relays[0][1]["TB"]),
+                        source=rec.relays[0][2], prefix=f"{rec.relays[0][0]} (TB)")
+    return dataclasses.replace(breaker, relays=tuple(relays))

@@ -1,32 +1,37 @@
 """The files `wind-emulator import CASE.raw --dyr CASE.dyr -o NET.yaml` writes besides the network:
 the turbine and generator files of the DYR file's wind generators, next to the network file (one
-file per distinct data set, named after the first device that uses it), and the scenario that
-runs the network with those devices (docs/import.md, "Wind generators"). Every file is plain
+file per distinct data set, named after the first device that uses it), the protection files of
+those with relay records, and the scenario that runs the network with those devices (docs/import.md, "Wind generators"). Every file is plain
 configuration (grid_bus.yaml_text), headed by where its numbers came from.
 """
+import dataclasses
 from dataclasses import dataclass
 import pathlib
 
+from grid_bus.network.importers.psse_dyr import relay_text
 from grid_bus.yaml_text import block, relative, scalar
 from wind_emulator.dyr_wind import CP_PLACEHOLDER, WIND_AT_RATING_MPS
 
 
 @dataclass(frozen=True)
 class DeviceFiles:
-    """Where a device's turbine and generator files are."""
+    """Where a device's turbine, generator and protection files are (protection None: it has none)."""
     turbine: pathlib.Path
     generator: pathlib.Path
+    protection: pathlib.Path | None = None
 
 
 def device_files(devices, network_path) -> dict:
     """device name -> DeviceFiles next to network_path; devices with equal data share a file."""
     here, stem = pathlib.Path(network_path).parent, pathlib.Path(network_path).stem
-    turbines, generators, out = {}, {}, {}
+    turbines, generators, protections, out = {}, {}, {}, {}
     for d in devices:
         key_t = (d.spec.turbine.drive_train_pu, d.spec.turbine.blade_length_m, d.spec.turbine.rated_speed_rpm)
         t = turbines.setdefault(key_t, here / f"{stem}_{d.spec.name}_turbine.yaml")
         g = generators.setdefault(d.spec.generator, here / f"{stem}_{d.spec.name}_generator.yaml")
-        out[d.spec.name] = DeviceFiles(t, g)
+        key_p = dataclasses.replace(d.spec.protection, name="") if d.spec.protection else None
+        p = protections.setdefault(key_p, here / f"{stem}_{d.spec.name}_protection.yaml") if key_p else None
+        out[d.spec.name] = DeviceFiles(t, g, p)
     return out
 
 
@@ -40,6 +45,9 @@ def render_files(devices, network_path, scenario_path, source: str, command: str
         texts.setdefault(f.turbine, _turbine(d, users, command))
         users = [x.spec.name for x in devices if files[x.spec.name].generator == f.generator]
         texts.setdefault(f.generator, _generator(d, users, command))
+        if f.protection is not None:
+            users = [x.spec.name for x in devices if files[x.spec.name].protection == f.protection]
+            texts.setdefault(f.protection, _protection(d, users, command))
     texts[pathlib.Path(scenario_path)] = _scenario(devices, files, network_path, scenario_path, source, command)
     return texts
 
@@ -76,6 +84,15 @@ def _generator(d, users, command) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _protection(d, users, command) -> str:
+    p = d.spec.protection
+    lines = [f"# Protection of {', '.join(users)}: the relay records of the DYR file (docs/import.md, \"Wind "
+             "generators\"; docs/protection.md):"]
+    lines += [f"#   {where}: {model}, {relay_text(model, c)}" for model, c, where in d.relays]
+    lines += [f"# Written by: {command}", *block("protection", dataclasses.replace(p, name=f"{users[0]}_relays"))]
+    return "\n".join(lines) + "\n"
+
+
 def _scenario(devices, files, network_path, scenario_path, source, command) -> str:
     here = pathlib.Path(scenario_path).parent
     name = pathlib.Path(scenario_path).stem
@@ -92,7 +109,8 @@ def _scenario(devices, files, network_path, scenario_path, source, command) -> s
             f = files[d.spec.name]
             lines.append(f"    - {{name: {scalar(d.spec.name)}, bus: {scalar(d.spec.bus)}, model: {d.spec.model}, n_turbines: "
                          f"{d.spec.n_turbines}, wind_mps: {scalar(d.wind_mps)},")
-            lines.append(f"       turbine: {relative(f.turbine, here)}, generator: {relative(f.generator, here)}}}")
+            relays = f", protection: {relative(f.protection, here)}" if f.protection else ""
+            lines.append(f"       turbine: {relative(f.turbine, here)}, generator: {relative(f.generator, here)}{relays}}}")
     else:
         lines.append("  devices: []")
     return "\n".join(lines) + "\n"

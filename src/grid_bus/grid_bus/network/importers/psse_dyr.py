@@ -26,6 +26,12 @@ where that model represents it, with every parameter it cannot take named in the
 - WT1G1 (generator) + WT12T1 (two-mass drive train) of a RAW generator: a WindRecord for the
   device side (wind_emulator.dyr_wind); WT12A1 (pseudo-governor): ignored, the aerodynamic power
   is held constant as in every run (docs/model.md 5). Any other renewable model: an error.
+- VTGTPAT and FRQTPAT (PSS/E's generator voltage and frequency trip relays; the layout
+  `MINS 'MODEL' BUS GENBUS ID CON...` that GridPACK and InterPSS read: BUS the bus watched, GENBUS
+  and ID the generator tripped; VL, VU [pu] or FL, FU [Hz], the pickup time TP and breaker time TB
+  [s]) of a WT1G1 generator: handed on with its WindRecord (its protection, docs/protection.md);
+  they must watch the generator's own bus and share one breaker time. Of another generator:
+  ignored (the grid's machines have no relays), listed.
 - Any other model: an error naming the line.
 """
 from dataclasses import dataclass, field
@@ -48,6 +54,9 @@ CONS = {
     "WT1G1": ("T'o", "T''o", "X", "X'", "X''", "Xl", "E1", "SE(E1)", "E2", "SE(E2)"),
     "WT12T1": ("H", "DAMP", "HTFRAC", "FREQ1", "DSHAFT"),
 }
+#: relay records: the values after MINS 'MODEL' BUS, by name (GENBUS and ID name the generator)
+RELAY_CONS = {"VTGTPAT": ("GENBUS", "ID", "VL", "VU", "TP", "TB"),
+              "FRQTPAT": ("GENBUS", "ID", "FL", "FU", "TP", "TB")}
 MACHINE_MODELS = ("GENROU", "GENSAL", "GENCLS")
 #: GENCLS inertia at or above which PSS/E cases mean an infinite bus (as H = 0) [s]
 INFINITE_H_S = 9999.0
@@ -111,12 +120,17 @@ class WindRecord:
     raw: RawGenerator
     frequency_hz: float
     base_mva: float
+    relays: tuple = ()       # (model, CONs by name, where) of its VTGTPAT / FRQTPAT records
 
     @property
     def name(self) -> str:
-        """The device's name: wt<bus>_<id> (the id's characters that can be part of a ROS name)."""
-        tail = "".join(c for c in self.machine_id if c.isalnum() or c == "_")
-        return f"wt{self.bus}" + (f"_{tail}" if tail else "")
+        return wind_device_name(self.bus, self.machine_id)
+
+
+def wind_device_name(bus: str, machine_id: str) -> str:
+    """A wind device's name: wt<bus>_<id> (the id's characters that can be part of a ROS name)."""
+    tail = "".join(c for c in machine_id if c.isalnum() or c == "_")
+    return f"wt{bus}" + (f"_{tail}" if tail else "")
 
 
 @dataclass
@@ -156,11 +170,15 @@ def apply_dyr(records, dyr_name: str, generators: dict, case: CaseFields, summar
     records; generators: (bus id, machine id) -> RawGenerator. Errors name the DYR line
     (ConfigError without the file name; the caller prefixes it)."""
     where = lambda r: f"{dyr_name} line {r.line} ({r.label})"
-    models, exciters, governors, drive_trains = _classify(records, generators, summary, where)
+    models, exciters, governors, drive_trains, relays = _classify(records, generators, summary, where)
     machines = {key: r for key, r in models.items() if r.model != "WT1G1"}
     wind = {key: r for key, r in models.items() if r.model == "WT1G1"}
     out = DynamicData(_machines(machines, exciters, governors, generators, case, summary, where, dyr_name),
-                      _wind(wind, drive_trains, generators, case, summary, where, dyr_name))
+                      _wind(wind, drive_trains, relays, generators, case, summary, where, dyr_name))
+    for key, found in relays.items():
+        for r, _ in found:
+            summary.ignored.append(f"{where(r)}: generator {key[1]!r} at bus {key[0]} is not a wind generator: the "
+                                   "grid's machines have no relays")
     buses = {item.fields["id"] for item in case.buses}
     for key, g in generators.items():
         if g.in_service and key not in models and key[0] in buses:
@@ -174,8 +192,20 @@ def _classify(records, generators, summary, where):
     """(generator models, exciters, governors, drive trains), each (bus id, machine id) -> record;
     the records of out-of-service generators and those without a counterpart listed, the
     unsupported ones an error."""
-    models, exciters, governors, drive_trains = {}, {}, {}, {}
+    models, exciters, governors, drive_trains, relays = {}, {}, {}, {}, {}
     for r in records:
+        if r.model in RELAY_CONS:
+            c = _relay_cons(r)
+            key = (str(c["GENBUS"]), c["ID"])
+            if key not in generators:
+                raise ConfigError(f"line {r.line}: {r.label}: the RAW file has no generator {c['ID']!r} at bus "
+                                  f"{c['GENBUS']}; a relay trips a generator")
+            if r.machine_id != key[0]:
+                raise ConfigError(f"line {r.line}: {r.label}: the relay watches bus {r.machine_id}, its generator "
+                                  f"{c['ID']!r} is at bus {key[0]}; the project's relays measure at the device's "
+                                  "terminals (docs/protection.md)")
+            relays.setdefault(key, []).append((r, c))
+            continue
         key = (str(r.bus), r.machine_id)
         if r.model in CONS:
             _cons(r)                              # the number of values and their type, before anything else
@@ -211,8 +241,25 @@ def _classify(records, generators, summary, where):
             else:
                 raise ConfigError(f"line {r.line}: {r.label}: model {r.model} is not supported (generators: GENROU, "
                                   "GENSAL, GENCLS; exciters: SEXS, EXST1; governor: IEEEG1; "
-                                  "wind: WT1G1 + WT12T1, WT12A1 ignored); remove the record or use one of those")
-    return models, exciters, governors, drive_trains
+                                  "wind: WT1G1 + WT12T1, WT12A1 ignored; relays of a wind generator: VTGTPAT, "
+                                  "FRQTPAT); remove the record or use one of those")
+    return models, exciters, governors, drive_trains, relays
+
+
+def _relay_cons(r: DyrRecord) -> dict:
+    """A relay record's values by name (RELAY_CONS), checked: GENBUS a whole number, ID text, the rest numbers."""
+    names = RELAY_CONS[r.model]
+    if len(r.values) != len(names):
+        raise ConfigError(f"line {r.line}: {r.label}: {len(r.values)} values; {r.model} has {len(names)} "
+                          f"({', '.join(names)})")
+    c = dict(zip(names, r.values))
+    if not isinstance(c["GENBUS"], int):
+        raise ConfigError(f"line {r.line}: {r.label}: GENBUS = {c['GENBUS']!r} should be a whole number (a bus)")
+    c["ID"] = str(c["ID"]).strip()
+    bad = [(n, c[n]) for n in names[2:] if not isinstance(c[n], (int, float))]
+    if bad:
+        raise ConfigError(f"line {r.line}: {r.label}: {bad[0][0]} = {bad[0][1]!r} should be a number")
+    return {n: (float(v) if n not in ("GENBUS", "ID") else v) for n, v in c.items()}
 
 
 def _machines(machines, exciters, governors, generators, case, summary, where, dyr_name) -> list:
@@ -252,15 +299,26 @@ def _machines(machines, exciters, governors, generators, case, summary, where, d
     return items
 
 
-def _wind(generator_records, drive_trains, generators, case, summary, where, dyr_name) -> list:
-    """WindRecords of the WT1G1 + WT12T1 pairs."""
+def _wind(generator_records, drive_trains, relays, generators, case, summary, where, dyr_name) -> list:
+    """WindRecords of the WT1G1 + WT12T1 pairs, with their relays (taken off `relays`)."""
     out = []
     for key, r in generator_records.items():
         if key not in drive_trains:
             raise ConfigError(f"line {r.line}: {r.label}: the generator has no drive train: add its WT12T1 record")
         t = drive_trains.pop(key)
-        out.append(WindRecord(key[0], key[1], _cons(r), _cons(t), where(r), where(t), generators[key],
-                              case.frequency_hz or NOMINAL_FREQUENCY_HZ, case.base_mva))
+        own = relays.pop(key, [])
+        for rr, c in own[1:]:
+            if c["TB"] != own[0][1]["TB"]:
+                raise ConfigError(f"line {rr.line}: {rr.label}: breaker time TB = {c['TB']:g} s; the other relay of "
+                                  f"wind device {wind_device_name(*key)} has "
+                                  f"{own[0][1]['TB']:g} s (one breaker per device: give them one TB)")
+        rec = WindRecord(key[0], key[1], _cons(r), _cons(t), where(r), where(t), generators[key],
+                         case.frequency_hz or NOMINAL_FREQUENCY_HZ, case.base_mva,
+                         tuple((rr.model, c, where(rr)) for rr, c in own))
+        for rr, c in own:
+            summary.converted.append(f"{where(rr)}: the protection of wind device {rec.name}: "
+                                     + relay_text(rr.model, c))
+        out.append(rec)
         summary.took("wind generators")
     for t in drive_trains.values():
         raise ConfigError(f"line {t.line}: {t.label}: a drive train without its generator: add the WT1G1 record")
@@ -395,3 +453,11 @@ def _no_counterpart(summary, where, what, kind):
     summary.ignored.append(f"{where}: {what} has no counterpart in the grid's {kind}: ignored, "
                            f"{IGNORED_CONSEQUENCE[kind]}")
     return None
+
+
+def relay_text(model: str, c: dict) -> str:
+    """What a relay record sets, as text (the summary and the protection file's header)."""
+    lo, hi, unit = ("VL", "VU", "pu") if model == "VTGTPAT" else ("FL", "FU", "Hz")
+    what = "voltage" if model == "VTGTPAT" else "frequency"
+    return (f"{what} below {c[lo]:g} or above {c[hi]:g} {unit} for TP = {c['TP']:g} s, then its breaker in "
+            f"TB = {c['TB']:g} s")
