@@ -712,14 +712,20 @@ def test_a_run_whose_relays_trip_equals_its_offline_rerun(env, tmp_path):
     in two park processes: wt01-wt04 in the
     grid's (a direct call), wt05-wt07 over DDS (its replies carry breaker_opening): the bus-15 fault
     trips the four at 1.05 s and opens their breakers at 1.1 s; the bag records both events of each
-    trip, its scenario carries the protection, and its offline rerun equals the live records within
-    1e-9."""
+    trip, its scenario carries the protection, the collector's bank switches twice by its
+    controller meanwhile, and the run's offline rerun equals the live records within 1e-9."""
     protection = tmp_path / "protection.yaml"
     protection.write_text("protection:\n  name: park_test\n  breaker_s: 0.05\n  relays:\n"
                           "    - {name: uv1, quantity: voltage_pu, trips: below, level: 0.5, delay_s: 0.05}\n"
                           "    - {name: of1, quantity: frequency_hz, trips: above, level: 61.5, delay_s: 0.1}\n"
                           "    - {name: os1, quantity: speed_pu, trips: above, level: 1.05, delay_s: 0.1}\n")
-    scenario = derived_scenario(PARK7, tmp_path / "park7_protected.yaml", name="park7_protected", duration_s=3.0)
+    network = tmp_path / "park7_bank.yaml"             # park7's network with a bank at the collector, controlled
+    network.write_text((ROOT / "config/networks/fig7_park7.yaml").read_text().replace(
+        "base: fig7.yaml", f"base: {ROOT / 'config/networks/fig7.yaml'}")
+        + '  capacitor_banks:\n    - {id: cb17, bus: "17", steps: 3, step_mvar: 1.0, steps_on: 1, '
+          'controller: {v_low_pu: 0.99, v_high_pu: 1.06, delay_s: 0.5}}\n')
+    scenario = derived_scenario(PARK7, tmp_path / "park7_protected.yaml", name="park7_protected", duration_s=3.0,
+                                network=str(network))
     doc = yaml.safe_load(scenario.read_text())
     protected = ["wt02", "wt03", "wt05", "wt06"]
     compensated = turbine_with_capacitors(tmp_path, 300.0)       # and no-load capacitors on wt03 and wt06
@@ -739,12 +745,15 @@ def test_a_run_whose_relays_trip_equals_its_offline_rerun(env, tmp_path):
     assert sorted(e for e in events if e[3] == "protection") == sorted(
         [(252, "relay_trip", name, "protection") for name in protected]
         + [(264, "trip_device", name, "protection") for name in protected]), events
+    # the collector's bank: 0.972 pu < 0.99 from the start, a step in after 0.5 s, another 0.5 s later
+    assert [(e[0], e[1], e[3]) for e in events if e[1] == "switch_bank"] == [
+        (121, "switch_bank", "bank_controller"), (242, "switch_bank", "bank_controller")], events
     copy = tmp_path / "copy" / "park7_protected.yaml"
     cli("scenario", run.bag, "--out", copy, env=env)
     assert "protection:" in copy.read_text()
     cli("simulate", copy, "--out", tmp_path / "offline", "--no-progress", env=env)
     n, worst = compare_live_offline(run.bag, tmp_path / "offline")
-    assert n == (7 + 2) * (round(3.0 / H) + 1 + 3)        # 7 devices' states, bus voltages, flows; 3 event steps
+    assert n == (7 + 2) * (round(3.0 / H) + 1 + 5)        # 7 devices' states, bus voltages, flows; 5 event steps
     assert sorted(events) == sorted(bag_events(tmp_path / "offline"))
     print(f"4 of 7 devices tripped by their relays: {n} live records equal to the offline rerun within "
           f"{worst['pu']:.3g} (pu and other fields), {worst['MW']:.3g} (MW, Mvar)")
