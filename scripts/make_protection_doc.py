@@ -18,7 +18,7 @@ import numpy as np
 import yaml
 
 from grid_bus import yaml_text
-from wind_emulator.analysis.ride_through import judge, load_grid_code
+from wind_emulator.analysis.ride_through import device_verdicts, load_grid_code
 from wind_emulator.equivalent import plan_equivalent, write_equivalent
 from wind_emulator.scenario import load_scenario
 from wind_emulator.simulator import simulate
@@ -69,10 +69,8 @@ def variant(directory, cycles, compensated=True, equivalent=False) -> pathlib.Pa
 
 
 def trips(result) -> dict:
-    """device -> (relay, signal time [s], opening time [s])."""
-    opened = {e.target: e.t_s for e in result.events if e.kind == "trip_device"}
-    return {e.target: (e.description.split()[1], e.t_s, opened.get(e.target)) for e in result.events
-            if e.kind == "relay_trip"}
+    """device -> (relay, signal time [s]) of each relay trip."""
+    return {e.target: (e.description.split()[1], e.t_s) for e in result.events if e.kind == "relay_trip"}
 
 
 def tripped_turbines(result, found) -> int:
@@ -91,12 +89,10 @@ def run_all(directory):
 
 
 def ride_through(result) -> str:
-    code = load_grid_code("ferc_661a")
-    t0 = next(e.t_s for e in result.events if e.kind == "apply_fault")
     idx = {b: i for i, b in enumerate(result.bus_ids)}
-    opened = {e.target: e.t_s for e in result.events if e.kind == "trip_device"}
-    verdicts = [judge(code, result.t_s, np.abs(result.v_bus[:, idx[result.device_meta[d][0]]]), t0, opened.get(d))
-                for d in result.device_names]
+    verdicts = device_verdicts(load_grid_code("ferc_661a"), result.events, result.t_s,
+                               lambda bus: np.abs(result.v_bus[:, idx[bus]]),
+                               {d: result.device_meta[d][0] for d in result.device_names})
     bad = sum(v.verdict.startswith("VIOLATION") for v in verdicts)
     tripped = sum(v.tripped_s is not None for v in verdicts)
     return f"{tripped} tripped, {bad} in violation"
@@ -152,6 +148,9 @@ def render(rows) -> str:
                                       ride_through(r["detailed"])]) + " |")
     onset = {(c, kind): next((r["cycles"] for r in rows if r["compensated"] == c and r[f"{kind}_trips"]), None)
              for c in (False, True) for kind in ("det", "eq")}
+    if None in onset.values():
+        raise SystemExit(f"a configuration never trips over {CYCLES.start}-{CYCLES.stop - 1} cycles ({onset}): "
+                         "widen CYCLES to find its onset")
     first_signal = {(c, kind): min(v[1] for v in next(r for r in rows if r["compensated"] == c
                                                       and r["cycles"] == onset[c, kind])[f"{kind}_trips"].values())
                     for c in (False, True) for kind in ("det", "eq")}
@@ -188,8 +187,10 @@ def render(rows) -> str:
             " standing for 21 turbines trips all or none: a setting near one feeder's own post-fault recovery would"
             " trip some feeders of the detailed park and not others.",
             f"- Against FERC 661-A (9 cycles at 0 V, docs/protection.md) the trips at {ferc_bad} cycles are violations:"
-            " the 0.3 pu / 0.1 s stage with its 0.05 s breaker opens before a 9-cycle fault is over. Longer faults"
-            " (10 cycles and more) are beyond what the code asks a plant to ride through: their trips are permitted.",
+            " the 0.3 pu / 0.1 s stage gives its signal while the fault is still on, inside the 9 cycles the code asks"
+            " a plant to ride through, and its breaker opens (0.05 s later) after the clearing, with the voltage back"
+            " inside the envelope. Longer faults (10 cycles and more) leave the envelope before the opening: their"
+            " trips are permitted.",
             ""]
     return "\n".join(out)
 

@@ -124,3 +124,21 @@ def test_bad_switchings_are_refused_with_why(tmp_path):
     with pytest.raises(Refused, match=r"steps = 7 is outside \[0, 4\] \(bank 'cb1' has 4 steps\)"):
         queue.switch_bank("cb1", 7, -1.0, 10, "test")
     assert queue.switch_bank("cb1", 3, -1.0, 10, "test") == (11, "switch_bank cb1 at t = 0.0458333 s")
+
+
+def test_a_switching_by_hand_supersedes_the_controller_s_at_the_same_step(tmp_path):
+    ctl = ", controller: {v_low_pu: 1.08, v_high_pu: 1.2, delay_s: 0.5}"          # decides at 120 to act at 121
+    events = f"[{{kind: switch_bank, target: cb1, at_s: {121 * H!r}, steps: 0}}]"
+    r = simulate(load_scenario(bank_case(tmp_path, controller=ctl, events=events, duration_s=1.0)))
+    at_121 = [(e.requester, e.description) for e in r.events if e.kind == "switch_bank" and e.step == 121]
+    assert at_121 == [("scenario", "capacitor bank cb1 to 0 of 4 steps (from 2)")]
+    assert v_pcc(r, 121) == pytest.approx(1.0, abs=1e-12)
+
+
+def test_switching_a_bank_to_the_steps_it_has_changes_nothing(tmp_path):
+    (tmp_path / "quiet").mkdir()
+    quiet = simulate(load_scenario(bank_case(tmp_path / "quiet")))
+    same = simulate(load_scenario(bank_case(tmp_path, events="[{kind: switch_bank, target: cb1, at_s: 1.0, steps: 2}]")))
+    (ev,) = [e for e in same.events if e.kind == "switch_bank"]
+    assert ev.description == "capacitor bank cb1 already at 2 of 4 steps: no change"
+    assert same.counters["factorisations"] == quiet.counters["factorisations"]

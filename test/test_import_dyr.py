@@ -311,3 +311,15 @@ def test_sexs_is_the_type_0_exciter_and_ieeeg1_with_a_steam_chest_is_listed(tmp_
     assert r.case.machines[0].governor is None and r.case.machines[1].governor is not None
     assert any("line 19 (IEEEG1 at bus 1 '1'): the steam-chest lag T4 = 0.3 s has no counterpart in the grid's "
                "governor: ignored, its machine's mechanical power P_m is held constant" in i for i in r.summary.ignored)
+
+
+@pytest.mark.parametrize("relays, message", [
+    ("1 'FRQTPAT' 1 1 'W' 0.95 1.05 0.3 0.05 /\n", r"FL = 0.95, FU = 1.05 look like pu; FRQTPAT's levels are in Hz"),
+    ("1 'VTGTPAT' 1 1 'W' 1.2 0.8 0.3 0.05 /\n", r"VL = 1.2 must be below VU = 0.8"),
+])
+def test_relay_levels_that_cannot_be_meant_are_refused(own_turbine, tmp_path, relays, message):
+    r, tmp, _ = own_turbine
+    dyr = tmp_path / "relays.dyr"
+    dyr.write_text(own_turbine_dyr(r, relays))
+    with pytest.raises(ConfigError, match=message):
+        import_network(tmp / "wind.raw", dyr=dyr)

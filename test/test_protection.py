@@ -113,6 +113,9 @@ def test_after_the_opening_the_rotor_answers_to_the_wind_and_the_brake_alone(tmp
     assert np.all(r.devices["v_pu"][rows, 0] == e)         # the open terminals are at E'
 
 
+ON = np.ones(1, dtype=bool)         # the device in the network
+
+
 def one_device(relay_lines, window_s=0.1, f_b=60.0):
     data = relays.ProtectionData(name="t", frequency_window_s=window_s, relays=tuple(
         relays.RelaySettings(**line) for line in relay_lines))
@@ -130,7 +133,7 @@ def test_the_frequency_measurement_gives_an_angle_ramps_frequency_after_its_wind
     meas = state[-1]
     for k in range(200):
         t = k * H
-        relays.sample(k, H, np.array([0.97 * np.exp(2j * np.pi * df * t)]), np.ones(1), settings, state)
+        relays.sample(k, H, np.array([0.97 * np.exp(2j * np.pi * df * t)]), np.ones(1), ON, settings, state)
         if k >= n_w:
             assert abs(meas[0, 0] - 60.5) / 60.0 < 1e-6, k
     # a frequency ramp f = 60 + rate t (angle 2 pi (rate t^2 / 2)): its rate after two windows
@@ -139,7 +142,7 @@ def test_the_frequency_measurement_gives_an_angle_ramps_frequency_after_its_wind
     meas = state[-1]
     for k in range(200):
         t = k * H
-        relays.sample(k, H, np.array([np.exp(1j * np.pi * rate * t * t)]), np.ones(1), settings, state)
+        relays.sample(k, H, np.array([np.exp(1j * np.pi * rate * t * t)]), np.ones(1), ON, settings, state)
         if k >= 2 * n_w:
             assert abs(meas[1, 0] - rate) < 1e-6, k
             assert abs(meas[0, 0] - (60.0 + rate * (t - n_w * H / 2))) < 1e-6, k   # the window's mid-point
@@ -153,7 +156,7 @@ def test_a_blocked_frequency_measurement_skips_the_angle_jump_and_waits_for_its_
     for k in range(120):
         # a dip to 0.1 pu on [40, 60) with the angle jumping by 1 rad at its end: the jump is never summed
         v = 0.1 if 40 <= k < 60 else (np.exp(1j) if k >= 60 else 1.0)
-        relays.sample(k, H, np.array([v]), np.ones(1), settings, state)
+        relays.sample(k, H, np.array([v]), np.ones(1), ON, settings, state)
         assert abs(meas[0, 0] - 60.0) < 1e-12
     assert not prot.new_trips()
 
@@ -163,7 +166,7 @@ def test_a_voltage_time_curve_trips_after_its_time_at_the_present_voltage():
     prot, settings, state = one_device([dict(name="uvc", quantity="voltage_pu", trips="below", level=0.9,
                                              curve_values=(0.0, 0.5, 0.9), curve_delays_s=(0.15, 0.15, 1.5))])
     for k in range(400):
-        relays.sample(k, H, np.array([0.7 if k >= 10 else 1.0 + 0j]), np.ones(1), settings, state)
+        relays.sample(k, H, np.array([0.7 if k >= 10 else 1.0 + 0j]), np.ones(1), ON, settings, state)
     ((j, ev),) = prot.new_trips()
     assert ev.step == 10 + math.ceil(0.825 / H - 1e-9) and prot.open_at[0] == ev.step + 12
     assert "by its time curve" in ev.description and "voltage = 0.7 pu" in ev.description
@@ -173,7 +176,7 @@ def test_an_overspeed_relay_picks_up_above_its_level():
     prot, settings, state = one_device([dict(name="os", quantity="speed_pu", trips="above", level=1.1,
                                              delay_s=0.1)])
     for k in range(200):                               # 1.0988 at step 76, 1.1001 at 77
-        relays.sample(k, H, np.ones(1, dtype=complex), np.array([1.0 + 0.0013 * k]), settings, state)
+        relays.sample(k, H, np.ones(1, dtype=complex), np.array([1.0 + 0.0013 * k]), ON, settings, state)
     ((_, ev),) = prot.new_trips()
     assert ev.step == 77 + 24 and prot.open_at[0] == 77 + 24 + 12 and "speed = 1.1313 pu" in ev.description
 
@@ -252,3 +255,23 @@ def test_the_shipped_protection_study_scenario_is_what_its_script_writes():
     assert r.status == "finished" and not kinds(r, RELAY_TRIP)
     assert all(d.protection is not None and d.turbine.capacitor_kvar == 400.0 for d in load_scenario(
         ROOT / "config/scenarios/example4_protection.yaml").devices)
+
+
+def test_a_breaker_of_no_time_opens_at_the_next_step_in_the_compiled_loop_as_step_by_step(tmp_path):
+    path = terminal_fault(tmp_path, 120, ["{name: uv2, quantity: voltage_pu, trips: below, level: 0.3, delay_s: 0.1}"],
+                          breaker_s=0.0)
+    fast = simulate(load_scenario(path))
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(simulator, "run_between_events", lambda *a: 0)
+        slow = simulate(load_scenario(path))
+    for r in (fast, slow):                 # the signal at 264, the opening at the next step boundary
+        assert [(e.step, e.kind) for e in r.events if e.requester == PROTECTION] == [(264, RELAY_TRIP),
+                                                                                     (265, "trip_device")]
+    assert np.array_equal(fast.v_bus, slow.v_bus)
+
+
+def test_a_device_already_out_of_the_network_is_not_tripped_by_its_relays(tmp_path):
+    path = terminal_fault(tmp_path, 120, ["{name: uv2, quantity: voltage_pu, trips: below, level: 0.3, delay_s: 0.1}"])
+    path.write_text(path.read_text().replace("  events:\n", "  events:\n    - {kind: trip_device, target: wt01, at_s: 0.5}\n"))
+    r = simulate(load_scenario(path))           # its terminals at a decaying E' from 0.5 s: below 0.3 pu later
+    assert [(e.step, e.kind, e.requester) for e in r.events if e.target == "wt01"] == [(120, "trip_device", "scenario")]

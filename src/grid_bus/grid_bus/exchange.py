@@ -87,6 +87,7 @@ class Replies:
         """A host out of the run: its devices are never judged again (grid_bus.stability)."""
         self.slip[host.offset:host.stop] = np.nan
         self.torque[host.offset:host.stop] = np.nan
+        self.opening[host.offset:host.stop] = False
 
 
 class DirectHosts:

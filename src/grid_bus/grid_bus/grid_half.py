@@ -252,6 +252,8 @@ class GridHalf:
                 desc = self.banks.switch(target, int(steps))
             except ValueError as err:
                 raise EventError(f"switch_bank: {err}") from None
+            if desc.endswith("no change"):                 # the steps it has: the network is as it was
+                return desc
         else:
             raise EventError(f"unknown grid event kind {kind!r} (allowed: {', '.join(GRID_EVENT_KINDS)})")
         self._dirty = True

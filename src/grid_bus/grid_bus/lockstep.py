@@ -117,6 +117,7 @@ step being run (the last one once ended), `exchanges` counts the exchanges sent.
         g.machine_outputs(sol)
         g.branch_flows(sol.v_bus)
         monitor.check(g, sol, *self.device_state(), 0.0)
+        g.banks.decide(0, g.h, sol.v_bus)
         g.advance(sol)
 
     def step(self):
@@ -130,24 +131,33 @@ step being run (the last one once ended), `exchanges` counts the exchanges sent.
         except (SolveError, EventError) as err:
             self._end("failed", f"failed at t = {t_s:.4f} s: {err}")
             return None
-        if self.breakers_opening is not None and k < self.n_steps:
-            for j in self.breakers_opening():
-                self.queue.by_step[k + 1].append(Event.at(k + 1, g.h, "trip_device", g.device_names[j],
-                                                          requester=PROTECTION))
+        if self.breakers_opening is not None:
+            self.queue_openings(self.breakers_opening())
         self.queue_switchings(g.banks.decide(k, g.h, ex.solution.v_bus))
         verdict = self.monitor.check(g, ex.solution, *self.device_state(), t_s)
         self._close_step(verdict, all_finite(g.x_m) and all_finite(self.source_i))
         return ex
 
-    def took_steps(self, n: int, verdict=None, finite=True, switchings=()):
+    def took_steps(self, n: int, verdict=None, finite=True, switchings=(), openings=()):
         """n steps k .. k + n - 1 were run elsewhere (the offline simulator's compiled loop, the same
         kernels in the order of `step`), none of them the last nor one with events, their
         exchanges recorded; the last of them judged `verdict` (the monitor's message or None), left
-        finite states or not, and had its banks' controllers decide `switchings` [(bank, steps)]."""
+        finite states or not, had its banks' controllers decide `switchings` [(bank, steps)] and its
+        devices' protection open the breakers of `openings` (device indices) at the next step."""
         self.exchanges += n
         self.k += n - 1
+        self.queue_openings(openings)
         self.queue_switchings(switchings)
         self._close_step(verdict, finite)
+
+    def queue_openings(self, devices):
+        """The breakers the devices' protection opens at step k + 1, as trip_device events there
+        (requester "protection"; a device already out, or the last step: none)."""
+        k, g = self.k, self.grid
+        for j in devices if k < self.n_steps else ():
+            if g.device_on[j]:
+                self.queue.by_step[k + 1].append(Event.at(k + 1, g.h, "trip_device", g.device_names[j],
+                                                          requester=PROTECTION))
 
     def queue_switchings(self, decisions):
         """The capacitor banks' controllers' decisions at step k [(bank, steps)], as switch_bank events
@@ -185,6 +195,9 @@ step being run (the last one once ended), `exchanges` counts the exchanges sent.
         g = self.grid
         sol = g.solve(self.source_i)
         stage = STAGE_SOLUTION
+        by_hand = {ev.target for ev in grid_events if ev.kind == "switch_bank" and ev.requester != BANK_CONTROLLER}
+        grid_events = [ev for ev in grid_events if not (ev.kind == "switch_bank" and ev.requester == BANK_CONTROLLER
+                                                        and ev.target in by_hand)]   # by hand supersedes it
         if grid_events:
             self._send(Exchange(k, STAGE_SOLUTION, False, g.h, sol))
             for ev in grid_events:

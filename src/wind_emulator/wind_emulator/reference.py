@@ -62,10 +62,27 @@ class MonolithicSystem:
         return np.concatenate([dd.ravel(), dm.ravel()])
 
 
+def reference_refusal(scenario) -> str:
+    """'' or why the DAE reference cannot run `scenario`: it runs neither protection relays nor
+    capacitor-bank controllers (docs/protection.md)."""
+    protected = [d.name for d in scenario.devices if d.protection is not None]
+    controlled = [b.id for b in scenario.case.capacitor_banks if b.controller is not None]
+    if protected:
+        return (f"the DAE reference does not run protection relays, and devices {', '.join(protected[:5])}"
+                f"{' ...' if len(protected) > 5 else ''} have them (docs/protection.md)")
+    if controlled:
+        return f"the DAE reference does not run bank controllers, and banks {', '.join(controlled)} have them"
+    return ""
+
+
 def simulate_reference(scenario, rtol=1e-8, atol=1e-10, progress=False) -> RunResult:
     """Run a scenario with the monolithic DAE reference; records at every t_k like the lockstep.
     Its events are the lockstep's (the run's EventQueue, the grid half's topology changes with
-    their descriptions, the device half's input schedule); only the integration differs."""
+    their descriptions, the device half's input schedule); only the integration differs.
+    ValueError for a scenario it cannot run (reference_refusal)."""
+    refusal = reference_refusal(scenario)
+    if refusal:
+        raise ValueError(refusal)
     h = scenario.h
     n_steps = scenario.n_steps
     start = start_up(scenario)

@@ -58,7 +58,7 @@ class EventEntry:
     wind_mps: float = param("m/s", "new wind speed (set_wind)", (3.0, 30.0), default=10.0)
     ramp_s: float = param("s", "wind ramp duration (set_wind)", (0.0, 1e4), default=0.0)
     torque_pu: float = param("pu", "brake torque of rated torque (brake_pulse)", (0.0, 10.0), default=0.0)
-    steps: int = param("-", "steps in after the switching (switch_bank)", (0, 100), default=0)
+    steps: int | None = param("-", "steps in after the switching (switch_bank)", (0, 100), default=None)
     requester: str = param("", "who asked for it (logged)", default="scenario")
 
     def validate(self):
@@ -66,6 +66,8 @@ class EventEntry:
             raise ConfigError(f"event {self.kind} {self.target!r}: give exactly one of at_s and at_cycles")
         if self.duration_s is not None and self.duration_cycles is not None:
             raise ConfigError(f"event {self.kind} {self.target!r}: give at most one of duration_s and duration_cycles")
+        if self.kind == "switch_bank" and self.steps is None:
+            raise ConfigError(f"event switch_bank {self.target!r}: steps (the steps in after it) is missing")
         if self.kind == "brake_pulse" and self.duration is None:
             raise ConfigError(f"event brake_pulse {self.target!r}: duration_s (or duration_cycles) is missing")
 
@@ -154,7 +156,7 @@ def timed_events(data: ScenarioData, h: float) -> list:
         dur = 0 if ev.duration is None else steps_of(ev.duration, h)
         out.append(Event.at(k, h, ev.kind, ev.target, r_pu=ev.r_pu, x_pu=ev.x_pu, wind_mps=ev.wind_mps,
                             ramp_steps=steps_of(ev.ramp_s, h), torque_pu=ev.torque_pu, duration_steps=dur,
-                            steps=ev.steps, requester=ev.requester))
+                            steps=ev.steps or 0, requester=ev.requester))
         if ev.kind == "apply_fault" and dur:
             out.append(Event.at(k + dur, h, "clear_fault", ev.target, requester=ev.requester))
     return sorted(out, key=lambda e: e.step)
@@ -209,7 +211,7 @@ def load_scenario(path, document: dict | None = None, source: str | None = None)
             if bank is None:
                 raise ConfigError(f"{where}: scenario.events[{k}] (switch_bank): {ev.target!r} is not a capacitor bank "
                                   f"of network {case.name!r} (banks: {', '.join(b.id for b in case.capacitor_banks) or 'none'})")
-            if ev.steps > bank.steps:
+            if ev.steps is not None and ev.steps > bank.steps:
                 raise ConfigError(f"{where}: scenario.events[{k}] (switch_bank {ev.target!r}): steps = {ev.steps} is "
                                   f"outside [0, {bank.steps}] (the bank's steps)")
     bad = event_sequence_error(data, case)

@@ -121,6 +121,8 @@ class Banks:
         before = int(self.on[j])
         self.on[j] = steps
         self.state[2][j] = False                 # pending: the decision acted
+        if steps == before:
+            return f"capacitor bank {bank} already at {steps} of {int(self.steps_max[j])} steps: no change"
         return event_text.switch_bank(bank, steps, int(self.steps_max[j]), before)
 
     def decide(self, k: int, h: float, v_bus) -> list:

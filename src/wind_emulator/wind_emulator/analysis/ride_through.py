@@ -111,7 +111,9 @@ def judge(code: GridCode, t_s, v_pu, t0_s: float, tripped_s: float | None, devic
     left = float(t[np.argmax(out)]) if out.any() else None
     k = int(np.argmin(v)) if v.size else 0
     trip = tripped_s if tripped_s is not None and tripped_s <= t0_s + code.end_s + 1e-9 else None
-    if trip is None:
+    if trip is not None and trip < t0_s:
+        text = f"out of the network before the fault (at {trip:.4f} s): not judged"
+    elif trip is None:
         text = ("rode through" if left is None else "stayed connected (the voltage left the envelope, a trip was "
                 "permitted)")
         if tripped_s is not None:
@@ -124,25 +126,32 @@ def judge(code: GridCode, t_s, v_pu, t0_s: float, tripped_s: float | None, devic
                    float("nan"), text)
 
 
-def verdicts(code: GridCode, rec) -> list:
-    """Every device's Verdict for a loaded run (analysis.signals.Recording): its bus voltage from
-    /grid/bus_voltages, the run's first apply_fault as t0, its trip_device or device_lost event."""
-    faults = [e for e in rec.events if e.kind == "apply_fault"]
+def device_verdicts(code: GridCode, events, t_s, bus_v, device_buses: dict, source="the run") -> list:
+    """Every device's Verdict: events the run's (grid_bus.events.Event; t0 its first apply_fault, a
+    device's trip its first trip_device or device_lost), t_s the records' times [s], bus_v(bus) the
+    |V| records of a bus [pu] (nan: none), device_buses {device: bus}."""
+    faults = [e for e in events if e.kind == "apply_fault"]
     if not faults:
-        raise RideThroughError(f"{rec.bag_dir}: no fault was applied in this run: a ride-through verdict needs one")
+        raise RideThroughError(f"{source}: no fault was applied in this run: a ride-through verdict needs one")
+    t0 = faults[0].t_s
+    out = []
+    for name, bus in device_buses.items():
+        trips = [e.t_s for e in events if e.target == name and e.kind in ("trip_device", "device_lost")]
+        v = np.asarray(bus_v(bus), dtype=float)
+        keep = np.isfinite(v)
+        out.append(judge(code, np.asarray(t_s)[keep], v[keep], t0, min(trips) if trips else None, name, bus))
+    return out
+
+
+def verdicts(code: GridCode, rec) -> list:
+    """Every device's Verdict for a loaded run (analysis.signals.Recording), its bus voltage from
+    /grid/bus_voltages."""
     if rec.buses is None:
         raise RideThroughError(f"{rec.bag_dir}: no /grid/bus_voltages in this bag: the voltage at the devices' buses "
-                         "is not known")
-    t0 = faults[0].t_s
+                               "is not known")
     col = {b: i for i, b in enumerate(rec.buses.ids)}
-    v_all = rec.buses.columns["v_pu"]
-    out = []
-    for d in rec.devices.values():
-        trips = [e.t_s for e in rec.events if e.target == d.name and e.kind in ("trip_device", "device_lost")]
-        v = v_all[:, col[d.bus]]
-        keep = np.isfinite(v)
-        out.append(judge(code, rec.buses.t_s[keep], v[keep], t0, min(trips) if trips else None, d.name, d.bus))
-    return out
+    return device_verdicts(code, rec.events, rec.buses.t_s, lambda bus: rec.buses.columns["v_pu"][:, col[bus]],
+                           {d.name: d.bus for d in rec.devices.values()}, str(rec.bag_dir))
 
 
 def report(code: GridCode, rec) -> str:

@@ -15,7 +15,7 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from wind_emulator.reference import simulate_reference
+    from wind_emulator.reference import reference_refusal, simulate_reference
     from wind_emulator.run_bag import write_run_bag
     from wind_emulator.simulator import simulate
     from grid_bus.network.case import voltage_sources
@@ -33,13 +33,9 @@ def run(args) -> int:
         print(f"wind-emulator simulate: --out {out}: already exists and is not an empty directory; a bag is never "
               "overwritten: give another directory or remove it", file=sys.stderr)
         return 2
-    protected = [d.name for d in sc.devices if d.protection is not None]
-    controlled = [b.id for b in sc.case.capacitor_banks if b.controller is not None]
-    if args.reference and (protected or controlled):
-        what = (f"protection relays, and devices {', '.join(protected[:5])}{' ...' if len(protected) > 5 else ''} "
-                "have them" if protected else f"bank controllers, and banks {', '.join(controlled)} have them")
-        print(f"wind-emulator simulate: --reference: the DAE reference does not run {what} (docs/protection.md); "
-              "run without --reference", file=sys.stderr)
+    refusal = reference_refusal(sc) if args.reference else ""
+    if refusal:
+        print(f"wind-emulator simulate: --reference: {refusal}; run without --reference", file=sys.stderr)
         return 2
     method = "DAE reference (Radau, rtol 1e-8)" if args.reference else "lockstep"
     print(f"simulating {sc.data.name}: {len(sc.devices)} devices, {sc.data.duration_s:g} s, "

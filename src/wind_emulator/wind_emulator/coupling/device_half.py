@@ -209,7 +209,8 @@ class DeviceHalf:
         self.opening = _NONE_OPENING
         if cmd.integrate and self.protection is not None:
             settings, state = self.protection.kernel(cmd.h)
-            if relays.sample(cmd.step, cmd.h, np.asarray(v, dtype=complex), self.x[wg.W2], settings, state):
+            on = self._all_on if cmd.on is None else np.asarray(cmd.on, dtype=np.bool_)
+            if relays.sample(cmd.step, cmd.h, np.asarray(v, dtype=complex), self.x[wg.W2], on, settings, state):
                 self.take_trips()
             self.opening = self.protection.opening_at(cmd.step + 1)
         if cmd.integrate:

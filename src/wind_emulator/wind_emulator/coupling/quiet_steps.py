@@ -78,7 +78,7 @@ def _steps(k0, k1, h, row0, network, loads, source_y, z_thevenin, machine_bus, m
         if has_relays:
             for j in range(n_dev):        # device_half.terminal_voltages
                 v_dev[j] = v[source_bus[j]] if on[j] else complex(x[wg.E_D, j], x[wg.E_Q, j])
-            tripped = relays.sample(k, h, v_dev, x[wg.W2], relay_settings, relay_state) > 0
+            tripped = relays.sample(k, h, v_dev, x[wg.W2], on, relay_settings, relay_state) > 0
         x[:] = rk4_step(x, vth, zth, dvth, h, p_aero, t_brake, pk, on)
         dev_i[:] = wg.norton_currents(x, pk)
         # the grid half: its machines to t_(k+1) (GridHalf.advance)
@@ -143,5 +143,6 @@ def run_between_events(run: LockstepRun, dev: DeviceHalf, rec, stop: int) -> int
     verdict = None
     if found not in (NOTHING, NEEDS_PYTHON, NOT_FINITE, TRIPPED, SWITCHED):
         verdict = monitor.verdict(found, index, grid, rec.v_bus[last], slip, (k + taken - 1) * h)
-    run.took_steps(taken, verdict, found != NOT_FINITE, grid.banks.decisions())
+    openings = dev.protection.opening_at(k + taken) if dev.protection is not None else ()
+    run.took_steps(taken, verdict, found != NOT_FINITE, grid.banks.decisions(), openings)
     return taken

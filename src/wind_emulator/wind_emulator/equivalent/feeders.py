@@ -34,7 +34,9 @@ def find_feeders(scenario) -> list:
     for br in case.branches:
         incident[br.from_bus].append(br)
         incident[br.to_bus].append(br)
-    occupied = {ld.bus for ld in case.loads} | {s.bus for s in case.shunts} | {m.bus for m in case.machines}
+    occupied = {ld.bus for ld in case.loads} | {s.bus for s in case.shunts} | {m.bus for m in case.machines} | \
+        {b.bus for b in case.capacitor_banks} | {b.controller.bus for b in case.capacitor_banks
+                                                  if b.controller is not None and b.controller.bus}
     device_buses = [d.bus for d in scenario.devices]
     out = []
     for spec in scenario.devices:
@@ -44,8 +46,8 @@ def find_feeders(scenario) -> list:
             continue
         if bus in occupied or buses[bus].type != "pq":
             raise EquivalentError(f"device {spec.name}: its terminal bus {bus!r} also holds a load, shunt, "
-                                  f"machine or is of type {buses[bus].type!r}; it cannot be removed with "
-                                  f"the device")
+                                  f"machine, capacitor bank (or its controller's bus) or is of type "
+                                  f"{buses[bus].type!r}; it cannot be removed with the device")
         path_buses, path_branches, zt, zl, b = [bus], [], 0j, 0j, 0.0
         here, via = bus, None
         while True:

@@ -112,10 +112,11 @@ def _curve_time(value, x, t):
 
 
 @jit
-def sample(k, h, v, w2, settings, state):
+def sample(k, h, v, w2, on, settings, state):
     """The relays at step k (module docstring): v terminal voltages (complex (n,)), w2 generator
-    speeds (n,) at t_k; the state arrays advanced in place. Returns how many breakers it scheduled
-    to open (state's open_at; a device already tripping is not looked at again)."""
+    speeds (n,) at t_k, on (n,) the devices in the network; the state arrays advanced in place.
+    Returns how many breakers it scheduled to open (state's open_at; a device already tripping, or
+    already out of the network (tripped by a scenario, lost), is not looked at)."""
     (dev, quantity, above, level, delay, c_start, c_len, c_x, c_t, window, block, breaker, f_b, measures) = settings
     since, open_at, signal_at, tripped_by, value_at, phi, v_prev, last_block, meas = state
     n, ring = v.size, phi.shape[1]
@@ -138,7 +139,7 @@ def sample(k, h, v, w2, settings, state):
     scheduled = 0
     for r in range(dev.size):
         j = dev[r]
-        if open_at[j] >= 0:
+        if open_at[j] >= 0 or not on[j]:
             continue
         q = quantity[r]
         if q == VOLTAGE:
@@ -148,8 +149,8 @@ def sample(k, h, v, w2, settings, state):
         else:
             x = meas[q - 1, j]
         ok = True
-        if q == FREQUENCY or q == ROCOF:         # their window (N, 2N samples) holds no blocked sample
-            ok = k - last_block[j] >= q * window[j]
+        if q == FREQUENCY or q == ROCOF:         # their window (N, 2N increments) holds no blocked sample
+            ok = k - last_block[j] > q * window[j]
         if not ok or (x <= level[r] if above[r] else x >= level[r]):
             since[r] = -1
             continue

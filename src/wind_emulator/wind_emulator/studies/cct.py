@@ -111,7 +111,8 @@ def critical_clearing(scenario, event: int = 1, tolerance_s: float = DEFAULT_TOL
         r = simulate(with_fault_duration(scenario, event, d), h=h)
         if r.status == "failed":
             raise RuntimeError(f"the run with a fault of {d:.6g} s failed: {r.message}")
-        ok = r.status == "finished" and "(undecided:" not in r.message
+        # a run whose devices their protection tripped did not ride the fault through (docs/protection.md)
+        ok = r.status == "finished" and "(undecided:" not in r.message and bool(r.device_on[-1].all())
         out.runs += 1
         out.verdicts.append((d, r.status, r.message))
         if report:

@@ -176,9 +176,11 @@ def apply_dyr(records, dyr_name: str, generators: dict, case: CaseFields, summar
     out = DynamicData(_machines(machines, exciters, governors, generators, case, summary, where, dyr_name),
                       _wind(wind, drive_trains, relays, generators, case, summary, where, dyr_name))
     for key, found in relays.items():
+        why = ("its generator is out of service" if not generators[key].in_service else
+               "its generator is a machine: the grid's machines have no relays" if key in models else
+               "its generator has no dynamic model in the file")
         for r, _ in found:
-            summary.ignored.append(f"{where(r)}: generator {key[1]!r} at bus {key[0]} is not a wind generator: the "
-                                   "grid's machines have no relays")
+            summary.ignored.append(f"{where(r)}: generator {key[1]!r} at bus {key[0]}: {why}")
     buses = {item.fields["id"] for item in case.buses}
     for key, g in generators.items():
         if g.in_service and key not in models and key[0] in buses:
@@ -307,6 +309,14 @@ def _wind(generator_records, drive_trains, relays, generators, case, summary, wh
             raise ConfigError(f"line {r.line}: {r.label}: the generator has no drive train: add its WT12T1 record")
         t = drive_trains.pop(key)
         own = relays.pop(key, [])
+        f_b = case.frequency_hz or NOMINAL_FREQUENCY_HZ
+        for rr, c in own:
+            lo, hi = ("VL", "VU") if rr.model == "VTGTPAT" else ("FL", "FU")
+            if not c[lo] < c[hi]:
+                raise ConfigError(f"line {rr.line}: {rr.label}: {lo} = {c[lo]:g} must be below {hi} = {c[hi]:g}")
+            if rr.model == "FRQTPAT" and (0.0 < c["FL"] < 0.5 * f_b or 0.0 < c["FU"] < 0.5 * f_b):
+                raise ConfigError(f"line {rr.line}: {rr.label}: FL = {c['FL']:g}, FU = {c['FU']:g} look like pu; "
+                                  f"FRQTPAT's levels are in Hz (the case is a {f_b:g} Hz system)")
         for rr, c in own[1:]:
             if c["TB"] != own[0][1]["TB"]:
                 raise ConfigError(f"line {rr.line}: {rr.label}: breaker time TB = {c['TB']:g} s; the other relay of "
