@@ -21,6 +21,7 @@ import roundtrip_samples as samples
 PEER = Path(__file__).resolve().parent / "roundtrip_peer.py"
 DISCOVERY_TIMEOUT_S = 20.0  # >= 5 s; generous for a loaded VM
 CALL_TIMEOUT_S = 10.0
+CALL_ATTEMPTS = 3           # calls of one service within CALL_TIMEOUT_S (a lost response, below)
 
 
 def spin_until(executor, done, timeout_s: float) -> bool:
@@ -91,9 +92,14 @@ def test_every_service_type_round_trips(ros_domain):
         assert spin_until(executor, client.service_is_ready, DISCOVERY_TIMEOUT_S), (
             f"service /roundtrip/{name} not ready within {DISCOVERY_TIMEOUT_S} s; "
             f"{_peer_state(peer)}")
-        future = client.call_async(samples.sample_request(name))
-        assert spin_until(executor, future.done, CALL_TIMEOUT_S), \
-            f"no response from /roundtrip/{name} within {CALL_TIMEOUT_S} s"
+        # a response can be lost when the service answers before it has matched the client's response
+        # reader (ros2/rmw_fastrtps#390 waits for that only so long; seen once under a full suite's load):
+        # the request is made again, as the project's own clients do (grid_bus.host_registry.call_all)
+        for _ in range(CALL_ATTEMPTS):
+            future = client.call_async(samples.sample_request(name))
+            if spin_until(executor, future.done, CALL_TIMEOUT_S / CALL_ATTEMPTS):
+                break
+        assert future.done(), f"no response from /roundtrip/{name} within {CALL_TIMEOUT_S} s ({CALL_ATTEMPTS} calls)"
         response = future.result()
         assert response.success, response.message
         assert samples.plain(response, cls.Response) == \
