@@ -133,11 +133,10 @@ def one_turbine_scenario(path, network, events, duration_s, wind_mps=15.0, extra
     return pathlib.Path(path)
 
 
-def weak_connection(directory, fault_steps, duration_s=15.0, xe=0.15, h=1.0 / 240.0):
-    """One turbine at 15 m/s behind X_e (pu on its 1.68 MVA base; 0.15 pu is 8.9286 pu on 100 MVA)
-    from a 1 pu infinite bus, a bolted terminal fault at t = 1 s for fault_steps steps of h."""
-    directory = pathlib.Path(directory)
-    net = directory / f"weak_{xe:g}.yaml"
+def weak_network(directory, xe=0.15):
+    """A 1 pu infinite bus `inf` and the generator terminals `gen` (0.69 kV) joined by X_e [pu on a
+    1.68 MVA turbine's base; 0.15 pu is 8.9286 pu on 100 MVA]; returns the network file."""
+    net = pathlib.Path(directory) / f"weak_{xe:g}.yaml"
     net.write_text(f"""network:
   name: weak
   buses:
@@ -146,6 +145,14 @@ def weak_connection(directory, fault_steps, duration_s=15.0, xe=0.15, h=1.0 / 24
   branches:
     - {{id: "xe", from_bus: "inf", to_bus: "gen", r_pu: 0.0, x_pu: {xe * 100.0 / 1.68!r}}}
 """)
+    return net
+
+
+def weak_connection(directory, fault_steps, duration_s=15.0, xe=0.15, h=1.0 / 240.0):
+    """One turbine at 15 m/s behind X_e (weak_network) from a 1 pu infinite bus, a bolted terminal
+    fault at t = 1 s for fault_steps steps of h."""
+    directory = pathlib.Path(directory)
+    net = weak_network(directory, xe)
     return one_turbine_scenario(directory / f"weak_{xe:g}_{fault_steps}.yaml", net,
                                 [f"{{kind: apply_fault, target: gen, at_s: 1.0, duration_s: {fault_steps * h!r}}}"],
                                 duration_s)

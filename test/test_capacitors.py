@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.optimize import fsolve
 
-from conftest import ROOT, one_turbine_scenario, turbine_with_capacitors
+from conftest import ROOT, one_turbine_scenario, turbine_with_capacitors, weak_network
 from test_protection import FAULT_STEP, terminal_fault
 from wind_emulator.equivalent import plan_equivalent
 from wind_emulator.model import induction_generator as ig
@@ -26,15 +26,7 @@ XE_DEVICE_PU = 0.3                   # a weak connection: 0.3 pu on the turbine'
 
 
 def weak_case(directory, kvar, wind_mps=15.0):
-    net = directory / "weak.yaml"
-    net.write_text(f"""network:
-  name: weak
-  buses:
-    - {{id: "inf", name: infinite bus, base_kv: 0.69, type: infinite, v_pu: 1.0}}
-    - {{id: "gen", name: generator terminals, base_kv: 0.69, type: pq}}
-  branches:
-    - {{id: "xe", from_bus: "inf", to_bus: "gen", r_pu: 0.0, x_pu: {XE_DEVICE_PU * 100.0 / 1.68!r}}}
-""")
+    net = weak_network(directory, XE_DEVICE_PU)
     path = one_turbine_scenario(directory / f"weak_{kvar:g}.yaml", net, [], 1.0, wind_mps=wind_mps)
     path.write_text(path.read_text().replace(f"turbine: {T50}", f"turbine: {turbine_with_capacitors(directory, kvar)}"))
     return load_scenario(path)

@@ -211,6 +211,9 @@ def test_vtgtpat_and_frqtpat_records_become_the_wind_device_s_protection(own_tur
      r"line 7: FRQTPAT at bus 2 '1': breaker time TB = 0.1 s; the other relay of wind device wt1_W has 0.05 s"),
     ("1 'VTGTPAT' 1 1 'X' 0.75 1.3 0.2 0.05 /\n", r"the RAW file has no generator 'X' at bus 1"),
     ("1 'VTGTPAT' 1 1 'W' 0.75 1.3 /\n", r"VTGTPAT at bus 1 '1': 4 values; VTGTPAT has 6 \(GENBUS, ID, VL, VU, TP, TB\)"),
+    # levels that cannot be meant
+    ("1 'FRQTPAT' 1 1 'W' 0.95 1.05 0.3 0.05 /\n", r"FL = 0.95, FU = 1.05 look like pu; FRQTPAT's levels are in Hz"),
+    ("1 'VTGTPAT' 1 1 'W' 1.2 0.8 0.3 0.05 /\n", r"VL = 1.2 must be below VU = 0.8"),
 ])
 def test_bad_relay_records_are_refused_with_the_line(own_turbine, tmp_path, relays, message):
     r, tmp, _ = own_turbine
@@ -311,15 +314,3 @@ def test_sexs_is_the_type_0_exciter_and_ieeeg1_with_a_steam_chest_is_listed(tmp_
     assert r.case.machines[0].governor is None and r.case.machines[1].governor is not None
     assert any("line 19 (IEEEG1 at bus 1 '1'): the steam-chest lag T4 = 0.3 s has no counterpart in the grid's "
                "governor: ignored, its machine's mechanical power P_m is held constant" in i for i in r.summary.ignored)
-
-
-@pytest.mark.parametrize("relays, message", [
-    ("1 'FRQTPAT' 1 1 'W' 0.95 1.05 0.3 0.05 /\n", r"FL = 0.95, FU = 1.05 look like pu; FRQTPAT's levels are in Hz"),
-    ("1 'VTGTPAT' 1 1 'W' 1.2 0.8 0.3 0.05 /\n", r"VL = 1.2 must be below VU = 0.8"),
-])
-def test_relay_levels_that_cannot_be_meant_are_refused(own_turbine, tmp_path, relays, message):
-    r, tmp, _ = own_turbine
-    dyr = tmp_path / "relays.dyr"
-    dyr.write_text(own_turbine_dyr(r, relays))
-    with pytest.raises(ConfigError, match=message):
-        import_network(tmp / "wind.raw", dyr=dyr)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import wind_emulator.simulator as simulator
-from conftest import ROOT, one_turbine_scenario
+from conftest import ROOT, one_turbine_scenario, weak_network
 from grid_bus.events import PROTECTION, RELAY_TRIP
 from grid_bus.schema import ConfigError
 from wind_emulator.model import protection as relays
@@ -35,16 +35,7 @@ def protection_file(directory, relay_lines, breaker_s=0.05, brake_pu=0.0):
 def terminal_fault(directory, fault_steps, relay_lines, duration_s=2.0, **settings):
     """One turbine at 15 m/s behind 0.15 pu (its base) from an infinite bus, a bolted fault at its
     terminals at t = 1 s for fault_steps steps, with the relays of relay_lines."""
-    net = directory / "weak.yaml"
-    net.write_text("""network:
-  name: weak
-  buses:
-    - {id: "inf", name: infinite bus, base_kv: 0.69, type: infinite, v_pu: 1.0}
-    - {id: "gen", name: generator terminals, base_kv: 0.69, type: pq}
-  branches:
-    - {id: "xe", from_bus: "inf", to_bus: "gen", r_pu: 0.0, x_pu: 8.928571428571429}
-""")
-    return one_turbine_scenario(directory / "fault.yaml", net,
+    return one_turbine_scenario(directory / "fault.yaml", weak_network(directory),
                                 [f"{{kind: apply_fault, target: gen, at_s: 1.0, duration_s: {fault_steps * H!r}}}"],
                                 duration_s, protection=protection_file(directory, relay_lines, **settings))
 

@@ -195,10 +195,8 @@ step being run (the last one once ended), `exchanges` counts the exchanges sent.
         g = self.grid
         sol = g.solve(self.source_i)
         stage = STAGE_SOLUTION
-        by_hand = {ev.target for ev in grid_events if ev.kind == "switch_bank" and ev.requester != BANK_CONTROLLER}
-        grid_events = [ev for ev in grid_events if not (ev.kind == "switch_bank" and ev.requester == BANK_CONTROLLER
-                                                        and ev.target in by_hand)]   # by hand supersedes it
         if grid_events:
+            grid_events = _by_hand_first(grid_events)
             self._send(Exchange(k, STAGE_SOLUTION, False, g.h, sol))
             for ev in grid_events:
                 acted = ev.acted(g.apply(ev.kind, ev.target, ev.r_pu, ev.x_pu, ev.steps))
@@ -218,6 +216,13 @@ step being run (the last one once ended), `exchanges` counts the exchanges sent.
         self.source_i = self.exchange(ex)
         if self.on_solution:
             self.on_solution(ex)
+
+
+def _by_hand_first(events) -> list:
+    """A step's events without the bank controllers' switchings of a bank switched by hand there too."""
+    by_hand = {ev.target for ev in events if ev.kind == "switch_bank" and ev.requester != BANK_CONTROLLER}
+    return [ev for ev in events if not (ev.kind == "switch_bank" and ev.requester == BANK_CONTROLLER
+                                        and ev.target in by_hand)]
 
 
 @jit
