@@ -55,6 +55,7 @@ LIVE_OFFLINE_TOL = 1e-9              # docs/architecture.md section 3-4: same al
 STARTUP_S = 30.0                     # bound of a start-up wait (discovery, a loaded VM)
 RUN_TIMEOUT_S = 180.0                # bound of one whole `wind-emulator run`
 CALL_TIMEOUT_S = 10.0                # bound of one service call
+RESPONSE_SETTLE_S = 0.3              # after a service is ready, for its responses to find our reader
 
 # docs/model.md 5, PROPOSED Cp table and operating points (rho 1.225 kg/m^3, A 3515.1 m^2,
 # R 33.45 m, 18.2 rpm); P_aero given to 3 decimals in MW
@@ -529,7 +530,12 @@ class Client:
                  "/grid/trip_branch": srv.SwitchBranch, "/grid/close_branch": srv.SwitchBranch,
                  "/wt03/set_wind": srv.SetWind, "/wt03/brake_pulse": srv.BrakePulse}
         if name not in self.clients:
-            self.clients[name] = self.node.create_client(kinds[name], name)
+            client = self.clients[name] = self.node.create_client(kinds[name], name)
+            # ready: the server has matched our requests; the settle lets our response reader match its
+            # responses too (one sent before it has is lost: ros2/rmw_fastrtps#390; seen in a full suite)
+            self.spin_until(client.service_is_ready, STARTUP_S, f"service {name}")
+            self.spin_until(lambda deadline=time.monotonic() + RESPONSE_SETTLE_S: time.monotonic() > deadline,
+                            STARTUP_S, "the response path to match")
         return self.clients[name]
 
     def call(self, name, request):

@@ -50,6 +50,7 @@ SYSTEM_MVA = 100.0                   # MW and Mvar fields are pu x 100 MVA: thei
 STARTUP_S = 60.0                     # bound of a start-up wait (discovery, a loaded VM)
 RUN_TIMEOUT_S = 240.0                # bound of one whole `wind-emulator run`
 CALL_TIMEOUT_S = 10.0                # bound of one service call
+RESPONSE_SETTLE_S = 0.3              # after a service is ready, for its responses to find our reader
 METADATA_INTERVAL_S = 1.0            # BagWriter rewrites metadata.yaml about this often
 STALL_S = 0.5                        # allowance for a VM stall (toolchain notes: 100-250 ms)
 OUTPUT_TYPES = ("DeviceStates", "BusVoltages", "BranchFlows", "Machines")   # one message per (step, stage)
@@ -595,6 +596,9 @@ class Client:
         if name not in self.clients:
             self.clients[name] = self.node.create_client(kind, name)
             self.spin_until(self.clients[name].service_is_ready, STARTUP_S, f"service {name}")
+            # and the response path: a response sent before our reader matched it is lost (ros2/rmw_fastrtps#390)
+            self.spin_until(lambda deadline=time.monotonic() + RESPONSE_SETTLE_S: time.monotonic() > deadline,
+                            STARTUP_S, "the response path to match")
         future = self.clients[name].call_async(request)
         self.spin_until(future.done, CALL_TIMEOUT_S, f"the response of {name}")
         return future.result()
